@@ -1,0 +1,34 @@
+// `npm test`: installs what is missing (node_modules, Chromium), builds, then runs every test:
+// the core tests (Vitest, in Node) and the app tests (Playwright, headless Chromium on SwiftShader).
+import { ensureNodeModules, ensureChromium, ensureAppBuilt, ensureCliBuilt, run, root } from './ensure.mjs';
+import { join } from 'node:path';
+import { readFileSync, existsSync, mkdirSync } from 'node:fs';
+
+ensureNodeModules();
+ensureChromium();
+ensureAppBuilt();
+ensureCliBuilt();
+
+const extra = process.argv.slice(2);
+mkdirSync(join(root, 'test-results'), { recursive: true });
+const unitJson = join(root, 'test-results', 'vitest.json');
+const e2eJson = join(root, 'test-results', 'playwright.json');
+
+const unit = run(process.execPath, [join(root, 'node_modules/vitest/vitest.mjs'), 'run', '--reporter=default', '--reporter=json', `--outputFile.json=${unitJson}`, ...extra]);
+const e2e = run(process.execPath, [join(root, 'node_modules/@playwright/test/cli.js'), 'test', ...extra], {
+  env: { ...process.env, PLAYWRIGHT_JSON_OUTPUT_NAME: e2eJson },
+});
+
+let passed = 0, failed = 0, skipped = 0;
+if (existsSync(unitJson)) {
+  const u = JSON.parse(readFileSync(unitJson, 'utf8'));
+  passed += u.numPassedTests; failed += u.numFailedTests; skipped += u.numPendingTests + (u.numTodoTests ?? 0);
+}
+if (existsSync(e2eJson)) {
+  const s = JSON.parse(readFileSync(e2eJson, 'utf8')).stats ?? {};
+  passed += s.expected ?? 0; failed += (s.unexpected ?? 0) + (s.flaky ?? 0); skipped += s.skipped ?? 0;
+}
+if (unit !== 0 && failed === 0) failed = 1; // a crash before any test ran still fails the run
+if (e2e !== 0 && failed === 0) failed = 1;
+console.log(`\n${passed} passed, ${failed} failed, ${skipped} skipped`);
+process.exit(unit !== 0 || e2e !== 0 ? 1 : 0);

@@ -1,0 +1,135 @@
+/**
+ * The reference definition of the deformation, written for clarity in float64. Every other implementation (the fast
+ * WASM/JS path for export, the GLSL pass in shaders/) is tested against this one. docs/deformation.md states the
+ * same formulas with the paper's equation numbers.
+ */
+import type { ControlPoint, Vec3 } from '../handle';
+import { COINCIDENCE_EPS2 } from './constants';
+import type { DeformationParams } from './params';
+import type { GridTransform } from '../model-space';
+
+/** Inverse-distance weight for squared distance d2, exponent e (weight ∝ 1/dᵉ), optional influence radius R:
+ *  global: 1/dᵉ;  localised (Franke & Nielson): ((R − d)₊ / (R·d))ᵉ. */
+export function weight(d2: number, e: number, R: number | null): number {
+  if (R === null) return Math.pow(d2, -e / 2);
+  const d = Math.sqrt(d2);
+  if (d >= R) return 0;
+  return Math.pow((R - d) / (R * d), e);
+}
+
+/** With an influence radius, the fixed terrain beyond reach acts as one implicit counterweight of weight R^−e. */
+export function implicitCounterweight(e: number, R: number | null): number {
+  return R === null ? 0 : Math.pow(R, -e);
+}
+
+/** IDW (paper eq. 1) of the displacement (q − p) over the given control points, with 3D distances. */
+function idw(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): Vec3 {
+  const R = p.influenceRadius;
+  let sw = implicitCounterweight(p.exponent, R), sx = 0, sy = 0, sz = 0;
+  for (const c of cps) {
+    const ex = v[0] - c.p[0], ey = v[1] - c.p[1], ez = v[2] - c.p[2];
+    const d2 = ex * ex + ey * ey + ez * ez;
+    if (d2 < COINCIDENCE_EPS2) return [c.q[0] - c.p[0], c.q[1] - c.p[1], c.q[2] - c.p[2]];
+    const w = weight(d2, p.exponent, R);
+    sw += w;
+    sx += w * (c.q[0] - c.p[0]);
+    sy += w * (c.q[1] - c.p[1]);
+    sz += w * (c.q[2] - c.p[2]);
+  }
+  return sw > 0 ? [sx / sw, sy / sw, sz / sw] : [0, 0, 0];
+}
+
+/** Rigid MLS (Schaefer et al. 2006; paper eqs. 2–6) in the plane: the horizontal displacement of v.
+ *  f(v) = R(θ)(v − p*) + q*, where θ is the weighted Procrustes angle between the centred p̂ᵢ and q̂ᵢ. */
+function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): [number, number] {
+  const R = p.influenceRadius;
+  const e = 2 * p.alpha;
+  let W = 0, px = 0, py = 0, qx = 0, qy = 0;
+  for (const c of cps) {
+    const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
+    const d2 = ex * ex + ey * ey;
+    if (d2 < COINCIDENCE_EPS2) return [c.q[0] - c.p[0], c.q[1] - c.p[1]];
+    const m = weight(d2, e, R); // eq. 3
+    W += m; px += m * c.p[0]; py += m * c.p[1]; qx += m * c.q[0]; qy += m * c.q[1];
+  }
+  if (W === 0) return [0, 0];
+  px /= W; py /= W; qx /= W; qy /= W; // eq. 4: the weighted centroids p*, q*
+  let a = 0, b = 0;
+  for (const c of cps) {
+    const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
+    const m = weight(ex * ex + ey * ey, e, R);
+    const hx = c.p[0] - px, hy = c.p[1] - py; // p̂ᵢ
+    const kx = c.q[0] - qx, ky = c.q[1] - qy; // q̂ᵢ
+    a += m * (hx * kx + hy * ky);
+    b += m * (hx * ky - hy * kx);
+  }
+  const n = Math.hypot(a, b);
+  const cos = n > 0 ? a / n : 1, sin = n > 0 ? b / n : 0;
+  const rx = v[0] - px, ry = v[1] - py;
+  const fx = cos * rx - sin * ry + qx, fy = sin * rx + cos * ry + qy;
+  const blend = W / (W + implicitCounterweight(e, R));
+  return [(fx - v[0]) * blend, (fy - v[1]) * blend];
+}
+
+/** Radial attract/repel field of one radial handle: (v − c)·k·(1 − u²)² for u = |v − c|/radius < 1, else 0. */
+export function radialField(v: Vec3, c: ControlPoint): [number, number] {
+  if (c.radius <= 0 || c.strength === 0) return [0, 0];
+  const ex = v[0] - c.p[0], ey = v[1] - c.p[1];
+  const u2 = (ex * ex + ey * ey) / (c.radius * c.radius);
+  if (u2 >= 1) return [0, 0];
+  const f = c.strength * (1 - u2) * (1 - u2);
+  return [ex * f, ey * f];
+}
+
+/** Displacement (dx, dy, dz) in metres of model space of the grid point v (model x, y, elevation). */
+export function displacementAt(v: Vec3, cps: readonly ControlPoint[], params: DeformationParams): Vec3 {
+  if (cps.length === 0) return [0, 0, 0];
+  // Vertical handles are no horizontal counterweights: they take no part in the horizontal displacement.
+  const horizontal = cps.filter((c) => c.kind !== 'vertical');
+  let dx = 0, dy = 0;
+  if (horizontal.length > 0) {
+    if (params.method === 'mls') [dx, dy] = mlsRigid(v, horizontal, params);
+    else [dx, dy] = idw(v, horizontal, params);
+  }
+  const dz = idw(v, cps, params)[2];
+  for (const c of cps) {
+    if (c.kind !== 'radial') continue;
+    const [rx, ry] = radialField(v, c);
+    dx += rx; dy += ry;
+  }
+  return [dx, dy, dz];
+}
+
+export interface GridPoints {
+  width: number;
+  height: number;
+  /** Grid (col, row) → model (x, y) of the vertex. */
+  transform: GridTransform;
+  /** Elevation of each vertex, row-major; NaN for nodata. */
+  elevations: Float32Array;
+}
+
+export interface Displacement {
+  width: number;
+  height: number;
+  dx: Float32Array;
+  dy: Float32Array;
+  dz: Float32Array;
+}
+
+/** The reference displacement of every grid point. Slow; for tests and small grids. */
+export function deformGridReference(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams): Displacement {
+  const n = g.width * g.height;
+  const out: Displacement = { width: g.width, height: g.height, dx: new Float32Array(n), dy: new Float32Array(n), dz: new Float32Array(n) };
+  const a = g.transform;
+  for (let row = 0; row < g.height; row++) {
+    for (let col = 0; col < g.width; col++) {
+      const i = row * g.width + col;
+      const z = g.elevations[i];
+      if (z !== z) { out.dx[i] = NaN; out.dy[i] = NaN; out.dz[i] = NaN; continue; }
+      const d = displacementAt([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z], cps, params);
+      out.dx[i] = d[0]; out.dy[i] = d[1]; out.dz[i] = d[2];
+    }
+  }
+  return out;
+}
