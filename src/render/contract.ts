@@ -1,0 +1,77 @@
+/**
+ * The contract between the interface (src/ui) and the renderer (src/render). The UI owns the state (the DEM, the
+ * handles, the parameters, the selection) and tells the view what to show; the view never changes that state itself.
+ * Like MapLibre's style/state split: the view renders what it is given and answers geometric questions (picking).
+ */
+import type { Dem } from '../core/dem';
+import type { ControlPoint, HandleKind, Vec3 } from '../core/handle';
+import type { DeformationParams } from '../core/deformation/params';
+
+export type ViewMode = 'perspective' | 'map' | 'split';
+export type ViewportId = 'perspective' | 'map';
+
+/** A handle as the view draws it: model-space positions (the UI converts from the project's CRS coordinates). */
+export interface HandleGlyph {
+  id: string;
+  kind: HandleKind;
+  /** Original (undeformed) position, model space. */
+  p: Vec3;
+  /** Target position, model space: where the glyph is drawn. */
+  q: Vec3;
+  radius: number;
+  strength: number;
+  selected: boolean;
+}
+
+export interface PickResult {
+  viewport: ViewportId;
+  /** The clicked point on the deformed surface, model space. */
+  point: Vec3;
+  /** Its pre-image: the undeformed position of the same surface point (from the hit triangle's grid coordinates). */
+  preimage: Vec3;
+  /** Fractional grid (col, row) of the pre-image at the current level. */
+  grid: [number, number];
+}
+
+export interface CameraState {
+  /** Perspective camera: position and target in model space, vertical field of view in degrees. */
+  position: Vec3;
+  target: Vec3;
+  fov: number;
+  /** Map view: centre (model x, y) and visible height in metres. */
+  mapCentre: [number, number];
+  mapHeight: number;
+}
+
+export interface TerrainView {
+  /** Shows a DEM (already at the chosen pyramid level); model space is derived from its georef. */
+  setTerrain(dem: Dem): void;
+  /** Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. */
+  setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void>;
+  setHandles(glyphs: readonly HandleGlyph[]): void;
+  setViewMode(mode: ViewMode): void;
+  setFov(degrees: number): void;
+  setExaggeration(factor: number): void;
+  setOverlays(o: { vectors: boolean; foldOver: boolean }): void;
+  /** Drapes an image over the terrain (null: hypsometric tint + hillshade). */
+  setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void;
+  getCamera(): CameraState;
+  setCamera(c: Partial<CameraState>): void;
+  /** Enables or disables the orbit/pan/zoom controls (the UI disables them while a handle is dragged). */
+  setNavigationEnabled(enabled: boolean): void;
+  /** Picks the deformed surface under a client-space point. */
+  pick(clientX: number, clientY: number): PickResult | null;
+  /** The id of the handle glyph under a client-space point, if any. */
+  pickHandle(clientX: number, clientY: number): string | null;
+  /** Intersects the pointer ray with the horizontal plane z = height (model space), for horizontal drags. */
+  rayToHorizontalPlane(clientX: number, clientY: number, height: number): Vec3 | null;
+  /** Model-space point → client-space pixel of the viewport that shows it (for box select and tests). */
+  project(point: Vec3, viewport?: ViewportId): [number, number] | null;
+  /** Reads the GPU displacement texture back: dx, dy, dz per grid vertex, row-major (for tests). */
+  readDisplacement(): { width: number; height: number; data: Float32Array } | null;
+  /** Folded area from the last deformation, m², and as a fraction of the DEM. */
+  foldOver(): { area: number; fraction: number };
+  /** Renders one frame now and waits until its pixels are readable (for benchmarks and screenshots). */
+  renderNow(): Promise<void>;
+  dispose(): void;
+}
