@@ -32,6 +32,9 @@ export interface Georef {
   unit: LinearUnit;
   /** How the source declared its raster; the transform above is already normalised to corners. */
   rasterType: RasterType;
+  /** The model-space origin in CRS units when it is not this grid's extent centre. A pyramid level sets it to the
+   *  finest level's centre, so that a model-space point means the same place at every level. */
+  modelOrigin?: [number, number];
 }
 
 export interface Dem {

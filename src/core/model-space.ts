@@ -33,7 +33,7 @@ export function extentCentre(width: number, height: number, t: Georef['transform
 
 export function modelSpaceFor(dem: Pick<Dem, 'width' | 'height' | 'georef'>): ModelSpace {
   const g = dem.georef;
-  const origin = extentCentre(dem.width, dem.height, g.transform);
+  const origin = g.modelOrigin ?? extentCentre(dem.width, dem.height, g.transform);
   if (g.geographic) {
     const phi = origin[1] * DEG;
     const s = Math.sin(phi);
