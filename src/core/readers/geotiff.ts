@@ -1,0 +1,302 @@
+/**
+ * GeoTIFF and Cloud-Optimized GeoTIFF through geotiff.js. Only the first band is read, as elevations.
+ * A raster beyond maxCells is read from the largest overview that fits, else as a nearest-neighbour decimation
+ * read block row by block row, so that the full grid is never held in memory.
+ */
+import { fromArrayBuffer, fromUrl, type GeoTIFFImage, type TypedArray } from 'geotiff';
+import { type Dem, DemError, type GeoTransform, MAX_CELLS } from '../dem';
+import {
+  asDemError, checkDimensions, decimatedSize, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
+} from './common';
+import { crsFromGeoKeys, type GeoKeys, looksLikeDegrees, rawTransform, toCornerTransform, verticalScale } from './geokeys';
+import { countTiffImages } from './tiff-structure';
+
+export interface GeoTiffReadOptions {
+  name: string;
+  maxCells?: number;
+  onProgress?: (fraction: number) => void;
+}
+
+/** Compressions geotiff.js decodes (TIFF Compression tag values). */
+const DECODABLE = new Map<number, string>([
+  [1, 'none'], [5, 'LZW'], [6, 'old JPEG'], [7, 'JPEG'], [8, 'Deflate'], [32946, 'Deflate'], [32773, 'PackBits'],
+  [34887, 'LERC'], [50000, 'Zstandard'], [50001, 'WebP'],
+]);
+const KNOWN_UNDECODABLE = new Map<number, string>([
+  [2, 'CCITT RLE'], [3, 'CCITT Group 3'], [4, 'CCITT Group 4'], [34712, 'JPEG 2000'], [34925, 'LZMA'],
+  [34926, 'Zstandard (old code)'], [34927, 'WebP (old code)'],
+]);
+const IMAGE_PHOTOMETRICS = new Map<number, string>([[2, 'RGB colours'], [3, 'palette colours'], [5, 'CMYK colours'], [6, 'YCbCr colours'], [8, 'CIE Lab colours']]);
+
+/** Reads a GeoTIFF held in memory. */
+export async function readGeoTiffBytes(bytes: Uint8Array, opts: GeoTiffReadOptions): Promise<Dem> {
+  const { name } = opts;
+  const count = countTiffImages(name, bytes);
+  reportProgress(opts.onProgress, 0.02);
+  const ab = bytes.byteOffset === 0 && bytes.byteLength === bytes.buffer.byteLength && bytes.buffer instanceof ArrayBuffer
+    ? bytes.buffer
+    : (bytes.slice().buffer as ArrayBuffer);
+  try {
+    const tiff = await fromArrayBuffer(ab);
+    const images: GeoTIFFImage[] = [];
+    for (let i = 0; i < count; i++) images.push(await tiff.getImage(i));
+    return await readFromImages(images, opts, bytes.length);
+  } catch (e) {
+    throw asDemError(name, e);
+  }
+}
+
+/** Reads a (Cloud-Optimized) GeoTIFF over HTTP(S) with range requests: only the chosen image's blocks are fetched. */
+export async function readGeoTiffFromUrl(url: string, opts: GeoTiffReadOptions): Promise<Dem> {
+  const { name } = opts;
+  let tiff;
+  try {
+    tiff = await fromUrl(url);
+  } catch (e) {
+    throw new DemError(`${name} could not be opened as a GeoTIFF over the network (${e instanceof Error ? e.message : String(e)}).`);
+  }
+  try {
+    const images: GeoTIFFImage[] = [];
+    // Bounded: a corrupt remote IFD chain must not make us loop.
+    for (let i = 0; i < 64; i++) {
+      try {
+        images.push(await tiff.getImage(i));
+      } catch (e) {
+        if (i === 0) throw e;
+        break;
+      }
+    }
+    return await readFromImages(images, opts, null);
+  } catch (e) {
+    throw asDemError(name, e);
+  }
+}
+
+interface Layout {
+  width: number;
+  height: number;
+  dtype: string;
+  bytesPerSample: number;
+  compression: number;
+}
+
+async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, fileLength: number | null): Promise<Dem> {
+  const { name } = opts;
+  const maxCells = opts.maxCells ?? MAX_CELLS;
+  const main = images[0];
+  const layout = await checkImage(name, main, fileLength, true);
+  const { width: W, height: H } = layout;
+  const fd = main.getFileDirectory();
+  const notices: string[] = [];
+
+  const keys = (main.getGeoKeys() ?? null) as GeoKeys | null;
+  const pixelIsPoint = keys?.GTRasterTypeGeoKey === 2;
+  const tags = {
+    transformation: (await fd.loadValue('ModelTransformation')) as ArrayLike<number> | undefined,
+    tiepoint: (await fd.loadValue('ModelTiepoint')) as ArrayLike<number> | undefined,
+    pixelScale: (await fd.loadValue('ModelPixelScale')) as ArrayLike<number> | undefined,
+  };
+  let raw = rawTransform(name, tags);
+  if (raw === null) {
+    notices.push(`${name} has no georeferencing; each cell was taken as 1 × 1 metre.`);
+    raw = [0, 1, 0, H, 0, -1];
+  }
+  const transform = toCornerTransform(raw, pixelIsPoint);
+  const crs = keys || tags.tiepoint || tags.transformation
+    ? crsFromGeoKeys(name, keys, transform, W, H, notices)
+    : { epsg: null, geographic: false, unit: 'unknown' as const };
+  if (crs.geographic && !looksLikeDegrees(transform, W, H)) {
+    throw new DemError(`${name} declares a geographic CRS but its coordinates are not longitudes and latitudes.`);
+  }
+  const zScale = verticalScale(name, keys, notices);
+  const nodata = parseNodata((await fd.loadValue('GDAL_NODATA')) as string | undefined);
+
+  // Choose what to read: the whole image, the largest overview within the limit, or a decimation.
+  let image = main;
+  let outW = W, outH = H;
+  let decimate = false;
+  if (W * H > maxCells) {
+    const overviews: { image: GeoTIFFImage; w: number; h: number }[] = [];
+    for (const im of images.slice(1)) {
+      const sub = Number(im.getFileDirectory().getValue('NewSubfileType') ?? 0);
+      if ((sub & 4) !== 0 || (sub & 1) === 0) continue; // masks, and pages that are not reduced versions
+      const w = im.getWidth(), h = im.getHeight();
+      if (w < W && h < H && w >= 1 && h >= 1 && im.getSamplesPerPixel() === main.getSamplesPerPixel()) overviews.push({ image: im, w, h });
+    }
+    overviews.sort((a, b) => b.w * b.h - a.w * a.h);
+    const fit = overviews.find((o) => o.w * o.h <= maxCells);
+    const head = `${name} is ${fmtCount(W)} × ${fmtCount(H)} cells, more than the limit of ${fmtCount(maxCells)}`;
+    if (fit) {
+      image = fit.image;
+      outW = fit.w;
+      outH = fit.h;
+      notices.push(`${head}; read its overview at ${fmtCount(outW)} × ${fmtCount(outH)}.`);
+    } else {
+      [outW, outH] = decimatedSize(W, H, maxCells);
+      // Decimate from the smallest image that still has at least the target resolution.
+      const src = overviews.filter((o) => o.w >= outW && o.h >= outH).pop();
+      if (src) image = src.image;
+      decimate = true;
+      notices.push(
+        `${head}; read every ${(W / outW).toFixed(1).replace(/\.0$/, '')}th cell${src ? ' (from an overview)' : ''}, giving ${fmtCount(outW)} × ${fmtCount(outH)}.`,
+      );
+    }
+    if (image !== main) await checkImage(name, image, fileLength, false);
+  }
+  reportProgress(opts.onProgress, 0.05);
+
+  const ndCmp = nodata === null ? null : layout.dtype === 'float32' || layout.dtype === 'float16' ? Math.fround(nodata) : nodata;
+  const elevations = decimate
+    ? await readDecimated(image, outW, outH, ndCmp, zScale, opts.onProgress)
+    : toMetres((await image.readRasters({ samples: [0] }))[0], ndCmp, zScale);
+  reportProgress(opts.onProgress, 1);
+
+  const fx = W / outW, fy = H / outH;
+  const t: GeoTransform = outW === W && outH === H
+    ? transform
+    : [transform[0], transform[1] * fx, transform[2] * fy, transform[3], transform[4] * fx, transform[5] * fy];
+  return requireValid({
+    name,
+    width: outW,
+    height: outH,
+    elevations,
+    georef: { transform: t, ...crs, wkt: null, rasterType: pixelIsPoint ? 'PixelIsPoint' : 'PixelIsArea' },
+    nodata,
+    dtype: layout.dtype,
+    notices,
+  });
+}
+
+/** GDAL_NODATA is ASCII, NUL-terminated; "nan" and friends mean NaN, which needs no comparison. */
+function parseNodata(s: string | undefined): number | null {
+  if (typeof s !== 'string') return null;
+  const t = s.replace(/\0/g, '').trim();
+  if (t === '') return null;
+  const v = Number(t);
+  if (Number.isNaN(v)) return /^[-+]?nan$/i.test(t) ? NaN : null;
+  return v;
+}
+
+/** Everything about one image that would make geotiff.js fail, loop or allocate absurdly, checked up front. */
+async function checkImage(name: string, image: GeoTIFFImage, fileLength: number | null, isMain: boolean): Promise<Layout> {
+  const fd = image.getFileDirectory();
+  const width = Number(fd.getValue('ImageWidth'));
+  const height = Number(fd.getValue('ImageLength'));
+  checkDimensions(name, width, height);
+  const compression = Number((await fd.loadValue('Compression')) ?? 1);
+  if (!DECODABLE.has(compression)) {
+    const known = KNOWN_UNDECODABLE.get(compression);
+    throw new DemError(`${name} uses ${known ? `${known} compression` : `compression method ${compression}`}, which Berann cannot decode; re-save it with Deflate or LZW (e.g. gdal_translate -co COMPRESS=DEFLATE).`);
+  }
+  const spp = Number((await fd.loadValue('SamplesPerPixel')) ?? 1);
+  const photometric = Number((await fd.loadValue('PhotometricInterpretation')) ?? 1);
+  if (isMain && IMAGE_PHOTOMETRICS.has(photometric)) {
+    throw new DemError(`${name} looks like an image (${IMAGE_PHOTOMETRICS.get(photometric)}), not elevations; Berann needs a single-band elevation GeoTIFF.`);
+  }
+  if (!Number.isInteger(spp) || spp < 1 || spp > 1024) throw new DemError(`${name} is corrupt: it declares ${spp} samples per pixel.`);
+  const bpsTag = await fd.loadValue('BitsPerSample');
+  const bps = Number(bpsTag === undefined ? 1 : typeof bpsTag === 'number' ? bpsTag : (bpsTag as ArrayLike<number>)[0]);
+  const fmtTag = await fd.loadValue('SampleFormat');
+  const fmt = Number(fmtTag === undefined ? 1 : typeof fmtTag === 'number' ? fmtTag : (fmtTag as ArrayLike<number>)[0]);
+  const kind = fmt === 1 ? 'uint' : fmt === 2 ? 'int' : fmt === 3 ? 'float' : null;
+  const okBits = fmt === 3 ? [16, 32, 64] : [8, 16, 32];
+  if (kind === null || !okBits.includes(bps)) {
+    const what = fmt === 5 || fmt === 6 ? 'complex numbers' : kind === null ? `sample format ${fmt}` : `${bps}-bit ${kind === 'uint' ? 'unsigned integers' : kind === 'int' ? 'integers' : 'floats'}`;
+    throw new DemError(`${name} stores ${what}, which Berann cannot read as elevations (it reads 8/16/32-bit integers and 16/32/64-bit floats).`);
+  }
+  const planar = Number((await fd.loadValue('PlanarConfiguration')) ?? 1);
+  const tiled = fd.hasTag('TileWidth');
+  const bw = tiled ? Number(await fd.loadValue('TileWidth')) : width;
+  const bh = tiled ? Number(await fd.loadValue('TileLength')) : Number((await fd.loadValue('RowsPerStrip')) ?? height);
+  if (!Number.isInteger(bw) || !Number.isInteger(bh) || bw < 1 || bh < 1) {
+    throw new DemError(`${name} is corrupt: it declares ${tiled ? `tiles of ${bw} × ${bh}` : `${bh} rows per strip`}.`);
+  }
+  const blocks = Math.ceil(width / bw) * Math.ceil(height / Math.min(bh, height)) * (planar === 2 ? spp : 1);
+  const offsets = (await fd.loadValue(tiled ? 'TileOffsets' : 'StripOffsets')) as ArrayLike<number> | number | undefined;
+  const counts = (await fd.loadValue(tiled ? 'TileByteCounts' : 'StripByteCounts')) as ArrayLike<number> | number | undefined;
+  const offs = typeof offsets === 'number' ? [offsets] : offsets;
+  const cnts = typeof counts === 'number' ? [counts] : counts;
+  if (!offs || !cnts || offs.length < blocks || cnts.length < blocks) {
+    throw new DemError(`${name} is corrupt: it lists ${offs?.length ?? 0} data blocks where its size needs ${fmtCount(blocks)}.`);
+  }
+  const bytesPerSample = bps / 8;
+  if (fileLength !== null) {
+    if (compression === 1 && width * height * bytesPerSample * (planar === 2 ? 1 : spp) > fileLength) {
+      throw new DemError(
+        `${name} declares ${fmtCount(width)} × ${fmtCount(height)} uncompressed cells (${fmtCount(width * height * bytesPerSample * spp)} bytes) ` +
+          `but the file has only ${fmtCount(fileLength)} bytes: it is truncated or its header is corrupt.`,
+      );
+    }
+    for (let i = 0; i < blocks; i++) {
+      const o = Number(offs[i]), c = Number(cnts[i]);
+      if (c > 0 && o + c > fileLength) {
+        throw new DemError(`${name} is truncated: its data runs to byte ${fmtCount(o + c)} but the file has only ${fmtCount(fileLength)} bytes.`);
+      }
+    }
+  }
+  return { width, height, dtype: `${kind}${bps}`, bytesPerSample, compression };
+}
+
+/** Raw samples → metres, nodata → NaN, in one pass. */
+function toMetres(src: TypedArray, nd: number | null, scale: number): Float32Array {
+  const n = src.length;
+  const out = src instanceof Float32Array && nd === null && scale === 1 ? src : new Float32Array(n);
+  if (out === src) return out;
+  if (nd === null) {
+    if (scale === 1) out.set(src);
+    else for (let i = 0; i < n; i++) out[i] = src[i] * scale;
+  } else if (scale === 1) {
+    for (let i = 0; i < n; i++) {
+      const v = src[i];
+      out[i] = v === nd ? NaN : v;
+    }
+  } else {
+    for (let i = 0; i < n; i++) {
+      const v = src[i];
+      out[i] = v === nd ? NaN : v * scale;
+    }
+  }
+  return out;
+}
+
+/** Nearest-neighbour decimation, reading one band of block rows (in bounded column chunks) at a time. */
+async function readDecimated(
+  image: GeoTIFFImage, w: number, h: number, nd: number | null, scale: number, onProgress: Progress,
+): Promise<Float32Array> {
+  const W = image.getWidth(), H = image.getHeight();
+  const cols = nearestIndices(w, W);
+  const rows = nearestIndices(h, H);
+  const bh = Math.max(1, Math.min(H, image.getTileHeight() || H));
+  const bw = Math.max(1, image.getTileWidth() || W);
+  const out = new Float32Array(w * h);
+  const CHUNK = 1 << 22;
+  const chunkW = Math.max(bw, Math.floor(CHUNK / bh / bw) * bw);
+  let r = 0;
+  while (r < h) {
+    const y0 = Math.floor(rows[r] / bh) * bh;
+    const y1 = Math.min(H, y0 + bh);
+    let rEnd = r;
+    while (rEnd < h && rows[rEnd] < y1) rEnd++;
+    let c = 0;
+    for (let x0 = 0; x0 < W && c < w; x0 += chunkW) {
+      const x1 = Math.min(W, x0 + chunkW);
+      let cEnd = c;
+      while (cEnd < w && cols[cEnd] < x1) cEnd++;
+      if (cEnd === c) continue;
+      const data = (await image.readRasters({ samples: [0], window: [x0, y0, x1, y1] }))[0];
+      const sw = x1 - x0;
+      for (let rr = r; rr < rEnd; rr++) {
+        const sBase = (rows[rr] - y0) * sw - x0;
+        const oBase = rr * w;
+        for (let cc = c; cc < cEnd; cc++) {
+          const v = data[sBase + cols[cc]];
+          out[oBase + cc] = v === nd ? NaN : v * scale;
+        }
+      }
+      c = cEnd;
+    }
+    r = rEnd;
+    reportProgress(onProgress, 0.05 + (0.9 * r) / h);
+  }
+  return out;
+}
