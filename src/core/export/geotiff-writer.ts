@@ -1,0 +1,318 @@
+/**
+ * A minimal GeoTIFF writer for float32 rasters, shared by the displacement and deformed-DEM exports.
+ * See docs/geotiff-exports.md for what the files contain and why.
+ *
+ * Layout: classic little-endian TIFF, one IFD, PlanarConfiguration = 2 (one plane per band, so each band is copied
+ * straight from its Float32Array), strips of about 256 KiB, optionally Deflate with the floating-point predictor
+ * (TIFF predictor 3, which GDAL, libtiff and geotiff.js all decode). The georeferencing is written as GeoTIFF 1.0
+ * keys (PixelIsArea, EPSG code, linear unit) with ModelPixelScale + ModelTiepoint for a north-up grid and
+ * ModelTransformation otherwise, so GDAL and geotiff.js recover the same cell-corner geotransform we hold.
+ */
+import { zlibSync } from 'fflate';
+import { DemError, type Georef } from '../dem';
+
+export interface GeoTiffOptions {
+  width: number;
+  height: number;
+  /** One Float32Array of width·height values per band, row-major, row 0 at the top. */
+  bands: Float32Array[];
+  georef: Georef;
+  /** When a number other than NaN: NaN cells are written as this value and it is declared in GDAL_NODATA.
+   *  When NaN: NaN cells stay NaN and GDAL_NODATA says "nan". When null or absent: no nodata is declared. */
+  nodata?: number | null;
+  /** Band descriptions (GDAL_METADATA role="description"), one per band. */
+  description?: string[];
+  /** Unit of the band values (GDAL_METADATA role="unittype"), e.g. 'metre'. */
+  unit?: string;
+  /** 'deflate' (zlib + floating-point predictor) or 'none'; default 'deflate'. */
+  compression?: 'none' | 'deflate';
+  /** Deflate level 1…9; default 6. */
+  level?: number;
+}
+
+const TiffType = { ASCII: 2, SHORT: 3, LONG: 4, DOUBLE: 12 } as const;
+type TiffType = (typeof TiffType)[keyof typeof TiffType];
+
+interface Entry {
+  tag: number;
+  type: TiffType;
+  /** Numbers for SHORT/LONG/DOUBLE; the string (without NUL, added here) for ASCII. */
+  values: number[] | string;
+}
+
+const TYPE_SIZE: Record<TiffType, number> = { [TiffType.ASCII]: 1, [TiffType.SHORT]: 2, [TiffType.LONG]: 4, [TiffType.DOUBLE]: 8 };
+
+/** Target uncompressed strip size: big enough that per-strip overhead is negligible, small enough for readers that
+ *  decode a strip at a time. */
+const STRIP_BYTES = 256 * 1024;
+
+const GEOKEY = {
+  GTModelType: 1024, GTRasterType: 1025, GTCitation: 1026,
+  GeographicType: 2048, GeogAngularUnits: 2054,
+  ProjectedCSType: 3072, ProjLinearUnits: 3076,
+} as const;
+const TAG_GEO_ASCII = 34737;
+const USER_DEFINED = 32767;
+
+const LINEAR_UNIT_CODE: Partial<Record<Georef['unit'], number>> = { metre: 9001, foot: 9002, 'us-survey-foot': 9003 };
+
+export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
+  const { width, height, bands, georef } = opts;
+  if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1) {
+    throw new DemError(`Cannot write a GeoTIFF of ${width}×${height} cells.`);
+  }
+  if (bands.length === 0) throw new DemError('Cannot write a GeoTIFF without bands.');
+  const n = width * height;
+  for (const b of bands) {
+    if (b.length !== n) throw new DemError(`A GeoTIFF band has ${b.length} values for a ${width}×${height} grid.`);
+  }
+  const nodata = opts.nodata ?? null;
+  const fill = nodata !== null && !Number.isNaN(nodata) ? Math.fround(nodata) : null;
+  const deflate = (opts.compression ?? 'deflate') === 'deflate';
+
+  const rowsPerStrip = Math.max(1, Math.min(height, Math.floor(STRIP_BYTES / (width * 4))));
+  const stripsPerBand = Math.ceil(height / rowsPerStrip);
+  const nStrips = stripsPerBand * bands.length;
+
+  // Compressed strips have to exist before the layout is known; uncompressed ones are copied at the end.
+  let compressed: Uint8Array[] | null = null;
+  const stripBytes = new Array<number>(nStrips);
+  if (deflate) {
+    compressed = [];
+    const scratch = new Float32Array(rowsPerStrip * width);
+    const bytes = new Uint8Array(scratch.buffer);
+    const shuffled = new Uint8Array(bytes.length);
+    const level = clampLevel(opts.level ?? 6);
+    for (const band of bands) {
+      for (let s = 0; s < stripsPerBand; s++) {
+        const r0 = s * rowsPerStrip, rows = Math.min(rowsPerStrip, height - r0);
+        copyWithFill(band, r0 * width, rows * width, scratch, fill);
+        const len = rows * width * 4;
+        predictFloatRows(bytes, shuffled, width, rows);
+        const z = zlibSync(shuffled.subarray(0, len), { level });
+        stripBytes[compressed.length] = z.length;
+        compressed.push(z);
+      }
+    }
+  } else {
+    for (let b = 0; b < bands.length; b++) {
+      for (let s = 0; s < stripsPerBand; s++) {
+        stripBytes[b * stripsPerBand + s] = Math.min(rowsPerStrip, height - s * rowsPerStrip) * width * 4;
+      }
+    }
+  }
+
+  const spp = bands.length;
+  const entries: Entry[] = [
+    { tag: 256, type: TiffType.LONG, values: [width] },
+    { tag: 257, type: TiffType.LONG, values: [height] },
+    { tag: 258, type: TiffType.SHORT, values: repeat(32, spp) },
+    { tag: 259, type: TiffType.SHORT, values: [deflate ? 8 : 1] },
+    { tag: 262, type: TiffType.SHORT, values: [1] }, // BlackIsZero
+    { tag: 273, type: TiffType.LONG, values: repeat(0, nStrips) }, // StripOffsets, filled in below
+    { tag: 277, type: TiffType.SHORT, values: [spp] },
+    { tag: 278, type: TiffType.LONG, values: [rowsPerStrip] },
+    { tag: 279, type: TiffType.LONG, values: stripBytes },
+    { tag: 284, type: TiffType.SHORT, values: [2] }, // PlanarConfiguration: separate
+    { tag: 305, type: TiffType.ASCII, values: 'Berann' },
+  ];
+  if (deflate) entries.push({ tag: 317, type: TiffType.SHORT, values: [3] }); // floating-point predictor
+  if (spp > 1) entries.push({ tag: 338, type: TiffType.SHORT, values: repeat(0, spp - 1) }); // unspecified extras
+  entries.push({ tag: 339, type: TiffType.SHORT, values: repeat(3, spp) }); // IEEE float
+  entries.push(...georefEntries(georef));
+  const meta = gdalMetadata(opts.description, opts.unit, spp);
+  if (meta !== null) entries.push({ tag: 42112, type: TiffType.ASCII, values: meta });
+  if (nodata !== null) entries.push({ tag: 42113, type: TiffType.ASCII, values: formatNodata(nodata) });
+  entries.sort((a, b) => a.tag - b.tag);
+
+  // Layout: header, IFD, out-of-line values, strips.
+  const ifdSize = 2 + entries.length * 12 + 4;
+  let extra = 8 + ifdSize;
+  const valueOffsets = entries.map((e) => {
+    const size = byteSize(e);
+    if (size <= 4) return -1;
+    extra = align(extra, 8);
+    const at = extra;
+    extra += size;
+    return at;
+  });
+  const dataStart = align(extra, 8);
+  const stripOffsets = entries.find((e) => e.tag === 273)!.values as number[];
+  let total = dataStart;
+  for (let i = 0; i < nStrips; i++) { stripOffsets[i] = total; total += stripBytes[i]; }
+  if (total > 0xffffffff) {
+    throw new DemError(`The GeoTIFF would be ${(total / 2 ** 30).toFixed(1)} GiB, more than a classic TIFF can hold.`);
+  }
+
+  const out = new Uint8Array(total);
+  const view = new DataView(out.buffer);
+  out[0] = 0x49; out[1] = 0x49; // "II": little-endian
+  view.setUint16(2, 42, true);
+  view.setUint32(4, 8, true);
+  view.setUint16(8, entries.length, true);
+  entries.forEach((e, k) => {
+    const p = 10 + k * 12;
+    view.setUint16(p, e.tag, true);
+    view.setUint16(p + 2, e.type, true);
+    view.setUint32(p + 4, count(e), true);
+    if (valueOffsets[k] < 0) writeValues(view, p + 8, e);
+    else {
+      view.setUint32(p + 8, valueOffsets[k], true);
+      writeValues(view, valueOffsets[k], e);
+    }
+  });
+  view.setUint32(10 + entries.length * 12, 0, true); // no next IFD
+
+  if (compressed !== null) {
+    for (let i = 0; i < nStrips; i++) out.set(compressed[i], stripOffsets[i]);
+  } else {
+    // dataStart is 8-aligned, so each plane can be written through a Float32Array view (little-endian hosts).
+    for (let b = 0; b < spp; b++) {
+      const dst = new Float32Array(out.buffer, stripOffsets[b * stripsPerBand], n);
+      if (LITTLE_ENDIAN) copyWithFill(bands[b], 0, n, dst, fill);
+      else writeFloatsLE(view, stripOffsets[b * stripsPerBand], bands[b], fill);
+    }
+  }
+  return out;
+}
+
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+
+function copyWithFill(src: Float32Array, from: number, len: number, dst: Float32Array, fill: number | null): void {
+  dst.set(src.subarray(from, from + len));
+  if (fill === null) return;
+  for (let i = 0; i < len; i++) if (dst[i] !== dst[i]) dst[i] = fill;
+}
+
+function writeFloatsLE(view: DataView, at: number, src: Float32Array, fill: number | null): void {
+  for (let i = 0; i < src.length; i++) {
+    const v = src[i];
+    view.setFloat32(at + 4 * i, v !== v && fill !== null ? fill : v, true);
+  }
+}
+
+/** TIFF predictor 3 (as libtiff writes it): each row's bytes regrouped most-significant byte first across the row,
+ *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. */
+function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number): void {
+  if (!LITTLE_ENDIAN) throw new Error('Deflate GeoTIFF export needs a little-endian host.');
+  const rowBytes = width * 4;
+  for (let r = 0; r < rows; r++) {
+    const base = r * rowBytes;
+    for (let i = 0; i < width; i++) {
+      const s = base + 4 * i;
+      out[base + i] = bytes[s + 3];
+      out[base + width + i] = bytes[s + 2];
+      out[base + 2 * width + i] = bytes[s + 1];
+      out[base + 3 * width + i] = bytes[s];
+    }
+    for (let k = base + rowBytes - 1; k > base; k--) out[k] = (out[k] - out[k - 1]) & 0xff;
+  }
+}
+
+function georefEntries(g: Georef): Entry[] {
+  const t = g.transform;
+  const out: Entry[] = [];
+  const northUp = t[2] === 0 && t[4] === 0 && t[1] > 0 && t[5] < 0;
+  if (northUp) {
+    out.push({ tag: 33550, type: TiffType.DOUBLE, values: [t[1], -t[5], 0] });
+    out.push({ tag: 33922, type: TiffType.DOUBLE, values: [0, 0, 0, t[0], t[3], 0] });
+  } else {
+    out.push({ tag: 34264, type: TiffType.DOUBLE, values: [t[1], t[2], 0, t[0], t[4], t[5], 0, t[3], 0, 0, 0, 0, 0, 0, 0, 1] });
+  }
+
+  const keys: Array<[number, number | string]> = [
+    [GEOKEY.GTModelType, g.geographic ? 2 : 1],
+    [GEOKEY.GTRasterType, 1], // PixelIsArea: the transform we hold is for cell corners
+  ];
+  if (g.epsg === null && g.wkt !== null) keys.push([GEOKEY.GTCitation, `ESRI PE String = ${g.wkt}`]);
+  if (g.geographic) {
+    if (g.epsg !== null) keys.push([GEOKEY.GeographicType, g.epsg]);
+    keys.push([GEOKEY.GeogAngularUnits, 9102]);
+  } else {
+    keys.push([GEOKEY.ProjectedCSType, g.epsg ?? USER_DEFINED]);
+    const unit = LINEAR_UNIT_CODE[g.unit];
+    if (unit !== undefined) keys.push([GEOKEY.ProjLinearUnits, unit]);
+  }
+  keys.sort((a, b) => a[0] - b[0]);
+
+  const dir: number[] = [1, 1, 0, keys.length];
+  let ascii = '';
+  for (const [id, v] of keys) {
+    if (typeof v === 'string') {
+      const s = `${v.replace(/\|/g, '/')}|`;
+      dir.push(id, TAG_GEO_ASCII, s.length, ascii.length);
+      ascii += s;
+    } else {
+      if (v > 0xffff) throw new DemError(`EPSG code ${v} does not fit a GeoTIFF key.`);
+      dir.push(id, 0, 1, v);
+    }
+  }
+  out.push({ tag: 34735, type: TiffType.SHORT, values: dir });
+  if (ascii.length > 0) out.push({ tag: TAG_GEO_ASCII, type: TiffType.ASCII, values: ascii });
+  return out;
+}
+
+function gdalMetadata(description: string[] | undefined, unit: string | undefined, spp: number): string | null {
+  const items: string[] = [];
+  for (let b = 0; b < spp; b++) {
+    const d = description?.[b];
+    if (d !== undefined) items.push(`  <Item name="DESCRIPTION" sample="${b}" role="description">${xml(d)}</Item>`);
+    if (unit !== undefined) items.push(`  <Item name="UNITTYPE" sample="${b}" role="unittype">${xml(unit)}</Item>`);
+  }
+  return items.length === 0 ? null : `<GDALMetadata>\n${items.join('\n')}\n</GDALMetadata>\n`;
+}
+
+function xml(s: string): string {
+  return s.replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;').replace(/"/g, '&quot;');
+}
+
+/** GDAL writes nodata with enough digits to round-trip a float32; NaN as "nan". */
+function formatNodata(v: number): string {
+  if (Number.isNaN(v)) return 'nan';
+  return String(Math.fround(v) === v ? v : Math.fround(v));
+}
+
+function count(e: Entry): number {
+  return typeof e.values === 'string' ? asciiBytes(e.values).length + 1 : e.values.length;
+}
+
+function byteSize(e: Entry): number {
+  return count(e) * TYPE_SIZE[e.type];
+}
+
+function asciiBytes(s: string): Uint8Array {
+  // TIFF ASCII is 7-bit; anything else is replaced rather than written as invalid bytes.
+  const out = new Uint8Array(s.length);
+  for (let i = 0; i < s.length; i++) {
+    const c = s.charCodeAt(i);
+    out[i] = c < 128 ? c : 0x3f;
+  }
+  return out;
+}
+
+function writeValues(view: DataView, at: number, e: Entry): void {
+  if (typeof e.values === 'string') {
+    const b = asciiBytes(e.values);
+    for (let i = 0; i < b.length; i++) view.setUint8(at + i, b[i]);
+    view.setUint8(at + b.length, 0);
+    return;
+  }
+  const v = e.values;
+  for (let i = 0; i < v.length; i++) {
+    if (e.type === TiffType.SHORT) view.setUint16(at + 2 * i, v[i], true);
+    else if (e.type === TiffType.LONG) view.setUint32(at + 4 * i, v[i], true);
+    else view.setFloat64(at + 8 * i, v[i], true);
+  }
+}
+
+function repeat(v: number, n: number): number[] {
+  return new Array<number>(n).fill(v);
+}
+
+function align(x: number, a: number): number {
+  return Math.ceil(x / a) * a;
+}
+
+function clampLevel(l: number): 0 | 1 | 2 | 3 | 4 | 5 | 6 | 7 | 8 | 9 {
+  return Math.max(1, Math.min(9, Math.round(l))) as 1;
+}
