@@ -1,0 +1,54 @@
+// Hypsometric tint (or the draped image) with a hillshade from the deformed normals; fold-over cells in red.
+// Defines: HAS_DRAPE (0/1), SHOW_FOLDS (0/1).
+precision highp float;
+precision highp int;
+precision highp sampler2D;
+
+in vec3 vNormal;
+in float vValid;
+in float vElevation;
+in vec2 vUv;
+in vec2 vGrid;
+
+uniform sampler2D uDrape;
+uniform sampler2D uSurface;
+uniform vec2 uGridSize;
+uniform vec2 uElevationRange;   // min, max of the DEM
+uniform vec3 uLight;            // unit vector towards the sun, model space
+
+out vec4 fragColor;
+
+// A classic atlas ramp: lowland green, yellow-brown hills, brown mountains, grey rock, snow.
+vec3 hypsometric(float t) {
+  const vec3 c0 = vec3(0.34, 0.55, 0.36);
+  const vec3 c1 = vec3(0.62, 0.70, 0.45);
+  const vec3 c2 = vec3(0.86, 0.80, 0.58);
+  const vec3 c3 = vec3(0.70, 0.55, 0.40);
+  const vec3 c4 = vec3(0.62, 0.60, 0.58);
+  const vec3 c5 = vec3(0.97, 0.97, 0.98);
+  t = clamp(t, 0.0, 1.0) * 5.0;
+  if (t < 1.0) return mix(c0, c1, t);
+  if (t < 2.0) return mix(c1, c2, t - 1.0);
+  if (t < 3.0) return mix(c2, c3, t - 2.0);
+  if (t < 4.0) return mix(c3, c4, t - 3.0);
+  return mix(c4, c5, t - 4.0);
+}
+
+void main() {
+  if (vValid < 0.999) discard;
+  vec3 n = normalize(vNormal);
+  float shade = max(dot(n, uLight), 0.0);
+#if HAS_DRAPE
+  vec3 base = texture(uDrape, vUv).rgb;
+#else
+  float span = max(uElevationRange.y - uElevationRange.x, 1.0);
+  vec3 base = hypsometric((vElevation - uElevationRange.x) / span);
+#endif
+  vec3 colour = base * (0.3 + 0.85 * shade);
+#if SHOW_FOLDS
+  ivec2 cell = clamp(ivec2(floor(vGrid)), ivec2(0), ivec2(uGridSize) - 2);
+  float fold = texelFetch(uSurface, cell, 0).w;
+  colour = mix(colour, vec3(0.93, 0.05, 0.05), 0.8 * fold);
+#endif
+  fragColor = vec4(colour, 1.0);
+}

@@ -1,0 +1,98 @@
+/**
+ * Handle glyphs, drawn at q (the deformed position): point handles as spheres, vertical handles as cones, radial
+ * handles as a ring of the handle's radius around a small sphere. Markers keep a constant size on screen
+ * (rescaled per viewport before it is drawn); the ring is world-sized since its radius is the handle's.
+ */
+import * as THREE from 'three';
+import type { HandleGlyph } from './contract';
+
+/** Marker radius in CSS pixels. */
+export const GLYPH_PIXELS = 7;
+
+const COLOURS = { point: 0x1f6fd1, vertical: 0x8a2be2, radial: 0xe07b00 } as const;
+const SELECTED = 0xffe600;
+const RING_SEGMENTS = 96;
+
+export class HandleGlyphs {
+  readonly group = new THREE.Group();
+  private readonly sphere = new THREE.SphereGeometry(1, 16, 12);
+  private readonly cone = new THREE.ConeGeometry(0.8, 2, 16).translate(0, 1, 0);
+  private readonly ring: THREE.BufferGeometry;
+  private readonly materials = new Map<number, THREE.Material>();
+  private glyphs: readonly HandleGlyph[] = [];
+  private exaggeration = 1;
+
+  constructor() {
+    const pts: number[] = [];
+    for (let i = 0; i < RING_SEGMENTS; i++) {
+      const a = (i / RING_SEGMENTS) * Math.PI * 2;
+      pts.push(Math.cos(a), 0, Math.sin(a));
+    }
+    this.ring = new THREE.BufferGeometry();
+    this.ring.setAttribute('position', new THREE.Float32BufferAttribute(pts, 3));
+    this.group.renderOrder = 10;
+  }
+
+  set(glyphs: readonly HandleGlyph[], exaggeration: number): void {
+    this.glyphs = glyphs;
+    this.exaggeration = exaggeration;
+    this.group.clear();
+    for (const g of glyphs) {
+      const colour = g.selected ? SELECTED : COLOURS[g.kind];
+      const at = new THREE.Vector3(g.q[0], g.q[2] * exaggeration, -g.q[1]);
+      const marker = new THREE.Mesh(g.kind === 'vertical' ? this.cone : this.sphere, this.material(colour, 'mesh'));
+      marker.position.copy(at);
+      marker.userData = { id: g.id, screenSized: true, selected: g.selected };
+      this.group.add(marker);
+      if (g.kind === 'radial' && g.radius > 0) {
+        const ring = new THREE.LineLoop(this.ring, this.material(colour, 'line'));
+        ring.position.copy(at);
+        ring.scale.setScalar(g.radius);
+        ring.userData = { id: g.id };
+        this.group.add(ring);
+      }
+    }
+  }
+
+  setExaggeration(e: number): void { this.set(this.glyphs, e); }
+
+  handles(): readonly HandleGlyph[] { return this.glyphs; }
+
+  /** Rescales the markers so they measure GLYPH_PIXELS on screen for this camera and viewport height (CSS px). */
+  fitToScreen(camera: THREE.Camera, viewportHeight: number): void {
+    const tmp = new THREE.Vector3();
+    for (const o of this.group.children) {
+      if (!o.userData.screenSized) continue;
+      let perPixel: number;
+      if (camera instanceof THREE.PerspectiveCamera) {
+        const dist = tmp.copy(o.position).applyMatrix4(camera.matrixWorldInverse).z;
+        perPixel = (2 * Math.abs(dist) * Math.tan((camera.fov * Math.PI) / 360)) / viewportHeight;
+      } else {
+        const c = camera as THREE.OrthographicCamera;
+        perPixel = (c.top - c.bottom) / c.zoom / viewportHeight;
+      }
+      o.scale.setScalar(perPixel * GLYPH_PIXELS * (o.userData.selected ? 1.4 : 1));
+    }
+  }
+
+  dispose(): void {
+    this.group.clear();
+    this.sphere.dispose();
+    this.cone.dispose();
+    this.ring.dispose();
+    for (const m of this.materials.values()) m.dispose();
+    this.materials.clear();
+  }
+
+  private material(colour: number, kind: 'mesh' | 'line'): THREE.Material {
+    const key = colour * 2 + (kind === 'line' ? 1 : 0);
+    let m = this.materials.get(key);
+    if (!m) {
+      m = kind === 'line'
+        ? new THREE.LineBasicMaterial({ color: colour, depthTest: false, transparent: true })
+        : new THREE.MeshLambertMaterial({ color: colour, emissive: colour, emissiveIntensity: 0.35, depthTest: false, transparent: true });
+      this.materials.set(key, m);
+    }
+    return m;
+  }
+}

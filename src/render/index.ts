@@ -1,0 +1,416 @@
+/**
+ * The three.js terrain view (implements TerrainView from ./contract). See docs/rendering.md for the pipeline:
+ * the deformation is evaluated on the GPU once per edit into a displacement texture that the terrain's vertex shader
+ * samples, so a frame of the deformed terrain costs what an undeformed one does. Frames are drawn on demand.
+ *
+ * Model space (x east, y north, z up, metres) maps to three.js as (x, z·exaggeration, −y).
+ */
+import * as THREE from 'three';
+import type { Dem } from '../core/dem';
+import { elevationRange } from '../core/dem';
+import type { ControlPoint, Vec3 } from '../core/handle';
+import type { DeformationParams } from '../core/deformation/params';
+import { gridPointsFor } from '../core/deformation/grid';
+import type { GridPoints } from '../core/deformation/reference';
+import type { CameraState, HandleGlyph, PickResult, TerrainView, ViewMode, ViewportId } from './contract';
+import { GpuDeformation } from './gpu-deformation';
+import { TerrainMesh } from './terrain-mesh';
+import { DeformedSurface } from './deformed-surface';
+import { GLYPH_PIXELS, HandleGlyphs } from './glyphs';
+import { VectorOverlay } from './vector-overlay';
+import { type Viewport, Viewports } from './viewports';
+import { NODATA_ELEVATION } from './glsl';
+
+/** Height of the map camera above the model origin (three.js units); far above any terrain. */
+const MAP_CAMERA_ALTITUDE = 200_000;
+/** Default oblique view: from the south, this many degrees above the horizon. */
+const DEFAULT_ELEVATION_ANGLE = 32;
+
+export function createTerrainView(container: HTMLElement): TerrainView {
+  return new ThreeTerrainView(container);
+}
+
+/** Everything that belongs to one DEM; disposed as a whole on setTerrain and dispose. */
+interface Terrain {
+  dem: Dem;
+  grid: GridPoints;
+  range: { min: number; max: number };
+  elevation: THREE.DataTexture;
+  gpu: GpuDeformation;
+  mesh: TerrainMesh;
+  /** The displacement read back from the GPU (RGBA per vertex) and the picking surface, both made on first need. */
+  readback: Float32Array | null;
+  surface: DeformedSurface | null;
+  folds: { area: number; fraction: number } | null;
+}
+
+function elevationTexture(dem: Dem): THREE.DataTexture {
+  const data = new Float32Array(dem.elevations.length);
+  for (let i = 0; i < data.length; i++) {
+    const z = dem.elevations[i];
+    data[i] = z === z ? z : NODATA_ELEVATION;
+  }
+  const t = new THREE.DataTexture(data, dem.width, dem.height, THREE.RedFormat, THREE.FloatType);
+  t.minFilter = t.magFilter = THREE.NearestFilter;
+  t.needsUpdate = true;
+  return t;
+}
+
+export class ThreeTerrainView implements TerrainView {
+  private readonly renderer: THREE.WebGLRenderer;
+  private readonly scene = new THREE.Scene();
+  private readonly viewports: Viewports;
+  private readonly glyphs = new HandleGlyphs();
+  private readonly vectors = new VectorOverlay();
+  private readonly resizeObserver: ResizeObserver;
+  private terrain: Terrain | null = null;
+  private drape: THREE.Texture | null = null;
+  private exaggeration = 1;
+  private overlays = { vectors: false, foldOver: false };
+  private frameRequest = 0;
+  private size = { width: 0, height: 0 };
+  private disposed = false;
+
+  constructor(private readonly container: HTMLElement) {
+    if (getComputedStyle(container).position === 'static') container.style.position = 'relative';
+    this.renderer = new THREE.WebGLRenderer({ antialias: false, powerPreference: 'high-performance' });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    const canvas = this.renderer.domElement;
+    Object.assign(canvas.style, { position: 'absolute', top: '0', left: '0', width: '100%', height: '100%', display: 'block' });
+    container.appendChild(canvas);
+    this.scene.background = new THREE.Color(0xdde6ee);
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
+    this.scene.add(this.glyphs.group, this.vectors.lines);
+    this.viewports = new Viewports(container, () => this.invalidate());
+    this.resizeObserver = new ResizeObserver(() => this.invalidate());
+    this.resizeObserver.observe(container);
+    this.invalidate();
+  }
+
+  setTerrain(dem: Dem): void {
+    this.disposeTerrain();
+    const grid = gridPointsFor(dem);
+    let range = elevationRange(dem.elevations);
+    if (!(range.min <= range.max)) range = { min: 0, max: 0 };
+    const elevation = elevationTexture(dem);
+    const gpu = new GpuDeformation(this.renderer, elevation, grid);
+    const mesh = new TerrainMesh({ width: grid.width, height: grid.height, transform: grid.transform, elevation, elevationRange: range });
+    mesh.setTextures(gpu.displacement.texture, gpu.surface.texture);
+    mesh.setExaggeration(this.exaggeration);
+    mesh.setShowFolds(this.overlays.foldOver);
+    if (this.drape) mesh.setDrape(this.drape);
+    this.scene.add(mesh.group);
+    this.terrain = { dem, grid, range, elevation, gpu, mesh, readback: null, surface: null, folds: null };
+    this.vectors.update(grid, null, 0);
+    this.frameCameras();
+    this.invalidate();
+  }
+
+  async setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void> {
+    const t = this.terrain;
+    if (!t) return;
+    t.gpu.run(cps, params);
+    t.mesh.setDeformed(t.gpu.deformed);
+    t.readback = null;
+    t.surface = null;
+    t.folds = null;
+    if (this.overlays.vectors) this.updateVectors();
+    this.invalidate();
+  }
+
+  setHandles(glyphs: readonly HandleGlyph[]): void {
+    this.glyphs.set(glyphs, this.exaggeration);
+    this.invalidate();
+  }
+
+  setViewMode(mode: ViewMode): void {
+    this.viewports.setMode(mode);
+    this.size = { width: 0, height: 0 }; // re-layout on the next frame
+    this.layout();
+    this.invalidate();
+  }
+
+  setFov(degrees: number): void {
+    const c = this.viewports.perspective.camera as THREE.PerspectiveCamera;
+    c.fov = degrees;
+    c.updateProjectionMatrix();
+    this.invalidate();
+  }
+
+  setExaggeration(factor: number): void {
+    if (!(factor > 0)) return;
+    // Keep the perspective camera's model-space view: scale its heights with the terrain.
+    const s = factor / this.exaggeration;
+    const v = this.viewports.perspective;
+    v.camera.position.y *= s;
+    v.controls.target.y *= s;
+    v.controls.update();
+    this.exaggeration = factor;
+    this.terrain?.mesh.setExaggeration(factor);
+    this.glyphs.setExaggeration(factor);
+    if (this.overlays.vectors) this.updateVectors();
+    this.invalidate();
+  }
+
+  setOverlays(o: { vectors: boolean; foldOver: boolean }): void {
+    this.overlays = { ...o };
+    this.terrain?.mesh.setShowFolds(o.foldOver);
+    this.vectors.lines.visible = o.vectors;
+    if (o.vectors) this.updateVectors();
+    this.invalidate();
+  }
+
+  setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void {
+    this.drape?.dispose();
+    this.drape = null;
+    if (image) {
+      const t = new THREE.Texture(image);
+      t.flipY = false; // image row 0 is the DEM's row 0 (north)
+      t.colorSpace = THREE.NoColorSpace; // the terrain shader writes sRGB values as they are
+      t.anisotropy = 4;
+      t.needsUpdate = true;
+      this.drape = t;
+    }
+    this.terrain?.mesh.setDrape(this.drape);
+    this.invalidate();
+  }
+
+  getCamera(): CameraState {
+    const p = this.viewports.perspective, m = this.viewports.map;
+    return {
+      position: this.toModel(p.camera.position),
+      target: this.toModel(p.controls.target),
+      fov: (p.camera as THREE.PerspectiveCamera).fov,
+      mapCentre: [m.controls.target.x, -m.controls.target.z],
+      mapHeight: this.viewports.mapHeight(),
+    };
+  }
+
+  setCamera(c: Partial<CameraState>): void {
+    const p = this.viewports.perspective;
+    if (c.position) p.camera.position.copy(this.toThree(c.position));
+    if (c.target) p.controls.target.copy(this.toThree(c.target));
+    if (c.fov !== undefined) this.setFov(c.fov);
+    p.controls.update();
+    if (c.mapCentre) this.viewports.setMapCentre(c.mapCentre[0], -c.mapCentre[1], MAP_CAMERA_ALTITUDE);
+    if (c.mapHeight !== undefined && c.mapHeight > 0) this.viewports.setMapHeight(c.mapHeight);
+    this.invalidate();
+  }
+
+  setNavigationEnabled(enabled: boolean): void {
+    this.viewports.setNavigationEnabled(enabled);
+  }
+
+  pick(clientX: number, clientY: number): PickResult | null {
+    const t = this.terrain;
+    const at = this.viewports.at(this.container, clientX, clientY);
+    if (!t || !at) return null;
+    const ray = this.rayFor(at.viewport, at.ndc);
+    const e = this.exaggeration;
+    // The ray in model space: undo the exaggeration on the height axis (an affine map keeps t).
+    const o: Vec3 = [ray.origin.x, -ray.origin.z, ray.origin.y / e];
+    const d: Vec3 = [ray.direction.x, -ray.direction.z, ray.direction.y / e];
+    const hit = this.surface(t).raycast(o, d);
+    if (!hit) return null;
+    return { viewport: at.viewport.id, point: hit.point, preimage: hit.preimage, grid: hit.grid };
+  }
+
+  pickHandle(clientX: number, clientY: number): string | null {
+    const at = this.viewports.at(this.container, clientX, clientY);
+    if (!at) return null;
+    let best: string | null = null, bestD = GLYPH_PIXELS * 1.6 + 3;
+    for (const g of this.glyphs.handles()) {
+      const s = this.project(g.q, at.viewport.id);
+      if (!s) continue;
+      const dist = Math.hypot(s[0] - clientX, s[1] - clientY);
+      if (dist <= bestD) { bestD = dist; best = g.id; }
+    }
+    return best;
+  }
+
+  rayToHorizontalPlane(clientX: number, clientY: number, height: number): Vec3 | null {
+    const at = this.viewports.at(this.container, clientX, clientY);
+    if (!at) return null;
+    const ray = this.rayFor(at.viewport, at.ndc);
+    const y = height * this.exaggeration;
+    if (Math.abs(ray.direction.y) < 1e-12) return null;
+    const s = (y - ray.origin.y) / ray.direction.y;
+    if (s <= 0) return null;
+    const p = ray.at(s, new THREE.Vector3());
+    return [p.x, -p.z, height];
+  }
+
+  project(point: Vec3, viewport?: ViewportId): [number, number] | null {
+    this.layout();
+    const v = viewport ? this.viewports[viewport] : this.viewports.visible()[0];
+    if (!v) return null;
+    v.camera.updateMatrixWorld();
+    const ndc = this.toThree(point).project(v.camera);
+    if (!(ndc.z >= -1 && ndc.z <= 1)) return null;
+    const box = this.container.getBoundingClientRect();
+    const r = v.rect;
+    return [box.left + r.x + ((ndc.x + 1) / 2) * r.width, box.top + r.y + ((1 - ndc.y) / 2) * r.height];
+  }
+
+  readDisplacement(): { width: number; height: number; data: Float32Array } | null {
+    const t = this.terrain;
+    if (!t) return null;
+    const rgba = this.readback(t);
+    const n = t.grid.width * t.grid.height;
+    const data = new Float32Array(n * 3);
+    for (let i = 0; i < n; i++) {
+      const valid = rgba[i * 4 + 3] > 0 || !t.gpu.deformed && t.grid.elevations[i] === t.grid.elevations[i];
+      data[i * 3] = valid ? rgba[i * 4] : NaN;
+      data[i * 3 + 1] = valid ? rgba[i * 4 + 1] : NaN;
+      data[i * 3 + 2] = valid ? rgba[i * 4 + 2] : NaN;
+    }
+    return { width: t.grid.width, height: t.grid.height, data };
+  }
+
+  foldOver(): { area: number; fraction: number } {
+    const t = this.terrain;
+    if (!t) return { area: 0, fraction: 0 };
+    if (!t.folds) {
+      const n = t.gpu.countFolds();
+      const a = t.grid.transform;
+      const cells = Math.max(1, (t.grid.width - 1) * (t.grid.height - 1));
+      t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: n / cells };
+    }
+    return { ...t.folds };
+  }
+
+  async renderNow(): Promise<void> {
+    this.draw();
+    const gl = this.renderer.getContext();
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.disposed = true;
+    cancelAnimationFrame(this.frameRequest);
+    this.resizeObserver.disconnect();
+    this.disposeTerrain();
+    this.glyphs.dispose();
+    this.vectors.dispose();
+    this.drape?.dispose();
+    this.viewports.dispose();
+    this.renderer.dispose();
+    this.renderer.domElement.remove();
+  }
+
+  // --- internals ---
+
+  private invalidate(): void {
+    if (this.frameRequest || this.disposed) return;
+    this.frameRequest = requestAnimationFrame(() => {
+      this.frameRequest = 0;
+      this.draw();
+    });
+  }
+
+  private layout(): void {
+    const width = this.container.clientWidth, height = this.container.clientHeight;
+    if (width === this.size.width && height === this.size.height) return;
+    this.size = { width, height };
+    this.renderer.setSize(width, height, false);
+    this.viewports.layout(width, height);
+  }
+
+  private draw(): void {
+    if (this.disposed) return;
+    this.layout();
+    const r = this.renderer;
+    const H = this.size.height;
+    r.setScissorTest(true);
+    for (const v of this.viewports.visible()) {
+      const { x, y, width, height } = v.rect;
+      r.setViewport(x, H - y - height, width, height);
+      r.setScissor(x, H - y - height, width, height);
+      if (v.camera instanceof THREE.PerspectiveCamera) this.fitClipPlanes(v);
+      v.camera.updateMatrixWorld();
+      this.glyphs.fitToScreen(v.camera, height);
+      r.render(this.scene, v.camera);
+    }
+    r.setScissorTest(false);
+  }
+
+  /** Near and far planes that follow the orbit distance, so zooming in close does not clip the terrain. */
+  private fitClipPlanes(v: Viewport): void {
+    const c = v.camera as THREE.PerspectiveCamera;
+    const dist = c.position.distanceTo(v.controls.target);
+    const extent = this.terrain ? this.extent(this.terrain) : 1e4;
+    c.near = Math.max(0.5, dist / 500);
+    c.far = dist * 4 + extent * 4;
+    c.updateProjectionMatrix();
+  }
+
+  private extent(t: Terrain): number {
+    const a = t.grid.transform;
+    return Math.max(Math.hypot(a[1], a[4]) * t.grid.width, Math.hypot(a[2], a[5]) * t.grid.height);
+  }
+
+  /** The default views: an oblique panorama from the south, and a map of the whole DEM. */
+  private frameCameras(): void {
+    const t = this.terrain;
+    if (!t) return;
+    const { width, height, transform: a } = t.grid;
+    const cx = a[0] + ((width - 1) / 2) * a[1] + ((height - 1) / 2) * a[2];
+    const cy = a[3] + ((width - 1) / 2) * a[4] + ((height - 1) / 2) * a[5];
+    const sizeX = Math.hypot(a[1], a[4]) * width, sizeY = Math.hypot(a[2], a[5]) * height;
+    const ground = ((t.range.min + t.range.max) / 2) * this.exaggeration * 0.6;
+    const dist = 1.05 * Math.max(sizeX, sizeY);
+    const ang = (DEFAULT_ELEVATION_ANGLE * Math.PI) / 180;
+    const p = this.viewports.perspective;
+    p.controls.target.set(cx, ground, -cy);
+    p.camera.position.set(cx, ground + dist * Math.sin(ang), -cy + dist * Math.cos(ang));
+    p.controls.maxDistance = dist * 6;
+    p.controls.update();
+    this.layout();
+    const m = this.viewports.map;
+    const aspect = Math.max(1, m.rect.width) / Math.max(1, m.rect.height);
+    this.viewports.setMapCentre(cx, -cy, MAP_CAMERA_ALTITUDE);
+    this.viewports.setMapHeight(1.05 * Math.max(sizeY, sizeX / aspect));
+  }
+
+  private rayFor(v: Viewport, ndc: THREE.Vector2): THREE.Ray {
+    v.camera.updateMatrixWorld();
+    const rc = new THREE.Raycaster();
+    rc.setFromCamera(ndc, v.camera);
+    return rc.ray;
+  }
+
+  private readback(t: Terrain): Float32Array {
+    if (!t.readback) t.readback = t.gpu.readDisplacement();
+    return t.readback;
+  }
+
+  private surface(t: Terrain): DeformedSurface {
+    if (!t.surface) t.surface = new DeformedSurface(t.grid, t.gpu.deformed ? this.readback(t) : null);
+    return t.surface;
+  }
+
+  private updateVectors(): void {
+    const t = this.terrain;
+    if (!t) return;
+    this.vectors.update(t.grid, t.gpu.deformed ? this.readback(t) : null, (t.range.max + 100) * this.exaggeration);
+  }
+
+  private toThree(p: Vec3): THREE.Vector3 {
+    return new THREE.Vector3(p[0], p[2] * this.exaggeration, -p[1]);
+  }
+
+  private toModel(v: THREE.Vector3): Vec3 {
+    return [v.x, -v.z, v.y / this.exaggeration];
+  }
+
+  private disposeTerrain(): void {
+    const t = this.terrain;
+    if (!t) return;
+    this.scene.remove(t.mesh.group);
+    t.mesh.dispose();
+    t.gpu.dispose();
+    t.elevation.dispose();
+    this.terrain = null;
+  }
+}
