@@ -186,10 +186,10 @@ describe('GeoTIFF sample types and GeoKeys (crafted with geotiff.js writeArrayBu
 
   it('reads ProjLinearUnitsGeoKey 9003 as US survey feet and 9002 as feet', async () => {
     const values = new Int16Array(W * H).fill(100);
-    const usft = await readDem(writeArrayBuffer(values, { ...base, ProjectedCSTypeGeoKey: 2231, ProjLinearUnitsGeoKey: 9003 }), { name: 'usft.tif' });
+    const usft = await readDem(writeArrayBuffer(values, { ...base, ProjectedCSTypeGeoKey: 2231, ProjLinearUnitsGeoKey: 9003 } as never), { name: 'usft.tif' });
     expect(usft.georef.unit).toBe('us-survey-foot');
     expect(usft.georef.epsg).toBe(2231);
-    const ft = await readDem(writeArrayBuffer(values, { ...base, ProjectedCSTypeGeoKey: 32767, ProjLinearUnitsGeoKey: 9002 }), { name: 'ft.tif' });
+    const ft = await readDem(writeArrayBuffer(values, { ...base, ProjectedCSTypeGeoKey: 32767, ProjLinearUnitsGeoKey: 9002 } as never), { name: 'ft.tif' });
     expect(ft.georef.unit).toBe('foot');
     expect(ft.georef.epsg).toBeNull();
   });

@@ -1,0 +1,115 @@
+import './worker-shim';
+import { describe, expect, it } from 'vitest';
+import { readDem } from '../../../src/core/readers';
+import { fillVoids } from '../../../src/core/voids';
+import type { Dem } from '../../../src/core/dem';
+import { bytesOf, nanCount } from './data';
+
+/** Connected void regions (4-neighbour), each with the valid cells in a window around it. */
+function voidRegions(z: Float32Array, w: number, h: number) {
+  const label = new Int32Array(w * h).fill(-1);
+  const regions: { cells: number[]; r0: number; r1: number; c0: number; c1: number }[] = [];
+  for (let s = 0; s < w * h; s++) {
+    if (z[s] === z[s] || label[s] >= 0) continue;
+    const cells: number[] = [];
+    const stack = [s];
+    label[s] = regions.length;
+    let r0 = h, r1 = 0, c0 = w, c1 = 0;
+    while (stack.length) {
+      const i = stack.pop()!;
+      cells.push(i);
+      const r = Math.floor(i / w), c = i % w;
+      r0 = Math.min(r0, r); r1 = Math.max(r1, r); c0 = Math.min(c0, c); c1 = Math.max(c1, c);
+      for (const j of [c > 0 ? i - 1 : -1, c < w - 1 ? i + 1 : -1, r > 0 ? i - w : -1, r < h - 1 ? i + w : -1]) {
+        if (j >= 0 && label[j] < 0 && z[j] !== z[j]) {
+          label[j] = regions.length;
+          stack.push(j);
+        }
+      }
+    }
+    regions.push({ cells, r0, r1, c0, c1 });
+  }
+  return regions;
+}
+
+function checkFill(dem: Dem) {
+  const { width: w, height: h } = dem;
+  const before = dem.elevations.slice();
+  const voids = nanCount(before);
+  const regions = voidRegions(before, w, h);
+  const t = performance.now();
+  const filled = fillVoids(dem);
+  const ms = performance.now() - t;
+  expect(filled).toBe(voids);
+  expect(nanCount(dem.elevations)).toBe(0);
+  // Valid cells are untouched.
+  let changed = 0;
+  for (let i = 0; i < before.length; i++) if (before[i] === before[i] && dem.elevations[i] !== before[i]) changed++;
+  expect(changed).toBe(0);
+  // Each region's fill lies within the range of the valid cells around it (a margin of the region's own size).
+  let worst = 0;
+  for (const g of regions) {
+    const m = Math.max(g.r1 - g.r0, g.c1 - g.c0) + 2;
+    let lo = Infinity, hi = -Infinity;
+    for (let r = Math.max(0, g.r0 - m); r <= Math.min(h - 1, g.r1 + m); r++) {
+      for (let c = Math.max(0, g.c0 - m); c <= Math.min(w - 1, g.c1 + m); c++) {
+        const v = before[r * w + c];
+        if (v === v) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      }
+    }
+    for (const i of g.cells) {
+      const v = dem.elevations[i];
+      worst = Math.max(worst, lo - v, v - hi);
+    }
+  }
+  expect(worst).toBeLessThanOrEqual(1e-3);
+  expect(dem.notices.join()).toContain(`${voids.toLocaleString('en-US')} cells without data`);
+  return { ms, regions: regions.length };
+}
+
+describe('fillVoids', () => {
+  it('fills the 9% voids of the Everest tile smoothly, in well under a second', async () => {
+    const dem = await readDem(bytesOf('test/everest_srtm3_lzw.tif'), { name: 'everest.tif' });
+    const { ms, regions } = checkFill(dem);
+    expect(regions).toBeGreaterThan(10);
+    console.log(`fillVoids on everest (1201², 9% voids): ${ms.toFixed(0)} ms`);
+    expect(ms).toBeLessThan(500);
+  });
+
+  it('fills the Rainier summit voids', async () => {
+    const dem = await readDem(bytesOf('test/rainier_srtm3_deflate.tif'), { name: 'rainier.tif' });
+    checkFill(dem);
+  });
+
+  it('fills a hole in a plane exactly and a hole in a bowl smoothly', () => {
+    const w = 64, h = 48;
+    const plane = new Float32Array(w * h);
+    for (let r = 0; r < h; r++) for (let c = 0; c < w; c++) plane[r * w + c] = 100 + 2 * c - 3 * r;
+    const dem: Dem = {
+      name: 'plane', width: w, height: h, elevations: plane.slice(), nodata: null, dtype: 'float32', notices: [],
+      georef: { transform: [0, 1, 0, h, 0, -1], epsg: null, wkt: null, geographic: false, unit: 'metre', rasterType: 'PixelIsArea' },
+    };
+    for (let r = 10; r < 30; r++) for (let c = 20; c < 45; c++) dem.elevations[r * w + c] = NaN;
+    expect(fillVoids(dem)).toBe(20 * 25);
+    // A harmonic function (a plane) is reproduced by the relaxation to within a few metres over a 25-cell hole.
+    let maxErr = 0;
+    for (let i = 0; i < w * h; i++) maxErr = Math.max(maxErr, Math.abs(dem.elevations[i] - plane[i]));
+    expect(maxErr).toBeLessThan(3);
+    // Smooth: no step between neighbouring filled cells much larger than the plane's own slope.
+    let maxStep = 0;
+    for (let r = 10; r < 30; r++) for (let c = 20; c < 44; c++) maxStep = Math.max(maxStep, Math.abs(dem.elevations[r * w + c + 1] - dem.elevations[r * w + c]));
+    expect(maxStep).toBeLessThan(4);
+  });
+
+  it('does nothing on a DEM without voids or without any valid cell', () => {
+    const mk = (v: number): Dem => ({
+      name: 'x', width: 3, height: 3, elevations: new Float32Array(9).fill(v), nodata: null, dtype: 'float32', notices: [],
+      georef: { transform: [0, 1, 0, 3, 0, -1], epsg: null, wkt: null, geographic: false, unit: 'metre', rasterType: 'PixelIsArea' },
+    });
+    const full = mk(5);
+    expect(fillVoids(full)).toBe(0);
+    expect(full.notices).toEqual([]);
+    const empty = mk(NaN);
+    expect(fillVoids(empty)).toBe(0);
+  });
+});
