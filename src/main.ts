@@ -1,2 +1,10 @@
 // Entry point of the app; the interface lives in src/ui, the rendering in src/render.
-document.getElementById('app')!.textContent = 'Berann';
+import './ui/style.css';
+import { startApp, type BerannApi } from './ui/app';
+import { createTerrainView } from './render/index';
+
+declare global {
+  interface Window { berann: BerannApi }
+}
+
+window.berann = startApp(createTerrainView);

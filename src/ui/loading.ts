@@ -1,0 +1,114 @@
+/**
+ * Opening DEMs: from files (button or drop), from a URL (a COG read by range requests) and the built-in sample.
+ * Reading happens in a worker; the page then picks the pyramid level that keeps the preview interactive.
+ */
+import { DemError, type Dem } from '../core/dem';
+import { levelCount, levelForBudget, pyramidLevel } from '../core/pyramid';
+import { track, type Store } from './store';
+import type { ReadRequest } from './workers/protocol';
+import { runWorker } from './workers/run';
+import { describeDem } from './format';
+
+/** Vertices the interactive preview may have: SwiftShader (no GPU) stays usable at this size. */
+export const PREVIEW_VERTEX_BUDGET = 400_000;
+export const SAMPLE_URL = 'samples/fuji.tif';
+export const SAMPLE_NAME = 'fuji.tif';
+
+function readInWorker(req: ReadRequest, onProgress: (f: number) => void): Promise<Dem> {
+  const worker = new Worker(new URL('./workers/read-dem.ts', import.meta.url), { type: 'module' });
+  return runWorker<Dem>(worker, req, req.kind === 'bytes' ? [req.bytes] : [], onProgress);
+}
+
+function errorMessage(e: unknown, name: string): string {
+  if (e instanceof DemError) return e.message;
+  return `${name} could not be opened: ${(e as Error)?.message ?? String(e)}`;
+}
+
+/** Reads a DEM and shows it; on failure the message goes to the page and the current terrain stays. */
+export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
+  const label = `Reading ${req.name}`;
+  await track(store, async () => {
+    store.dispatch({ type: 'error', message: null });
+    store.dispatch({ type: 'progress', progress: { label, fraction: 0 } });
+    store.dispatch({ type: 'status', text: `${label}…` });
+    try {
+      const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }));
+      const level = levelForBudget(full, PREVIEW_VERTEX_BUDGET);
+      const dem = level === 0 ? full : pyramidLevel(full, level);
+      store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full) });
+      store.dispatch({ type: 'status', text: describeDem(full, dem, level) });
+    } catch (e) {
+      const message = errorMessage(e, req.name);
+      store.dispatch({ type: 'error', message });
+      const cur = store.getState();
+      store.dispatch({ type: 'status', text: cur.fullDem ? describeDem(cur.fullDem, cur.dem!, cur.level) : 'No terrain loaded.' });
+      throw new DemError(message);
+    } finally {
+      store.dispatch({ type: 'progress', progress: null });
+    }
+  });
+}
+
+/** Shows another pyramid level of the loaded DEM; handles stay where they are (they are stored in CRS coordinates). */
+export function changeLevel(store: Store, level: number): void {
+  const s = store.getState();
+  if (!s.fullDem || level === s.level) return;
+  const n = levelCount(s.fullDem);
+  const l = Math.max(0, Math.min(n - 1, Math.round(level)));
+  const dem = l === 0 ? s.fullDem : pyramidLevel(s.fullDem, l);
+  store.dispatch({ type: 'levelChanged', dem, level: l });
+  store.dispatch({ type: 'status', text: describeDem(s.fullDem, dem, l) });
+}
+
+/** Turns a set of chosen or dropped files into one read request: the DEM plus, for an ESRI grid, its .prj. */
+export async function requestFromFiles(files: readonly File[]): Promise<ReadRequest> {
+  const isPrj = (f: File) => /\.prj$/i.test(f.name);
+  const dems = files.filter((f) => !isPrj(f));
+  const prjFile = files.find(isPrj);
+  if (dems.length === 0) {
+    throw new DemError(`${prjFile?.name ?? 'The selection'} holds only a projection; choose the .asc grid together with its .prj.`);
+  }
+  if (dems.length > 1) {
+    throw new DemError(`Choose one DEM at a time (you chose ${dems.map((f) => f.name).join(', ')}); an .asc may come with its .prj.`);
+  }
+  const dem = dems[0];
+  return { kind: 'bytes', name: dem.name, bytes: await dem.arrayBuffer(), prj: prjFile ? await prjFile.text() : undefined };
+}
+
+export async function loadFiles(store: Store, files: readonly File[]): Promise<void> {
+  let req: ReadRequest;
+  try {
+    req = await requestFromFiles(files);
+  } catch (e) {
+    store.dispatch({ type: 'error', message: errorMessage(e, 'The selection') });
+    return;
+  }
+  await loadDem(store, req).catch(() => undefined);
+}
+
+export function urlRequest(url: string): ReadRequest {
+  let u: URL;
+  try {
+    u = new URL(url, location.href);
+  } catch {
+    throw new DemError(`"${url}" is not a web address.`);
+  }
+  if (u.protocol !== 'https:' && u.protocol !== 'http:') throw new DemError(`${url} is not an http(s) address.`);
+  const name = decodeURIComponent(u.pathname.split('/').pop() || u.hostname);
+  return { kind: 'url', name, url: u.href };
+}
+
+export async function loadSample(store: Store): Promise<void> {
+  await track(store, async () => {
+    store.dispatch({ type: 'progress', progress: { label: 'Fetching the Fuji sample', fraction: null } });
+    try {
+      const res = await fetch(SAMPLE_URL);
+      if (!res.ok) throw new DemError(`The built-in sample ${SAMPLE_NAME} could not be fetched (HTTP ${res.status}).`);
+      const bytes = await res.arrayBuffer();
+      await loadDem(store, { kind: 'bytes', name: SAMPLE_NAME, bytes });
+    } catch (e) {
+      store.dispatch({ type: 'error', message: errorMessage(e, SAMPLE_NAME) });
+      store.dispatch({ type: 'progress', progress: null });
+    }
+  });
+}

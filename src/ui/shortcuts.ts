@@ -1,0 +1,77 @@
+/** Keyboard shortcuts and the help overlay that lists them. */
+import type { Store, Tool } from './store';
+import type { ViewMode } from '../render/contract';
+
+export interface Shortcut { keys: string[]; label: string }
+
+export const SHORTCUTS: Shortcut[] = [
+  { keys: ['A'], label: 'Add point handle' },
+  { keys: ['V'], label: 'Add vertical handle' },
+  { keys: ['R'], label: 'Add radial handle' },
+  { keys: ['S'], label: 'Select and move handles' },
+  { keys: ['Delete', 'Backspace'], label: 'Delete the selected handles' },
+  { keys: ['Esc'], label: 'Cancel the tool and clear the selection' },
+  { keys: ['P'], label: 'Perspective' },
+  { keys: ['M'], label: 'Map view' },
+  { keys: ['B'], label: 'Side by side' },
+  { keys: ['Shift', 'drag'], label: 'Move a handle vertically; Shift-click adds to the selection' },
+  { keys: ['Alt', 'drag'], label: 'Box select handles' },
+  { keys: ['?'], label: 'Show this help' },
+];
+
+const TOOL_KEYS: Record<string, Tool> = { a: 'point', v: 'vertical', r: 'radial', s: 'select' };
+const MODE_KEYS: Record<string, ViewMode> = { p: 'perspective', m: 'map', b: 'split' };
+
+function typingIn(target: EventTarget | null): boolean {
+  const el = target as HTMLElement | null;
+  if (!el || !el.tagName) return false;
+  return el.tagName === 'INPUT' || el.tagName === 'SELECT' || el.tagName === 'TEXTAREA' || el.isContentEditable;
+}
+
+export function connectShortcuts(store: Store, deleteSelected: () => void): void {
+  document.addEventListener('keydown', (e) => {
+    if (e.ctrlKey || e.metaKey) return;
+    const s = store.getState();
+    if (e.key === 'Escape') {
+      if (s.helpOpen) store.dispatch({ type: 'help', open: false });
+      else {
+        store.dispatch({ type: 'setTool', tool: 'navigate' });
+        store.dispatch({ type: 'select', ids: [] });
+      }
+      return;
+    }
+    if (typingIn(e.target)) return;
+    if (e.key === '?') { store.dispatch({ type: 'help', open: !s.helpOpen }); e.preventDefault(); return; }
+    if (s.helpOpen) return;
+    if (e.key === 'Delete' || e.key === 'Backspace') { deleteSelected(); e.preventDefault(); return; }
+    if (e.altKey) return;
+    const k = e.key.toLowerCase();
+    const tool = TOOL_KEYS[k];
+    if (tool) { store.dispatch({ type: 'setTool', tool: s.tool === tool ? 'navigate' : tool }); return; }
+    const mode = MODE_KEYS[k];
+    if (mode) store.dispatch({ type: 'setViewMode', mode });
+  });
+}
+
+export function buildHelp(store: Store, overlay: HTMLElement, list: HTMLElement, closeBtn: HTMLElement, openBtn: HTMLElement): void {
+  for (const s of SHORTCUTS) {
+    const dt = document.createElement('dt');
+    s.keys.forEach((k, i) => {
+      if (i > 0) dt.append(k === 'drag' ? ' + ' : ' or ');
+      const kbd = document.createElement('kbd');
+      kbd.textContent = k;
+      dt.append(kbd);
+    });
+    const dd = document.createElement('dd');
+    dd.textContent = s.label;
+    list.append(dt, dd);
+  }
+  openBtn.addEventListener('click', () => store.dispatch({ type: 'help', open: true }));
+  closeBtn.addEventListener('click', () => store.dispatch({ type: 'help', open: false }));
+  overlay.addEventListener('click', (e) => { if (e.target === overlay) store.dispatch({ type: 'help', open: false }); });
+  store.subscribe((s, prev) => {
+    if (s.helpOpen === prev.helpOpen) return;
+    overlay.hidden = !s.helpOpen;
+    if (s.helpOpen) closeBtn.focus(); else openBtn.focus();
+  });
+}

@@ -1,0 +1,89 @@
+/**
+ * Keeps the TerrainView in step with the store: the view is only ever told what the state says. Deformation updates
+ * are coalesced to one per animation frame (a drag dispatches many moves) and counted as pending work.
+ */
+import type { HandleGlyph, TerrainView } from '../render/contract';
+import { toControlPoint } from '../core/handle';
+import { modelSpaceFor } from '../core/model-space';
+import type { AppState, Store } from './store';
+
+export function handleGlyphs(s: AppState): HandleGlyph[] {
+  if (!s.dem) return [];
+  const ms = modelSpaceFor(s.dem);
+  const selected = new Set(s.selection);
+  return s.handles.map((h) => {
+    const cp = toControlPoint(h, ms);
+    return { id: h.id, kind: h.kind, p: cp.p, q: cp.q, radius: cp.radius, strength: cp.strength, selected: selected.has(h.id) };
+  });
+}
+
+export interface ViewSync {
+  /** Resolves once the deformation shown matches the state. */
+  settled(): Promise<void>;
+}
+
+export function connectView(store: Store, view: TerrainView): ViewSync {
+  let scheduled = false;
+  let running = false;
+  let dirty = false;
+  let waiters: Array<() => void> = [];
+
+  const applyDeformation = async () => {
+    const s = store.getState();
+    if (!s.dem) return;
+    const ms = modelSpaceFor(s.dem);
+    const cps = s.handles.map((h) => toControlPoint(h, ms));
+    await view.setDeformation(cps, s.params);
+    const f = view.foldOver();
+    store.dispatch({ type: 'foldOver', value: cps.length > 0 ? f : null });
+  };
+
+  const loop = async () => {
+    running = true;
+    try {
+      do {
+        dirty = false;
+        await applyDeformation();
+      } while (dirty);
+    } catch (e) {
+      store.dispatch({ type: 'error', message: `The deformation could not be shown: ${(e as Error).message}` });
+    } finally {
+      running = false;
+      scheduled = false;
+      store.dispatch({ type: 'workEnded' });
+      const w = waiters; waiters = [];
+      for (const f of w) f();
+    }
+  };
+
+  const scheduleDeformation = () => {
+    if (scheduled) { if (running) dirty = true; return; }
+    scheduled = true;
+    store.dispatch({ type: 'workStarted' });
+    requestAnimationFrame(() => void loop());
+  };
+
+  store.subscribe((s, prev) => {
+    if (s.dem !== prev.dem && s.dem) {
+      view.setTerrain(s.dem);
+      scheduleDeformation();
+    }
+    if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();
+    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem) view.setHandles(handleGlyphs(s));
+    if (s.exaggeration !== prev.exaggeration) view.setExaggeration(s.exaggeration);
+    if (s.fov !== prev.fov) view.setFov(s.fov);
+    if (s.viewMode !== prev.viewMode) view.setViewMode(s.viewMode);
+    if (s.overlays !== prev.overlays) view.setOverlays(s.overlays);
+    if (s.drape !== prev.drape) view.setTexture(s.drape ? s.drape.image : null);
+  });
+
+  const s0 = store.getState();
+  view.setExaggeration(s0.exaggeration);
+  view.setFov(s0.fov);
+  view.setViewMode(s0.viewMode);
+  view.setOverlays(s0.overlays);
+
+  return {
+    settled: () => (scheduled ? new Promise<void>((r) => waiters.push(r)) : Promise.resolve()),
+  };
+}
