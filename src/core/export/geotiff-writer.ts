@@ -26,7 +26,7 @@ export interface GeoTiffOptions {
   unit?: string;
   /** 'deflate' (zlib + floating-point predictor) or 'none'; default 'deflate'. */
   compression?: 'none' | 'deflate';
-  /** Deflate level 1…9; default 6. */
+  /** Deflate level 1…9; default 1: on SRTM-like data level 6 saves about 4 % of the size at four times the time. */
   level?: number;
 }
 
@@ -82,7 +82,7 @@ export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
     const scratch = new Float32Array(rowsPerStrip * width);
     const bytes = new Uint8Array(scratch.buffer);
     const shuffled = new Uint8Array(bytes.length);
-    const level = clampLevel(opts.level ?? 6);
+    const level = clampLevel(opts.level ?? 1);
     for (const band of bands) {
       for (let s = 0; s < stripsPerBand; s++) {
         const r0 = s * rowsPerStrip, rows = Math.min(rowsPerStrip, height - r0);

@@ -76,11 +76,14 @@ export function exportGlb(input: GlbInput): Uint8Array {
   const pos = new Float32Array(3 * n);
   const valid = new Uint8Array(n);
   const z0 = dem.elevations;
+  const [a0, a1, a2, a3, a4, a5] = a;
+  const { dx, dy, dz } = d;
   for (let row = 0, i = 0; row < h; row++) {
+    const xr = a0 + row * a2, yr = a3 + row * a5;
     for (let col = 0; col < w; col++, i++) {
-      const x = a[0] + col * a[1] + row * a[2] + d.dx[i];
-      const y = a[3] + col * a[4] + row * a[5] + d.dy[i];
-      const z = z0[i] + d.dz[i];
+      const x = xr + col * a1 + dx[i];
+      const y = yr + col * a4 + dy[i];
+      const z = z0[i] + dz[i];
       if (!(Number.isFinite(x) && Number.isFinite(y) && Number.isFinite(z))) continue;
       valid[i] = 1;
       pos[3 * i] = x;
@@ -127,34 +130,43 @@ export function exportGlb(input: GlbInput): Uint8Array {
 }
 
 /** Area-weighted face normals accumulated per vertex (the cross product's length is twice the area), normalised;
- *  a vertex without any face gets straight up. */
+ *  a vertex without any face gets straight up. Both triangles of a cell are done together so each corner is read
+ *  once per cell and the shared diagonal gets one sum. */
 function vertexNormals(pos: Float32Array, valid: Uint8Array, w: number, h: number, flip: boolean): Float32Array {
   const acc = new Float32Array(pos.length);
-  const face = (p: number, q: number, s: number): void => {
-    const ax = pos[3 * p], ay = pos[3 * p + 1], az = pos[3 * p + 2];
-    const ux = pos[3 * q] - ax, uy = pos[3 * q + 1] - ay, uz = pos[3 * q + 2] - az;
-    const vx = pos[3 * s] - ax, vy = pos[3 * s + 1] - ay, vz = pos[3 * s + 2] - az;
-    const nx = uy * vz - uz * vy, ny = uz * vx - ux * vz, nz = ux * vy - uy * vx;
-    acc[3 * p] += nx; acc[3 * p + 1] += ny; acc[3 * p + 2] += nz;
-    acc[3 * q] += nx; acc[3 * q + 1] += ny; acc[3 * q + 2] += nz;
-    acc[3 * s] += nx; acc[3 * s + 1] += ny; acc[3 * s + 2] += nz;
-  };
+  const s = flip ? -1 : 1;
   for (let row = 0; row + 1 < h; row++) {
     for (let col = 0; col + 1 < w; col++) {
       const i00 = row * w + col, i10 = i00 + 1, i01 = i00 + w, i11 = i01 + 1;
-      if (valid[i00] & valid[i01] & valid[i10]) {
-        if (flip) face(i00, i10, i01); else face(i00, i01, i10);
+      const t1 = valid[i00] & valid[i01] & valid[i10], t2 = valid[i10] & valid[i01] & valid[i11];
+      if ((t1 | t2) === 0) continue;
+      const p00 = 3 * i00, p10 = 3 * i10, p01 = 3 * i01, p11 = 3 * i11;
+      // The diagonal d = p10 − p01 is an edge of both triangles.
+      const dx = pos[p10] - pos[p01], dy = pos[p10 + 1] - pos[p01 + 1], dz = pos[p10 + 2] - pos[p01 + 2];
+      let ax = 0, ay = 0, az = 0, bx = 0, by = 0, bz = 0;
+      if (t1) {
+        // (p01 − p00) × (p10 − p00) = (p01 − p00) × (d + p01 − p00) = (p01 − p00) × d
+        const ux = pos[p01] - pos[p00], uy = pos[p01 + 1] - pos[p00 + 1], uz = pos[p01 + 2] - pos[p00 + 2];
+        ax = s * (uy * dz - uz * dy); ay = s * (uz * dx - ux * dz); az = s * (ux * dy - uy * dx);
+        acc[p00] += ax; acc[p00 + 1] += ay; acc[p00 + 2] += az;
       }
-      if (valid[i10] & valid[i01] & valid[i11]) {
-        if (flip) face(i10, i11, i01); else face(i10, i01, i11);
+      if (t2) {
+        // (p01 − p10) × (p11 − p10) = −d × (p11 − p10)
+        const vx = pos[p11] - pos[p10], vy = pos[p11 + 1] - pos[p10 + 1], vz = pos[p11 + 2] - pos[p10 + 2];
+        bx = -s * (dy * vz - dz * vy); by = -s * (dz * vx - dx * vz); bz = -s * (dx * vy - dy * vx);
+        acc[p11] += bx; acc[p11 + 1] += by; acc[p11 + 2] += bz;
       }
+      const sx = ax + bx, sy = ay + by, sz = az + bz;
+      acc[p10] += sx; acc[p10 + 1] += sy; acc[p10 + 2] += sz;
+      acc[p01] += sx; acc[p01 + 1] += sy; acc[p01 + 2] += sz;
     }
   }
   for (let i = 0; i < acc.length; i += 3) {
     const x = acc[i], y = acc[i + 1], z = acc[i + 2];
     const len = Math.sqrt(x * x + y * y + z * z);
-    if (len > 0 && Number.isFinite(len)) {
-      acc[i] = x / len; acc[i + 1] = y / len; acc[i + 2] = z / len;
+    if (len > 0 && len < Infinity) {
+      const k = 1 / len;
+      acc[i] = x * k; acc[i + 1] = y * k; acc[i + 2] = z * k;
     } else {
       acc[i] = 0; acc[i + 1] = 1; acc[i + 2] = 0;
     }
@@ -216,16 +228,21 @@ function writeBlock(b: Block, pos: Float32Array, nrm: Float32Array, valid: Uint8
   const bw = b.c1 - b.c0 + 1, bh = b.r1 - b.r0 + 1;
   const su = 1 / (w - 1), sv = 1 / (h - 1);
   const remap = b.remap;
-  for (let r = 0, l = 0; r < bh; r++) {
+  // Used vertices of a block row that are adjacent in the grid are adjacent in the compacted arrays too (indices are
+  // assigned row-major), so positions and normals are copied run by run.
+  for (let r = 0; r < bh; r++) {
     const row = b.r0 + r;
-    for (let c = 0; c < bw; c++, l++) {
-      const k = remap[l] - 1;
-      if (k < 0) continue;
-      const col = b.c0 + c;
-      const g = 3 * (row * w + col);
-      P[3 * k] = pos[g]; P[3 * k + 1] = pos[g + 1]; P[3 * k + 2] = pos[g + 2];
-      N[3 * k] = nrm[g]; N[3 * k + 1] = nrm[g + 1]; N[3 * k + 2] = nrm[g + 2];
-      T[2 * k] = col * su; T[2 * k + 1] = row * sv;
+    for (let c = 0; c < bw;) {
+      const l = r * bw + c;
+      if (remap[l] === 0) { c++; continue; }
+      let e = c + 1;
+      while (e < bw && remap[r * bw + e] !== 0) e++;
+      const k0 = remap[l] - 1, g0 = row * w + b.c0 + c, g1 = row * w + b.c0 + e;
+      P.set(pos.subarray(3 * g0, 3 * g1), 3 * k0);
+      N.set(nrm.subarray(3 * g0, 3 * g1), 3 * k0);
+      const v = row * sv;
+      for (let col = b.c0 + c, k = 2 * k0; col < b.c0 + e; col++, k += 2) { T[k] = col * su; T[k + 1] = v; }
+      c = e;
     }
   }
   const I = index16
