@@ -1,0 +1,118 @@
+/** `berann export <dem> --project <file.json> --out <file> …`. */
+import { basename, extname } from 'node:path';
+import { availableParallelism } from 'node:os';
+import { parseProject } from '../core/project';
+import { demHashWarning, deformForProject, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation } from '../core/pipeline';
+import { intOption, parseArgs, UsageError } from './args';
+import { AtomicOutput, CliError, readInput, readText, sha256Hex } from './files';
+import { EXPORT_HELP } from './help';
+import { createProgress, type Progress } from './progress';
+import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
+import { cliDeform, cliStages } from './backends';
+import { version } from './version';
+import { MAX_TILE_VERTICES } from '../core/export/glb';
+
+const SPEC = {
+  project: { value: true }, out: { value: true }, format: { value: true }, level: { value: true },
+  texture: { value: true }, 'fill-voids': { value: false }, 'tile-vertices': { value: true },
+  quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
+} as const;
+
+/** The format an output name implies when --format is not given. */
+export function defaultFormat(out: string): ExportFormat {
+  const ext = extname(out).toLowerCase();
+  return ext === '.tif' || ext === '.tiff' ? 'dem' : 'glb';
+}
+
+/** PNG or JPEG, by magic bytes (the extension may lie). */
+export function textureMime(path: string, b: Uint8Array): 'image/png' | 'image/jpeg' {
+  if (b.length >= 8 && b[0] === 0x89 && b[1] === 0x50 && b[2] === 0x4e && b[3] === 0x47 && b[4] === 0x0d && b[5] === 0x0a && b[6] === 0x1a && b[7] === 0x0a) return 'image/png';
+  if (b.length >= 3 && b[0] === 0xff && b[1] === 0xd8 && b[2] === 0xff) return 'image/jpeg';
+  throw new CliError(`${path}: not a PNG or JPEG image (a texture must be one of these)`);
+}
+
+const count = (n: number) => n.toLocaleString('en-US');
+
+/** Lets a pending SIGINT/SIGTERM run its handler: signal handlers are macrotasks, and the stages between awaits are
+ *  long synchronous stretches, so without this an interrupt would only be seen after the output was written. */
+const checkpoint = () => new Promise<void>((resolve) => setImmediate(resolve));
+
+function warn(text: string): void {
+  process.stderr.write(`berann: warning: ${text}\n`);
+}
+
+export async function exportCommand(argv: readonly string[]): Promise<number> {
+  const a = parseArgs(argv, SPEC, 'export');
+  if (a.flags.has('help')) { process.stdout.write(EXPORT_HELP); return 0; }
+  if (a.positionals.length !== 1) throw new UsageError(`export: expected one DEM file, got ${a.positionals.length} (usage: berann export <dem> --project <file.json> --out <file>)`);
+  const projectPath = a.values.get('project');
+  const out = a.values.get('out');
+  if (!projectPath) throw new UsageError('export: --project <file.json> is required');
+  if (!out) throw new UsageError('export: --out <file> is required');
+  const f = a.values.get('format');
+  if (f !== undefined && !(EXPORT_FORMATS as readonly string[]).includes(f)) throw new UsageError(`export: --format must be glb, displacement or dem, not "${f.slice(0, 40)}"`);
+  const format = (f as ExportFormat | undefined) ?? defaultFormat(out);
+  const level = intOption('export', 'level', a.values.get('level'), 0, 30) ?? 0;
+  const tileVertices = intOption('export', 'tile-vertices', a.values.get('tile-vertices'), 4, MAX_TILE_VERTICES);
+  const texturePath = a.values.get('texture');
+  if (format !== 'glb' && (texturePath !== undefined || tileVertices !== undefined)) {
+    throw new UsageError(`export: --texture and --tile-vertices apply to --format glb only`);
+  }
+  const demPath = a.positionals[0];
+  const tile = tileOption('export', a.values.get('tile'));
+  const encoding = encodingOption('export', a.values.get('encoding'));
+  const progress: Progress = createProgress(a.flags.has('quiet'));
+
+  // Everything cheap is checked before the DEM is read, so mistakes fail fast.
+  const project = parseProject(readText(projectPath), basename(projectPath));
+  const texture = texturePath !== undefined ? (() => {
+    const bytes = readInput(texturePath);
+    return { bytes, mimeType: textureMime(texturePath, bytes) };
+  })() : undefined;
+  const output = new AtomicOutput(out);
+  try {
+    const { dem, bytes } = await loadDem(demPath, { tile, encoding }, progress);
+    await checkpoint();
+    const mismatch = demHashWarning(project, sha256Hex(bytes), basename(demPath));
+    if (mismatch) { progress.done(); warn(mismatch); }
+
+    const opts = { level, fillVoids: a.flags.has('fill-voids'), stages: cliStages };
+    const prepared = prepareDeformation(dem, project, opts);
+    progress.done();
+    for (const w of prepared.warnings) warn(w);
+    const points = prepared.dem.width * prepared.dem.height;
+    const threads = availableParallelism();
+    progress.stage(
+      `deforming ${count(points)} points × ${count(prepared.controlPoints.length)} handle${prepared.controlPoints.length === 1 ? '' : 's'}` +
+        `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}…`,
+    );
+    const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
+
+    await checkpoint();
+    progress.stage(`writing ${basename(out)} (${format})…`);
+    const result = exportBytes(format, {
+      dem: deformed.dem,
+      displacement: deformed.displacement,
+      modelSpace: deformed.modelSpace,
+      ...(texture ? { texture } : {}),
+      ...(tileVertices !== undefined ? { tileVertices } : {}),
+      extras: {
+        generator: `berann ${version}`,
+        project: project.name ?? basename(projectPath),
+        dem: project.dem.name,
+        level,
+        handles: project.handles.length,
+      },
+      onProgress: (x) => progress.fraction(x),
+    });
+    await checkpoint();
+    output.commit(result);
+    progress.done();
+    if (!a.flags.has('quiet')) process.stderr.write(`wrote ${out} (${count(result.byteLength)} bytes)\n`);
+    return 0;
+  } catch (e) {
+    output.discard();
+    progress.done();
+    throw e;
+  }
+}

@@ -1,0 +1,48 @@
+/** The text of `berann --help` and `berann <command> --help`. docs/cli.md says the same at more length. */
+
+export const MAIN_HELP = `berann — interactive local terrain deformation, on the command line
+
+usage:
+  berann info <dem> [--json]
+  berann export <dem> --project <file.json> --out <file> [options]
+  berann <command> --help
+  berann --version
+
+commands:
+  info     describe a DEM: size, data type, CRS, extent, elevation range, voids
+  export   deform a DEM with a project's handles and write a GLB, a displacement GeoTIFF or a deformed DEM
+
+DEMs: GeoTIFF (.tif), SRTM (.hgt), ESRI ASCII grid (.asc, with a .prj beside it), Terrarium / Terrain-RGB tiles (.png).
+Exit status: 0 done, 1 the work failed (bad file, …), 2 bad command line.
+Set BERANN_DEBUG=1 to see stack traces, BERANN_REPORT_RSS=1 to print the peak memory at exit.
+`;
+
+export const INFO_HELP = `usage: berann info <dem> [--json]
+
+Describes a DEM: size, data type, CRS, extent, elevation range of the valid cells and the number of void cells.
+
+options:
+  --json               print one JSON object on stdout instead of text
+  --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
+  --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name, e.g. …_10_906_404.png)
+  -h, --help           this help
+`;
+
+export const EXPORT_HELP = `usage: berann export <dem> --project <file.json> --out <file> [options]
+
+Deforms the DEM with the project's handles (docs/project-format.md) and writes the result.
+
+options:
+  --project <file>     the project file (required)
+  --out <file>         the output file (required); written only when complete
+  --format <f>         glb (textured mesh), displacement (GeoTIFF dx, dy, dz) or dem (deformed DEM GeoTIFF);
+                       default: dem for a .tif/.tiff output, glb otherwise
+  --level <n>          pyramid level to export: 0 full resolution (default), each level halves it
+  --fill-voids         fill void (nodata) cells before deforming
+  --texture <image>    GLB: drape a PNG or JPEG image over the terrain
+  --tile-vertices <n>  GLB: at most n vertices per mesh primitive (e.g. 65535 for 16-bit indices)
+  --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
+  --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
+  --quiet              no progress on stderr
+  -h, --help           this help
+`;

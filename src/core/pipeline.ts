@@ -1,0 +1,125 @@
+/**
+ * From a DEM and a project to export bytes. The CLI and the browser's export worker both call these functions, so the
+ * same project gives byte-identical output in both; only the deformation routine (parallel in Node) is injected.
+ * Pure core: no Node APIs, no DOM.
+ */
+import type { Dem } from './dem';
+import { DemError } from './dem';
+import { modelSpaceFor, type ModelSpace } from './model-space';
+import { toControlPoints, type ControlPoint } from './handle';
+import { gridPointsFor } from './deformation/grid';
+import { deformGridReference, type Displacement, type GridPoints } from './deformation/reference';
+import type { DeformationParams } from './deformation/params';
+import { handlesOf, paramsOf, type Project } from './project';
+import { fillVoids } from './voids';
+import { exportGlb, type GlbInput } from './export/glb';
+import { exportDisplacementTiff } from './export/displacement-tiff';
+import { exportDeformedDem } from './export/deformed-dem';
+
+/** A deformation routine: deformGrid, deformGridReference or a parallel one (which returns a promise). */
+export type DeformFn = (grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) => Displacement | Promise<Displacement>;
+
+/** How a pyramid level is made; the app passes its cached pyramid, so the level is not computed twice. */
+export interface PipelineStages {
+  pyramidLevel?: (dem: Dem, level: number) => Dem;
+  levelCount?: (dem: Dem) => number;
+}
+
+export interface PrepareOptions {
+  /** Pyramid level: 0 is the full-resolution DEM, each level halves it. */
+  level?: number;
+  /** Fill nodata cells (on a copy) before deforming. */
+  fillVoids?: boolean;
+}
+
+export interface PreparedDeformation {
+  /** The DEM at the requested level, voids filled if asked (a copy: the input DEM is never changed). */
+  dem: Dem;
+  modelSpace: ModelSpace;
+  controlPoints: ControlPoint[];
+  params: DeformationParams;
+  grid: GridPoints;
+  /** Void cells filled (0 unless fillVoids). */
+  filledVoids: number;
+  /** Things the user should know (handles outside the DEM, …); one sentence each. */
+  warnings: string[];
+}
+
+export interface DeformedProject extends PreparedDeformation {
+  displacement: Displacement;
+}
+
+/** Everything up to the deformation itself: the level, voids, model space and control points. */
+export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOptions & { stages?: PipelineStages } = {}): PreparedDeformation {
+  const level = opts.level ?? 0;
+  const stages = opts.stages ?? {};
+  let d = dem;
+  if (level !== 0) {
+    if (!Number.isInteger(level) || level < 0) throw new DemError(`Pyramid level ${level} is not a whole number ≥ 0.`);
+    if (!stages.pyramidLevel) throw new DemError('Pyramid levels are not available in this build.');
+    const count = stages.levelCount ? stages.levelCount(dem) : Infinity;
+    if (level >= count) throw new DemError(`${dem.name} has pyramid levels 0 to ${count - 1}; level ${level} does not exist.`);
+    d = stages.pyramidLevel(dem, level);
+  }
+  let filledVoids = 0;
+  if (opts.fillVoids) {
+    d = { ...d, elevations: d.elevations.slice(), notices: [...d.notices] };
+    filledVoids = fillVoids(d);
+  }
+  const modelSpace = modelSpaceFor(d);
+  const handles = handlesOf(project);
+  const controlPoints = toControlPoints(handles, modelSpace);
+  const warnings = handlesOutside(d, handles.map((h) => [h.id, h.from[0], h.from[1]] as const));
+  return { dem: d, modelSpace, controlPoints, params: paramsOf(project), grid: gridPointsFor(d, modelSpace), filledVoids, warnings };
+}
+
+/** The DEM at the project's level with the project's deformation applied. */
+export async function deformForProject(
+  dem: Dem,
+  project: Project,
+  opts: PrepareOptions & { stages?: PipelineStages; deform?: DeformFn } = {},
+): Promise<DeformedProject> {
+  const prepared = prepareDeformation(dem, project, opts);
+  const deform = opts.deform ?? deformGridReference;
+  const displacement = await deform(prepared.grid, prepared.controlPoints, prepared.params);
+  return { ...prepared, displacement };
+}
+
+/** Handles whose position lies outside the DEM's extent: they still deform the terrain, but are likely a mistake
+ *  (a project for another DEM, or longitude and latitude swapped). */
+function handlesOutside(dem: Dem, pts: readonly (readonly [string, number, number])[]): string[] {
+  const t = dem.georef.transform;
+  const det = t[1] * t[5] - t[2] * t[4];
+  const outside: string[] = [];
+  for (const [id, X, Y] of pts) {
+    const dx = X - t[0], dy = Y - t[3];
+    const col = (t[5] * dx - t[2] * dy) / det, row = (-t[4] * dx + t[1] * dy) / det;
+    if (!(col >= 0 && col <= dem.width && row >= 0 && row <= dem.height)) outside.push(id);
+  }
+  if (outside.length === 0) return [];
+  const list = outside.slice(0, 5).map((s) => `"${s}"`).join(', ') + (outside.length > 5 ? `, … (${outside.length} in all)` : '');
+  return [`${dem.name}: handle${outside.length > 1 ? 's' : ''} ${list} lie${outside.length > 1 ? '' : 's'} outside the DEM's extent; is this the project's DEM?`];
+}
+
+/** The warning for a DEM whose SHA-256 differs from the project's, or null when they match. */
+export function demHashWarning(project: Project, actualSha256: string, fileName: string): string | null {
+  if (actualSha256.toLowerCase() === project.dem.sha256) return null;
+  return `${fileName} does not match the project's DEM (${project.dem.name}, sha256 ${project.dem.sha256.slice(0, 12)}…, this file ${actualSha256.slice(0, 12)}…); handles may be misplaced.`;
+}
+
+export type ExportFormat = 'glb' | 'displacement' | 'dem';
+export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'displacement', 'dem'];
+
+/** What every format is made from; texture, tileVertices and extras apply to GLB only (src/core/export/glb.ts). */
+export type ExportInput = GlbInput;
+
+export function exportBytes(format: ExportFormat, input: ExportInput): Uint8Array {
+  switch (format) {
+    case 'glb':
+      return exportGlb(input);
+    case 'displacement':
+      return exportDisplacementTiff(input.dem, input.displacement);
+    case 'dem':
+      return exportDeformedDem(input.dem, input.displacement, input.modelSpace);
+  }
+}

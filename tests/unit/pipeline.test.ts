@@ -1,0 +1,118 @@
+import { describe, expect, it } from 'vitest';
+import { DemError, type Dem } from '../../src/core/dem';
+import { demHashWarning, deformForProject, exportBytes, prepareDeformation } from '../../src/core/pipeline';
+import { newProject, parseProject, type Project } from '../../src/core/project';
+import type { GridPoints } from '../../src/core/deformation/reference';
+import { modelSpaceFor } from '../../src/core/model-space';
+
+const W = 24, H = 18;
+const T: [number, number, number, number, number, number] = [138.0, 0.001, 0, 35.5, 0, -0.001];
+
+function terrain(voids: number[] = []): Dem {
+  const z = new Float32Array(W * H);
+  for (let r = 0; r < H; r++) for (let c = 0; c < W; c++) z[r * W + c] = 1000 + 10 * c + 5 * r;
+  for (const i of voids) z[i] = NaN;
+  return {
+    name: 'synthetic.tif', width: W, height: H, elevations: z, nodata: -32768, dtype: 'int16', notices: [],
+    georef: { transform: T, epsg: 4326, wkt: null, geographic: true, unit: 'degree', rasterType: 'PixelIsArea' },
+  };
+}
+
+/** CRS coordinates of the centre of cell (col, row): where that grid vertex sits. */
+const cell = (col: number, row: number): [number, number] => [T[0] + (col + 0.5) * T[1], T[3] + (row + 0.5) * T[5]];
+const zAt = (col: number, row: number) => 1000 + 10 * col + 5 * row;
+
+function project(handles: unknown[], extra: Record<string, unknown> = {}): Project {
+  return parseProject({ ...newProject({ name: 'synthetic.tif', sha256: 'c'.repeat(64), source: 'file' }), handles, ...extra });
+}
+
+describe('deformForProject', () => {
+  const [px, py] = cell(5, 6);
+  const [qx, qy] = cell(7, 6);
+  const [vx, vy] = cell(18, 12);
+  const p = project([
+    { id: 'move', kind: 'point', from: [px, py, zAt(5, 6)], to: [qx, qy, zAt(5, 6) + 300] },
+    { id: 'sink', kind: 'vertical', from: [vx, vy, zAt(18, 12)], to: [vx + 1, vy, zAt(18, 12) - 200] },
+  ]);
+
+  it('moves the vertex under a point handle exactly to its target, in model metres', async () => {
+    const dem = terrain();
+    const r = await deformForProject(dem, p);
+    const ms = modelSpaceFor(dem);
+    const i = 6 * W + 5;
+    expect(r.displacement.dx[i]).toBeCloseTo((qx - px) * ms.scale[0], 2);
+    expect(r.displacement.dy[i]).toBeCloseTo(0, 3);
+    expect(r.displacement.dz[i]).toBeCloseTo(300, 3);
+    // The vertical handle's vertex goes straight down, whatever its stored `to` says horizontally.
+    const k = 12 * W + 18;
+    expect(r.displacement.dz[k]).toBeCloseTo(-200, 3);
+    expect(r.controlPoints).toHaveLength(2);
+    expect(r.warnings).toEqual([]);
+    expect(r.dem).toBe(dem);
+  });
+
+  it('uses the deform function it is given, with the grid and control points', async () => {
+    const calls: [number, number, number][] = [];
+    const r = await deformForProject(terrain(), p, {
+      deform: async (g: GridPoints, cps) => {
+        calls.push([g.width, g.height, cps.length]);
+        const n = g.width * g.height;
+        return { width: g.width, height: g.height, dx: new Float32Array(n), dy: new Float32Array(n), dz: new Float32Array(n).fill(7) };
+      },
+    });
+    expect(calls).toEqual([[W, H, 2]]);
+    expect(r.displacement.dz[0]).toBe(7);
+  });
+
+  it('fills voids on a copy when asked, and only then', async () => {
+    const voids = [3, 4, 5 * W + 9, 5 * W + 10];
+    const dem = terrain(voids);
+    const plain = await deformForProject(dem, p);
+    expect(Number.isNaN(plain.displacement.dz[3])).toBe(true);
+    expect(plain.filledVoids).toBe(0);
+    const filled = await deformForProject(dem, p, { fillVoids: true });
+    expect(filled.filledVoids).toBe(voids.length);
+    expect(filled.dem.elevations.some((z) => Number.isNaN(z))).toBe(false);
+    expect(filled.displacement.dz.some((z) => Number.isNaN(z))).toBe(false);
+    // The caller's DEM is untouched.
+    expect(Number.isNaN(dem.elevations[3])).toBe(true);
+    expect(dem.notices).toEqual([]);
+    expect(filled.dem.notices.length).toBe(1);
+  });
+
+  it('warns about handles outside the DEM, naming them', () => {
+    const far = project([{ id: 'lost', kind: 'point', from: [35.3, 138.7, 1000], to: [35.3, 138.7, 1100] }]);
+    const r = prepareDeformation(terrain(), far);
+    expect(r.warnings).toEqual([expect.stringMatching(/^synthetic\.tif: handle "lost" lies outside the DEM's extent/)]);
+  });
+
+  it('refuses a level the DEM does not have', () => {
+    expect(() => prepareDeformation(terrain(), p, { level: 40, stages: { pyramidLevel: (d) => d, levelCount: () => 3 } })).toThrow(DemError);
+    expect(() => prepareDeformation(terrain(), p, { level: 40, stages: { pyramidLevel: (d) => d, levelCount: () => 3 } })).toThrow(/levels 0 to 2; level 40/);
+  });
+});
+
+describe('demHashWarning', () => {
+  const p = project([]);
+  it('is null for the project\'s DEM, a sentence otherwise', () => {
+    expect(demHashWarning(p, 'c'.repeat(64), 'a.tif')).toBeNull();
+    expect(demHashWarning(p, 'C'.repeat(64), 'a.tif')).toBeNull();
+    expect(demHashWarning(p, 'd'.repeat(64), 'a.tif')).toMatch(/^a\.tif does not match the project's DEM \(synthetic\.tif, sha256 cccccccccccc…, this file dddddddddddd…\); handles may be misplaced\.$/);
+  });
+});
+
+describe('exportBytes', () => {
+  it('writes each format, deterministically', async () => {
+    const r = await deformForProject(terrain(), project([{ id: 'a', kind: 'point', from: [...cell(4, 4), zAt(4, 4)], to: [...cell(4, 4), zAt(4, 4) + 50] }]));
+    const input = { dem: r.dem, displacement: r.displacement, modelSpace: r.modelSpace };
+    const glb = exportBytes('glb', input);
+    expect(new TextDecoder().decode(glb.subarray(0, 4))).toBe('glTF');
+    for (const f of ['displacement', 'dem'] as const) {
+      const tif = exportBytes(f, input);
+      expect([...tif.subarray(0, 4)]).toEqual([0x49, 0x49, 42, 0]);
+      expect(exportBytes(f, input)).toEqual(tif);
+    }
+    expect(exportBytes('glb', input)).toEqual(glb);
+    expect(exportBytes('displacement', input)).not.toEqual(exportBytes('dem', input));
+  });
+});
