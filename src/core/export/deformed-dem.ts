@@ -40,7 +40,8 @@ export function resampleDeformedDem(dem: Dem, d: Displacement, ms: ModelSpace): 
   for (let row = 0, i = 0; row < h; row++) {
     for (let col = 0; col < w; col++, i++) {
       const dx = d.dx[i], dy = d.dy[i], z = z0[i] + d.dz[i];
-      if (z !== z || dx !== dx || dy !== dy || !Number.isFinite(z)) continue;
+      // A non-finite corner would give a triangle whose bounding box spans the whole grid.
+      if (!(Number.isFinite(z) && Number.isFinite(dx) && Number.isFinite(dy))) continue;
       valid[i] = 1;
       gc[i] = col + m00 * dx + m01 * dy;
       gr[i] = row + m10 * dx + m11 * dy;

@@ -67,6 +67,8 @@ export function exportGlb(input: GlbInput): Uint8Array {
     throw new DemError(`Tiles must have between 4 and ${MAX_TILE_VERTICES} vertices, not ${tileVertices}.`);
   }
 
+  if (input.texture) checkTexture(input.texture);
+
   const a = gridToModelTransform(dem, ms);
   // With x east and z = −north, a north-up grid (row down = south = +z) is counter-clockwise seen from +Y in the
   // order (i00, i01, i10); a grid whose transform has the other handedness needs the opposite order to face up.
@@ -359,6 +361,15 @@ function buildJson(input: GlbInput, blocks: Block[], index16: boolean, a: readon
     buffers: [{ byteLength: offset }],
   });
   return { doc, binLength: offset, views, imageOffset };
+}
+
+/** The validator (and every viewer) rejects an image whose bytes are not what its mimeType says. */
+function checkTexture(t: NonNullable<GlbInput['texture']>): void {
+  const b = t.bytes;
+  const png = b.length > 8 && b[0] === 0x89 && b[1] === 0x50 && b[2] === 0x4e && b[3] === 0x47;
+  const jpeg = b.length > 3 && b[0] === 0xff && b[1] === 0xd8 && b[2] === 0xff;
+  if (t.mimeType === 'image/png' && !png) throw new DemError(`The texture is not a PNG image${jpeg ? ' (it is a JPEG)' : ''}.`);
+  if (t.mimeType === 'image/jpeg' && !jpeg) throw new DemError(`The texture is not a JPEG image${png ? ' (it is a PNG)' : ''}.`);
 }
 
 function align4(x: number): number {

@@ -177,6 +177,14 @@ describe('deformed DEM', () => {
     expect(z[2 * 5 + 1]).toBeGreaterThan(100);
   });
 
+  it('ignores vertices with a non-finite displacement instead of scanning the whole grid for them', () => {
+    const d = zeroDisplacement(w, h);
+    d.dx[3 * w + 4] = Infinity;
+    const z = resampleDeformedDem(dem, d, ms);
+    expect(z[3 * w + 4]).toBeNaN(); // its triangles are gone, and nothing else lands on its centre
+    expect(z[0]).toBe(dem.elevations[0]);
+  });
+
   it('exports a single float32 band with the input georef and the nodata value, readable by geotiff.js', async () => {
     const d = zeroDisplacement(w, h);
     d.dx.fill(30);

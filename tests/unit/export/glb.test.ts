@@ -272,6 +272,12 @@ describe('exportGlb textures', () => {
     });
   }
 
+  it('refuses texture bytes that are not the declared image type', () => {
+    const d = zeroDisplacement(4, 3);
+    expect(() => exportGlb({ dem, displacement: d, modelSpace: ms, texture: { bytes: JPEG_1x1, mimeType: 'image/png' } })).toThrow(/not a PNG image \(it is a JPEG\)/);
+    expect(() => exportGlb({ dem, displacement: d, modelSpace: ms, texture: { bytes: new Uint8Array(0), mimeType: 'image/jpeg' } })).toThrow(DemError);
+  });
+
   it('without a texture writes a plain grey, non-metallic, rough, single-sided material', async () => {
     const g = parseGlb(exportGlb({ dem, displacement: zeroDisplacement(4, 3), modelSpace: ms }));
     expect(g.json.images).toBeUndefined();
