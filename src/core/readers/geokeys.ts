@@ -125,11 +125,15 @@ export function verticalScale(name: string, keys: GeoKeys | null, notices: strin
   return m;
 }
 
-export function looksLikeDegrees(t: GeoTransform, width: number, height: number): boolean {
+/** Whether the raster's extent lies within longitude/latitude bounds (with room for a half-cell overhang). */
+export function extentFitsDegrees(t: GeoTransform, width: number, height: number): boolean {
   const xs = [t[0], t[0] + width * t[1] + height * t[2]];
   const ys = [t[3], t[3] + width * t[4] + height * t[5]];
-  return (
-    Math.abs(t[1]) < 1.5 && Math.abs(t[5]) < 1.5 &&
-    xs.every((x) => x >= -181 && x <= 361) && ys.every((y) => y >= -91 && y <= 91)
-  );
+  const sx = Math.abs(t[1]) + Math.abs(t[2]), sy = Math.abs(t[4]) + Math.abs(t[5]);
+  return xs.every((x) => x >= -360 - sx && x <= 360 + sx) && ys.every((y) => y >= -90 - sy && y <= 90 + sy);
+}
+
+/** Whether undeclared coordinates are plausibly degrees: inside lon/lat bounds with cells under a degree and a half. */
+export function looksLikeDegrees(t: GeoTransform, width: number, height: number): boolean {
+  return Math.abs(t[1]) < 1.5 && Math.abs(t[5]) < 1.5 && extentFitsDegrees(t, width, height);
 }

@@ -8,7 +8,7 @@ import { type Dem, DemError, type GeoTransform, MAX_CELLS } from '../dem';
 import {
   asDemError, checkDimensions, decimatedSize, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
 } from './common';
-import { crsFromGeoKeys, type GeoKeys, looksLikeDegrees, rawTransform, toCornerTransform, verticalScale } from './geokeys';
+import { crsFromGeoKeys, extentFitsDegrees, type GeoKeys, rawTransform, toCornerTransform, verticalScale } from './geokeys';
 import { countTiffImages } from './tiff-structure';
 
 export interface GeoTiffReadOptions {
@@ -105,7 +105,7 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
   const crs = keys || tags.tiepoint || tags.transformation
     ? crsFromGeoKeys(name, keys, transform, W, H, notices)
     : { epsg: null, geographic: false, unit: 'unknown' as const };
-  if (crs.geographic && !looksLikeDegrees(transform, W, H)) {
+  if (crs.geographic && !extentFitsDegrees(transform, W, H)) {
     throw new DemError(`${name} declares a geographic CRS but its coordinates are not longitudes and latitudes.`);
   }
   const zScale = verticalScale(name, keys, notices);
@@ -211,6 +211,13 @@ async function checkImage(name: string, image: GeoTIFFImage, fileLength: number 
   if (!Number.isInteger(bw) || !Number.isInteger(bh) || bw < 1 || bh < 1) {
     throw new DemError(`${name} is corrupt: it declares ${tiled ? `tiles of ${bw} × ${bh}` : `${bh} rows per strip`}.`);
   }
+  const bytesPerSample = bps / 8;
+  if (fileLength !== null && compression === 1 && width * height * bytesPerSample * (planar === 2 ? 1 : spp) > fileLength) {
+    throw new DemError(
+      `${name} declares ${fmtCount(width)} × ${fmtCount(height)} uncompressed cells (${fmtCount(width * height * bytesPerSample * spp)} bytes) ` +
+        `but the file has only ${fmtCount(fileLength)} bytes: it is truncated or its header is corrupt.`,
+    );
+  }
   const blocks = Math.ceil(width / bw) * Math.ceil(height / Math.min(bh, height)) * (planar === 2 ? spp : 1);
   const offsets = (await fd.loadValue(tiled ? 'TileOffsets' : 'StripOffsets')) as ArrayLike<number> | number | undefined;
   const counts = (await fd.loadValue(tiled ? 'TileByteCounts' : 'StripByteCounts')) as ArrayLike<number> | number | undefined;
@@ -219,14 +226,7 @@ async function checkImage(name: string, image: GeoTIFFImage, fileLength: number 
   if (!offs || !cnts || offs.length < blocks || cnts.length < blocks) {
     throw new DemError(`${name} is corrupt: it lists ${offs?.length ?? 0} data blocks where its size needs ${fmtCount(blocks)}.`);
   }
-  const bytesPerSample = bps / 8;
   if (fileLength !== null) {
-    if (compression === 1 && width * height * bytesPerSample * (planar === 2 ? 1 : spp) > fileLength) {
-      throw new DemError(
-        `${name} declares ${fmtCount(width)} × ${fmtCount(height)} uncompressed cells (${fmtCount(width * height * bytesPerSample * spp)} bytes) ` +
-          `but the file has only ${fmtCount(fileLength)} bytes: it is truncated or its header is corrupt.`,
-      );
-    }
     for (let i = 0; i < blocks; i++) {
       const o = Number(offs[i]), c = Number(cnts[i]);
       if (c > 0 && o + c > fileLength) {
