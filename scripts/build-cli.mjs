@@ -1,14 +1,17 @@
 // Bundles the CLI and its worker entry points with esbuild into dist/cli/.
 import { build } from 'esbuild';
 import { join } from 'node:path';
-import { existsSync } from 'node:fs';
+import { existsSync, mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { root } from './ensure.mjs';
 
 const entryPoints = { berann: join(root, 'src/cli/main.ts') };
 const worker = join(root, 'src/core/deformation/worker-node.ts');
 if (existsSync(worker)) entryPoints['deform-worker'] = worker;
 
-await build({
+// Outputs are written to a temporary name and renamed, so a CLI started while another process rebuilds (bin/berann.js
+// rebuilds when src/ changed) never imports a half-written bundle.
+const result = await build({
+  write: false,
   entryPoints,
   outdir: join(root, 'dist/cli'),
   outExtension: { '.js': '.mjs' },
@@ -22,3 +25,9 @@ await build({
   // geotiff's optional decoders pull in Node-incompatible web workers; they are not used in Node.
   banner: { js: "import { createRequire as __cr } from 'node:module'; const require = __cr(import.meta.url);" },
 });
+for (const f of result.outputFiles) {
+  mkdirSync(join(f.path, '..'), { recursive: true });
+  const tmp = `${f.path}.tmp-${process.pid}`;
+  writeFileSync(tmp, f.contents);
+  renameSync(tmp, f.path);
+}
