@@ -1,4 +1,7 @@
 import { describe, it, expect } from 'vitest';
+// helpers first: it prepares geotiff.js for Vitest's worker threads before the readers load it.
+import { readGeoTiff, readTiffDem, syntheticDem, zeroDisplacement, UTM30 } from './helpers';
+import { readDem } from '../../../src/core/readers/index';
 import { writeGeoTiff } from '../../../src/core/export/geotiff-writer';
 import { exportDisplacementTiff } from '../../../src/core/export/displacement-tiff';
 import { exportDeformedDem, resampleDeformedDem } from '../../../src/core/export/deformed-dem';
@@ -8,7 +11,6 @@ import { deformGridReference } from '../../../src/core/deformation/reference';
 import { gridPointsFor } from '../../../src/core/deformation/grid';
 import { DEFAULT_PARAMS } from '../../../src/core/deformation/params';
 import type { Georef } from '../../../src/core/dem';
-import { readGeoTiff, readTiffDem, syntheticDem, zeroDisplacement, UTM30 } from './helpers';
 
 async function readBack(bytes: Uint8Array) {
   const tiff = await readGeoTiff(bytes);
@@ -217,5 +219,22 @@ describe('deformed DEM', () => {
     const [x0, , , y1] = img.getBoundingBox();
     expect(x0).toBeCloseTo(real.georef.transform[0], 10);
     expect(y1).toBeCloseTo(real.georef.transform[3], 10);
+  });
+
+  it('round-trips through the project\'s own DEM reader: same grid, georef, values and voids', async () => {
+    const real = await readTiffDem('test/eudem_subset_N2000000E4000000_epsg3035.tif');
+    const rms = modelSpaceFor(real);
+    const d = zeroDisplacement(42, 42);
+    for (let i = 0; i < d.dz.length; i++) d.dz[i] = 100;
+    for (const compression of ['deflate', 'none'] as const) {
+      const back = await readDem(exportDeformedDem(real, d, rms, { compression }), { name: 'deformed.tif' });
+      expect([back.width, back.height]).toEqual([42, 42]);
+      expect(back.georef.epsg).toBe(3035);
+      expect(back.georef.transform).toEqual(real.georef.transform);
+      for (let i = 0; i < 42 * 42; i++) {
+        if (real.elevations[i] !== real.elevations[i]) expect(back.elevations[i]).toBeNaN();
+        else expect(back.elevations[i]).toBe(Math.fround(real.elevations[i] + 100));
+      }
+    }
   });
 });

@@ -8,10 +8,12 @@ import type { Displacement } from '../../../src/core/deformation/reference';
 
 /** geotiff.js pulls in the web-worker package, which, loaded inside a worker thread without workerData (as Vitest's
  *  'threads' pool runs test files), takes itself for a web worker and throws. Giving it an empty workerData makes it
- *  behave as on the main thread; with the 'forks' pool this is a no-op. */
+ *  behave as on the main thread; with the 'forks' pool this is a no-op. Done when this module is evaluated, so a test
+ *  file that imports this module before anything that imports geotiff (the project's readers) is covered too. */
+const t = threads as { isMainThread: boolean; workerData: unknown };
+if (!t.isMainThread && (t.workerData === undefined || t.workerData === null)) t.workerData = {};
+
 async function geotiff(): Promise<typeof import('geotiff')> {
-  const t = threads as { isMainThread: boolean; workerData: unknown };
-  if (!t.isMainThread && (t.workerData === undefined || t.workerData === null)) t.workerData = {};
   return import('geotiff');
 }
 
