@@ -1,5 +1,5 @@
 /** Progress on stderr, so stdout stays clean for --json and pipes. On a terminal a stage's percentage updates in
- *  place; elsewhere each stage is one line. */
+ *  place; elsewhere (a log file, a pipe) each stage is one line, with a mark at every quarter the stage reports. */
 
 export interface Progress {
   /** Starts a stage: "reading fuji.tif…". */
@@ -25,16 +25,23 @@ export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = proc
       end();
       current = text;
       lastPct = -1;
-      if (tty) { stream.write(`\r\x1b[K${text}`); open = true; }
-      else stream.write(`${text}\n`);
+      stream.write(tty ? `\r\x1b[K${text}` : text);
+      open = true;
     },
     fraction(f) {
-      if (!tty || !current) return;
+      if (!current) return;
       const pct = Math.floor(Math.min(1, Math.max(0, f)) * 100);
-      if (pct === lastPct) return;
-      lastPct = pct;
-      stream.write(`\r\x1b[K${current} ${pct}%`);
-      open = true;
+      if (tty) {
+        if (pct === lastPct) return;
+        lastPct = pct;
+        stream.write(`\r\x1b[K${current} ${pct}%`);
+      } else {
+        // Quarters only, and not 0%: a log keeps a few marks rather than a hundred.
+        const q = Math.floor(pct / 25) * 25;
+        if (q === 0 || q <= lastPct) return;
+        lastPct = q;
+        stream.write(` ${q}%`);
+      }
     },
     done() {
       end();
