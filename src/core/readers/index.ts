@@ -72,7 +72,7 @@ export async function readDem(input: ArrayBuffer | Uint8Array, opts: ReadOptions
 /** A (Cloud-Optimized) GeoTIFF over HTTP(S), read with range requests (geotiff.js fromUrl), for the app. */
 export async function readGeoTiffUrl(
   url: string,
-  opts: Omit<ReadOptions, 'prj' | 'tile' | 'encoding'> & { name?: string },
+  opts: Omit<ReadOptions, 'prj' | 'tile' | 'encoding' | 'name'> & { name?: string } = {},
 ): Promise<Dem> {
   const name = opts.name || url.split(/[?#]/)[0].split('/').pop() || url;
   return readGeoTiffFromUrl(url, { name, maxCells: validMaxCells(opts.maxCells), onProgress: opts.onProgress });
