@@ -51,42 +51,18 @@ export function resampleDeformedDem(dem: Dem, d: Displacement, ms: ModelSpace): 
 
   const out = new Float32Array(n).fill(-Infinity);
   const used = new Uint8Array(n);
-  const raster = (p: number, q: number, s: number): void => {
-    const c0 = gc[p], r0 = gr[p], c1 = gc[q], r1 = gr[q], c2 = gc[s], r2 = gr[s];
-    const area = (c1 - c0) * (r2 - r0) - (c2 - c0) * (r1 - r0);
-    if (!(Math.abs(area) > 1e-12)) return; // collapsed to a line: covers no area
-    const colMin = Math.max(0, Math.ceil(Math.min(c0, c1, c2) - COVER_EPS));
-    const colMax = Math.min(w - 1, Math.floor(Math.max(c0, c1, c2) + COVER_EPS));
-    const rowMin = Math.max(0, Math.ceil(Math.min(r0, r1, r2) - COVER_EPS));
-    const rowMax = Math.min(h - 1, Math.floor(Math.max(r0, r1, r2) + COVER_EPS));
-    if (colMin > colMax || rowMin > rowMax) return;
-    const inv = 1 / area;
-    const za = gz[p], zb = gz[q], zc = gz[s];
-    for (let y = rowMin; y <= rowMax; y++) {
-      const ey = y - r0;
-      for (let x = colMin; x <= colMax; x++) {
-        const ex = x - c0;
-        const l1 = (ex * (r2 - r0) - (c2 - c0) * ey) * inv;
-        const l2 = ((c1 - c0) * ey - ex * (r1 - r0)) * inv;
-        const l0 = 1 - l1 - l2;
-        if (l0 < -COVER_EPS || l1 < -COVER_EPS || l2 < -COVER_EPS) continue;
-        const z = l0 * za + l1 * zb + l2 * zc;
-        const k = y * w + x;
-        if (z > out[k]) out[k] = z;
-      }
-    }
-  };
-
   for (let row = 0; row + 1 < h; row++) {
     for (let col = 0; col + 1 < w; col++) {
       const i00 = row * w + col, i10 = i00 + 1, i01 = i00 + w, i11 = i01 + 1;
-      if (valid[i00] & valid[i01] & valid[i10]) {
-        raster(i00, i01, i10);
-        used[i00] = used[i01] = used[i10] = 1;
-      }
-      if (valid[i10] & valid[i01] & valid[i11]) {
-        raster(i10, i01, i11);
-        used[i10] = used[i01] = used[i11] = 1;
+      if (valid[i10] & valid[i01]) {
+        if (valid[i00]) {
+          rasterTriangle(gc, gr, gz, i00, i01, i10, out, w, h);
+          used[i00] = used[i01] = used[i10] = 1;
+        }
+        if (valid[i11]) {
+          rasterTriangle(gc, gr, gz, i10, i01, i11, out, w, h);
+          used[i10] = used[i01] = used[i11] = 1;
+        }
       }
     }
   }
@@ -99,6 +75,35 @@ export function resampleDeformedDem(dem: Dem, d: Displacement, ms: ModelSpace): 
   }
   for (let k = 0; k < n; k++) if (out[k] === -Infinity) out[k] = NaN;
   return out;
+}
+
+/** Interpolates the triangle (p, q, s) of grid-space corners onto the cell centres it covers, keeping the maximum. */
+function rasterTriangle(gc: Float64Array, gr: Float64Array, gz: Float64Array, p: number, q: number, s: number,
+  out: Float32Array, w: number, h: number): void {
+  const c0 = gc[p], r0 = gr[p], c1 = gc[q], r1 = gr[q], c2 = gc[s], r2 = gr[s];
+  const colMin = Math.max(0, Math.ceil((c0 < c1 ? (c0 < c2 ? c0 : c2) : (c1 < c2 ? c1 : c2)) - COVER_EPS));
+  const colMax = Math.min(w - 1, Math.floor((c0 > c1 ? (c0 > c2 ? c0 : c2) : (c1 > c2 ? c1 : c2)) + COVER_EPS));
+  if (colMin > colMax) return;
+  const rowMin = Math.max(0, Math.ceil((r0 < r1 ? (r0 < r2 ? r0 : r2) : (r1 < r2 ? r1 : r2)) - COVER_EPS));
+  const rowMax = Math.min(h - 1, Math.floor((r0 > r1 ? (r0 > r2 ? r0 : r2) : (r1 > r2 ? r1 : r2)) + COVER_EPS));
+  if (rowMin > rowMax) return;
+  const e1c = c1 - c0, e1r = r1 - r0, e2c = c2 - c0, e2r = r2 - r0;
+  const area = e1c * e2r - e2c * e1r;
+  if (!(Math.abs(area) > 1e-12)) return; // collapsed to a line: covers no area
+  const inv = 1 / area;
+  const za = gz[p], zb = gz[q] - za, zc = gz[s] - za;
+  for (let y = rowMin; y <= rowMax; y++) {
+    const ey = y - r0;
+    for (let x = colMin; x <= colMax; x++) {
+      const ex = x - c0;
+      const l1 = (ex * e2r - e2c * ey) * inv;
+      const l2 = (e1c * ey - ex * e1r) * inv;
+      if (l1 < -COVER_EPS || l2 < -COVER_EPS || 1 - l1 - l2 < -COVER_EPS) continue;
+      const z = za + l1 * zb + l2 * zc;
+      const k = y * w + x;
+      if (z > out[k]) out[k] = z;
+    }
+  }
 }
 
 /** The resampled deformed DEM as a single-band float32 GeoTIFF with the input's georeferencing. */
