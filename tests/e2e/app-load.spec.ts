@@ -1,0 +1,96 @@
+/**
+ * Start-up and loading: the built-in sample, every supported format through the "Open DEM" file input, and a bad
+ * file, which must show a plain error and keep the terrain.
+ */
+import { test, expect, type Page } from '@playwright/test';
+import { readFileSync } from 'node:fs';
+import { diffFraction, lumaVariance, openApp, shot, testData, viewport, waitReady } from './app-helpers';
+
+test.describe.configure({ mode: 'serial' });
+
+let page: Page;
+test.beforeAll(async ({ browser }) => {
+  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+});
+test.afterAll(async () => { await page.close(); });
+
+test('the page opens on the Fuji sample at an interactive pyramid level', async () => {
+  await openApp(page);
+  await expect(page).toHaveTitle(/Berann/);
+  await expect(page.getByRole('status')).toContainText('fuji.tif: 1712 × 1425 cells');
+  const s = await page.evaluate(() => {
+    const st = window.berann.store.getState();
+    return { w: st.dem!.width, h: st.dem!.height, level: st.level };
+  });
+  expect(s.level).toBeGreaterThan(0);
+  expect(s.w * s.h).toBeLessThanOrEqual(400_000);
+  await expect(page.getByLabel('Pyramid level')).toHaveValue(String(s.level));
+  const img = await shot(viewport(page));
+  expect(lumaVariance(img)).toBeGreaterThan(50);
+});
+
+// Each differs from the one before it (the .hgt holds the same Rainier data as the GeoTIFF, so they are apart).
+const FORMATS: Array<{ files: string[]; size: string }> = [
+  { files: ['rainier_srtm3_deflate.tif'], size: '1201 × 1201 cells' },
+  { files: ['frontrange_srtmgl3.asc', 'frontrange_srtmgl3.prj'], size: '758 × 758 cells' },
+  { files: ['N46W122.hgt'], size: '1201 × 1201 cells' },
+  { files: ['fuji_srtm1_terrarium_10_906_404.png'], size: '512 × 512 cells' },
+  { files: ['frontrange_srtmgl3_terrainrgb_11_423_773.png'], size: '256 × 256 cells' },
+];
+
+for (const f of FORMATS) {
+  test(`"Open DEM" reads ${f.files.join(' + ')}`, async () => {
+    const before = await shot(viewport(page));
+    const chooser = page.waitForEvent('filechooser');
+    await page.getByRole('button', { name: 'Open DEM' }).click();
+    await (await chooser).setFiles(f.files.map(testData));
+    await expect(page.getByRole('status')).toContainText(`${f.files[0]}: ${f.size}`, { timeout: 120_000 });
+    await waitReady(page);
+    await expect(page.locator('[role=alert]')).toBeEmpty();
+    const after = await shot(viewport(page));
+    expect(lumaVariance(after)).toBeGreaterThan(20);
+    expect(diffFraction(before, after)).toBeGreaterThan(0.05);
+    if (f.files[0].endsWith('.asc')) {
+      // The .prj chosen with the grid gave it its CRS.
+      const wkt = await page.evaluate(() => window.berann.store.getState().fullDem!.georef.wkt);
+      expect(wkt).toContain('GEOGCS');
+    }
+  });
+}
+
+test('a file that is no DEM shows a plain error and keeps the terrain', async () => {
+  const name = await page.evaluate(() => window.berann.store.getState().fullDem!.name);
+  const before = await shot(viewport(page));
+  await page.locator('#open-dem-input').setInputFiles({ name: 'holiday.tif', mimeType: 'image/tiff', buffer: Buffer.from('this is not a GeoTIFF at all') });
+  const alert = page.locator('[role=alert]');
+  await expect(alert).toContainText('holiday.tif');
+  await expect(alert).not.toContainText(/at .*\.ts:\d+|Error:/);
+  await waitReady(page);
+  expect(await page.evaluate(() => window.berann.store.getState().fullDem!.name)).toBe(name);
+  await expect(page.getByRole('status')).toContainText(name);
+  expect(diffFraction(before, await shot(viewport(page)))).toBeLessThan(0.01);
+  // The next good file clears the error.
+  await page.locator('#open-dem-input').setInputFiles(testData('landlab_pre_runout_DEM.asc'));
+  await expect(page.getByRole('status')).toContainText('landlab_pre_runout_DEM.asc: 80 × 122 cells');
+  await expect(alert).toBeEmpty();
+});
+
+test('a big DEM gets the "Pyramid level" control; changing the level changes the mesh', async () => {
+  await page.locator('#open-dem-input').setInputFiles(testData('srtm3_N00E010_utm32n.tif'));
+  await expect(page.getByRole('status')).toContainText('srtm3_N00E010_utm32n.tif: 1205 × 1197 cells');
+  await waitReady(page);
+  const level = page.getByLabel('Pyramid level');
+  await expect(level).toHaveValue('1');
+  await level.selectOption('2');
+  await waitReady(page);
+  const dims = await page.evaluate(() => { const d = window.berann.store.getState().dem!; return [d.width, d.height]; });
+  expect(dims[0]).toBeLessThan(400);
+  await expect(page.getByRole('status')).toContainText('pyramid level 2');
+});
+
+test('window.berann.loadDemBytes opens a DEM from bytes', async () => {
+  const bytes = Array.from(readFileSync(testData('eudem_subset_N2000000E4000000_epsg3035.tif')));
+  await page.evaluate((b) => window.berann.loadDemBytes(new Uint8Array(b), 'eudem.tif'), bytes);
+  await waitReady(page);
+  await expect(page.getByRole('status')).toContainText('eudem.tif: 42 × 42 cells');
+});
