@@ -26,6 +26,8 @@ const KNOWN_UNDECODABLE = new Map<number, string>([
   [2, 'CCITT RLE'], [3, 'CCITT Group 3'], [4, 'CCITT Group 4'], [34712, 'JPEG 2000'], [34925, 'LZMA'],
   [34926, 'Zstandard (old code)'], [34927, 'WebP (old code)'],
 ]);
+/** Largest decoded block (tile or strip) accepted: 512 MiB. */
+const MAX_BLOCK_BYTES = 512 * 1024 * 1024;
 const IMAGE_PHOTOMETRICS = new Map<number, string>([[2, 'RGB colours'], [3, 'palette colours'], [5, 'CMYK colours'], [6, 'YCbCr colours'], [8, 'CIE Lab colours']]);
 
 /** Reads a GeoTIFF held in memory. */
@@ -212,6 +214,14 @@ async function checkImage(name: string, image: GeoTIFFImage, fileLength: number 
     throw new DemError(`${name} is corrupt: it declares ${tiled ? `tiles of ${bw} × ${bh}` : `${bh} rows per strip`}.`);
   }
   const bytesPerSample = bps / 8;
+  // geotiff.js decodes a whole block at once; a single giant strip could not even be decimated in bounded memory.
+  const blockBytes = bw * Math.min(bh, height) * bytesPerSample * (planar === 2 ? 1 : spp);
+  if (blockBytes > MAX_BLOCK_BYTES) {
+    throw new DemError(
+      `${name} stores its data in blocks of ${fmtCount(bw)} × ${fmtCount(Math.min(bh, height))} cells, too large to decode; ` +
+        `re-save it tiled (e.g. gdal_translate -co TILED=YES).`,
+    );
+  }
   if (fileLength !== null && compression === 1 && width * height * bytesPerSample * (planar === 2 ? 1 : spp) > fileLength) {
     throw new DemError(
       `${name} declares ${fmtCount(width)} × ${fmtCount(height)} uncompressed cells (${fmtCount(width * height * bytesPerSample * spp)} bytes) ` +

@@ -119,6 +119,9 @@ describe('bad files are refused with one clear sentence', () => {
   new DataView(loop.buffer).setUint32(nextIfdOffsetPos(loop), new DataView(loop.buffer).getUint32(4, le), le);
     await refuses(loop, 'loop.tif', /loops back on itself/);
     await refuses(patchTag(small(), 278, 0), 'strips.tif', /corrupt: it declares 0 rows per strip/);
+    // A Deflate "bomb": one 30000 × 30000 uint16 strip would decode to 1.8 GB.
+    const bomb = patchTag(patchTag(patchTag(small(), 256, 30000).buffer as ArrayBuffer, 257, 30000).buffer as ArrayBuffer, 259, 8);
+    await refuses(patchTag(bomb.buffer as ArrayBuffer, 278, 30000), 'bomb.tif', /blocks of 30,000 × 30,000 cells, too large to decode/);
   });
 
   it('refuses a compression or sample format geotiff.js cannot decode, and an RGB image', async () => {
