@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { History, HistoryError, plainEquals, type HistoryJSON } from '../../src/core/history';
+import { History, HistoryError, plainEquals } from '../../src/core/history';
 import { parseProject, newProject, type Project } from '../../src/core/project';
 
 interface State {
@@ -218,7 +218,7 @@ describe('History', () => {
       expect(() => History.fromJSON(c, parseState)).toThrow(HistoryError);
       try { History.fromJSON(c, parseState); } catch (e) { expect((e as Error).message).toMatch(/^The saved undo history is damaged \(.+\); it is not restored\.$/); }
     }
-    expect(() => History.fromJSON({ ...good, version: 2 } as HistoryJSON, parseState)).toThrow(/newer Berann/);
+    expect(() => History.fromJSON({ ...good, version: 2 } as unknown, parseState)).toThrow(/newer Berann/);
   });
 
   it('plainEquals compares plain data deeply', () => {
