@@ -1,0 +1,376 @@
+// The fast deformation kernel (AssemblyScript → WASM SIMD). It implements docs/deformation.md in float32, f32x4,
+// for grids whose rows are axis-aligned in model space (y constant along a row). The JS wrapper
+// (src/core/deformation/kernel.ts) lays out memory, sets the pointers below and post-processes the candidates for
+// coincidence with the float64 reference, so this file only does the bulk arithmetic.
+//
+// Precision: float32 sees only small, accurate offsets. Handle x is re-centred in float64 on each block of grid points
+// (8 for IDW, 16 for MLS), handle y on each row (rows are axis-aligned), and handle z is split hi + lo so that
+// (hi − elevation) is exact near the handle (Sterbenz) and lo restores the rest.
+
+// ---- memory layout, set by the wrapper ----------------------------------------------------------------------------
+let HX: usize = 0; let HY: usize = 0;                   // f64 handle positions p (x, y), nA of them, non-vertical first
+let ZH: usize = 0; let ZL: usize = 0;                   // f32 handle elevation as hi + lo (pz = hi + lo to ~1e-11 m)
+let DX: usize = 0; let DY: usize = 0; let DZ: usize = 0; // f32 drags δ = q − p
+let SX: usize = 0;                                      // f32 scratch: px relative to the block centre
+let SY: usize = 0; let SY2: usize = 0;                  // f32 scratch: py relative to the row, and its square
+// f32 scratch for MLS, relative to the block's origin o (the handle nearest the block centre): c = p − o,
+// c·(c + δ) and c×δ.
+let CX: usize = 0; let CY: usize = 0; let CA: usize = 0; let CB: usize = 0;
+let OXR: f32 = 0; let OYR: f32 = 0; // o relative to the block centre
+let RI: usize = 0; let RK: usize = 0; let RS: usize = 0; // radial handles: i32 index, f32 strength, f32 1/r²
+let TMP: usize = 0;                                      // 3 × 16 f32 for the last, partial block of a row
+let nH: i32 = 0; let nA: i32 = 0; let nR: i32 = 0;
+
+export function setLayout(hx: usize, hy: usize, zh: usize, zl: usize, dx: usize, dy: usize, dz: usize, sx: usize,
+  sy: usize, sy2: usize, cx: usize, cy: usize, ca: usize, cb: usize, ri: usize, rk: usize, rs: usize, tmp: usize,
+  nh: i32, na: i32, nr: i32): void {
+  HX = hx; HY = hy; ZH = zh; ZL = zl; DX = dx; DY = dy; DZ = dz; SX = sx; SY = sy; SY2 = sy2;
+  CX = cx; CY = cy; CA = ca; CB = cb; RI = ri; RK = rk; RS = rs; TMP = tmp; nH = nh; nA = na; nR = nr;
+}
+
+// ---- weights ------------------------------------------------------------------------------------------------------
+// Weight parameters of one component (horizontal or vertical). Modes: 0 = 1/d², 1 = (1/d − 1/R)₊², 2 = (d/L)^−e,
+// 3 = (L/d − L/R)₊^e. Modes 2 and 3 are normalised by a length L (the wrapper scales the counterweight and the
+// coincidence threshold alike) so that float32 exp/log stay in range for any exponent.
+let hInvR: f32 = 0; let hE: f32 = 2; let hLogL2: f32 = 0; let hL: f32 = 1; let hLInvR: f32 = 0;
+let hCw: f32 = 0; let hThr: f32 = 0;
+let zInvR: f32 = 0; let zE: f32 = 2; let zLogL2: f32 = 0; let zL: f32 = 1; let zLInvR: f32 = 0;
+let zCw: f32 = 0; let zThr: f32 = 0;
+
+export function setWeights(hinvR: f32, he: f32, hlogL2: f32, hl: f32, hlinvR: f32, hcw: f32, hthr: f32,
+  zinvR: f32, ze: f32, zlogL2: f32, zl: f32, zlinvR: f32, zcw: f32, zthr: f32): void {
+  hInvR = hinvR; hE = he; hLogL2 = hlogL2; hL = hl; hLInvR = hlinvR; hCw = hcw; hThr = hthr;
+  zInvR = zinvR; zE = ze; zLogL2 = zlogL2; zL = zl; zLInvR = zlinvR; zCw = zcw; zThr = zthr;
+}
+
+const LOG2_C1: f32 = 2.8853900817779268; // 2/ln 2
+const LOG2_C3: f32 = 0.9617966939259756; // 2/(3 ln 2)
+const LOG2_C5: f32 = 0.5770780163555854;
+const LOG2_C7: f32 = 0.4121985831111324;
+const LOG2_C9: f32 = 0.3205988979753252;
+
+// log₂ x for x > 0: exponent + atanh series of the mantissa reduced to [√½, √2] (error < 1e-8 relative).
+@inline function log2v(x: v128): v128 {
+  let e = i32x4.sub(i32x4.shr_u(x, 23), i32x4.splat(127));
+  let m = v128.or(v128.and(x, i32x4.splat(0x007fffff)), i32x4.splat(0x3f800000));
+  const big = f32x4.gt(m, f32x4.splat(1.4142135623730951));
+  m = v128.bitselect(f32x4.mul(m, f32x4.splat(0.5)), m, big);
+  e = i32x4.sub(e, big);
+  const one = f32x4.splat(1);
+  const t = f32x4.div(f32x4.sub(m, one), f32x4.add(m, one));
+  const t2 = f32x4.mul(t, t);
+  let p = f32x4.add(f32x4.splat(LOG2_C7), f32x4.mul(t2, f32x4.splat(LOG2_C9)));
+  p = f32x4.add(f32x4.splat(LOG2_C5), f32x4.mul(t2, p));
+  p = f32x4.add(f32x4.splat(LOG2_C3), f32x4.mul(t2, p));
+  p = f32x4.add(f32x4.splat(LOG2_C1), f32x4.mul(t2, p));
+  return f32x4.add(f32x4.convert_i32x4_s(e), f32x4.mul(t, p));
+}
+
+// 2^y, y clamped to [−126, 126] (so weights stay finite and normal), degree-7 Taylor on [−½, ½] (error < 1e-8).
+@inline function exp2v(y0: v128): v128 {
+  const y = f32x4.max(f32x4.min(y0, f32x4.splat(126)), f32x4.splat(-126));
+  const n = f32x4.nearest(y);
+  const f = f32x4.mul(f32x4.sub(y, n), f32x4.splat(0.6931471805599453)); // f·ln 2 ∈ [−0.35, 0.35]
+  let p = f32x4.add(f32x4.splat(1.0 / 720.0), f32x4.mul(f, f32x4.splat(1.0 / 5040.0)));
+  p = f32x4.add(f32x4.splat(1.0 / 120.0), f32x4.mul(f, p));
+  p = f32x4.add(f32x4.splat(1.0 / 24.0), f32x4.mul(f, p));
+  p = f32x4.add(f32x4.splat(1.0 / 6.0), f32x4.mul(f, p));
+  p = f32x4.add(f32x4.splat(0.5), f32x4.mul(f, p));
+  p = f32x4.add(f32x4.splat(1), f32x4.mul(f, p));
+  p = f32x4.add(f32x4.splat(1), f32x4.mul(f, p));
+  const scale = i32x4.shl(i32x4.add(i32x4.trunc_sat_f32x4_s(n), i32x4.splat(127)), 23);
+  return f32x4.mul(p, scale);
+}
+
+// `mode` is a literal at every call site, so after inlining only one branch survives.
+@inline function weight(mode: i32, d2: v128, invR: v128, e: v128, logL2: v128, L: v128, LinvR: v128): v128 {
+  if (mode == 0) return f32x4.div(f32x4.splat(1), d2);
+  if (mode == 1) {
+    const t = f32x4.max(f32x4.sub(f32x4.div(f32x4.splat(1), f32x4.sqrt(d2)), invR), f32x4.splat(0));
+    return f32x4.mul(t, t);
+  }
+  if (mode == 2) return exp2v(f32x4.mul(f32x4.mul(e, f32x4.splat(-0.5)), f32x4.sub(log2v(d2), logL2)));
+  const t = f32x4.sub(f32x4.div(L, f32x4.sqrt(d2)), LinvR);
+  return v128.and(exp2v(f32x4.mul(e, log2v(t))), f32x4.gt(t, f32x4.splat(0)));
+}
+
+// ---- per-row and per-block helpers --------------------------------------------------------------------------------
+@inline function recentreRow(cy: f64): void {
+  for (let i = 0; i < nA; i++) {
+    const y = load<f64>(HY + (<usize>i << 3)) - cy;
+    store<f32>(SY + (<usize>i << 2), <f32>y);
+    store<f32>(SY2 + (<usize>i << 2), <f32>(y * y));
+  }
+}
+
+@inline function recentreX(cx: f64): void {
+  for (let i = 0; i < nA; i++) store<f32>(SX + (<usize>i << 2), <f32>(load<f64>(HX + (<usize>i << 3)) - cx));
+}
+
+// MLS: moments about the handle nearest the block. Where one handle dominates the weights (a grid point close to
+// it), the weighted centroid is next to it, and moments about it do not cancel in float32.
+@inline function mlsOrigin(cx: f64, cy: f64): void {
+  let best: f64 = Infinity, k = 0;
+  for (let i = 0; i < nH; i++) {
+    const x = load<f64>(HX + (<usize>i << 3)) - cx, y = load<f64>(HY + (<usize>i << 3)) - cy;
+    const d2 = x * x + y * y;
+    if (d2 < best) { best = d2; k = i; }
+  }
+  const ox = load<f64>(HX + (<usize>k << 3)), oy = load<f64>(HY + (<usize>k << 3));
+  OXR = <f32>(ox - cx); OYR = <f32>(oy - cy);
+  for (let i = 0; i < nH; i++) {
+    const o4 = <usize>i << 2;
+    const x = load<f64>(HX + (<usize>i << 3)) - ox, y = load<f64>(HY + (<usize>i << 3)) - oy;
+    const dx = <f64>load<f32>(DX + o4), dy = <f64>load<f32>(DY + o4);
+    store<f32>(CX + o4, <f32>x);
+    store<f32>(CY + o4, <f32>y);
+    store<f32>(CA + o4, <f32>(x * (x + dx) + y * (y + dy)));
+    store<f32>(CB + o4, <f32>(x * dy - y * dx));
+  }
+}
+
+// Results of one vector of grid points, passed through globals (this module has no heap).
+let RDX: v128 = i32x4(0, 0, 0, 0);
+let RDY: v128 = i32x4(0, 0, 0, 0);
+
+// Adds the radial fields (v − c)·k·(1 − u²)₊² to (RDX, RDY) of 4 grid points at lane offsets offx (y offset 0).
+@inline function radial(offx: v128): void {
+  for (let r = 0; r < nR; r++) {
+    const i = <usize>load<i32>(RI + (<usize>r << 2)) << 2;
+    const ex = f32x4.sub(v128.load32_splat(SX + i), offx);
+    const ey = v128.load32_splat(SY + i);
+    const u2 = f32x4.mul(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ey, ey)), v128.load32_splat(RS + (<usize>r << 2)));
+    const t = f32x4.max(f32x4.sub(f32x4.splat(1), u2), f32x4.splat(0));
+    const f = f32x4.mul(v128.load32_splat(RK + (<usize>r << 2)), f32x4.mul(t, t));
+    RDX = f32x4.sub(RDX, f32x4.mul(ex, f)); // v − c = −e
+    RDY = f32x4.sub(RDY, f32x4.mul(ey, f));
+  }
+}
+
+@inline function nanWhere(v: v128, vz: v128): v128 {
+  return v128.or(v, f32x4.ne(vz, vz)); // all-ones lanes are NaN
+}
+
+let flagCount: i32 = 0;
+
+@inline function flagLanes(mask: v128, base: i32, FL: usize, lanes: i32): void {
+  if (!v128.any_true(mask)) return;
+  if (lanes > 0 && i32x4.extract_lane(mask, 0) != 0) { store<i32>(FL + (<usize>flagCount << 2), base); flagCount++; }
+  if (lanes > 1 && i32x4.extract_lane(mask, 1) != 0) { store<i32>(FL + (<usize>flagCount << 2), base + 1); flagCount++; }
+  if (lanes > 2 && i32x4.extract_lane(mask, 2) != 0) { store<i32>(FL + (<usize>flagCount << 2), base + 2); flagCount++; }
+  if (lanes > 3 && i32x4.extract_lane(mask, 3) != 0) { store<i32>(FL + (<usize>flagCount << 2), base + 3); flagCount++; }
+}
+
+// Stores lanes [0, lanes) of v (lanes may be ≤ 0 or > 4: then none or all).
+@inline function storeVector(v: v128, out: usize, lanes: i32): void {
+  if (lanes >= 4) { v128.store(out, v); return; }
+  if (lanes <= 0) return;
+  v128.store(TMP, v);
+  for (let k = 0; k < lanes; k++) store<f32>(out + (<usize>k << 2), load<f32>(TMP + (<usize>k << 2)));
+}
+
+/** Start of the memory the wrapper may lay out (this module allocates nothing itself). */
+export function heapBase(): usize { return __heap_base; }
+
+// ---- IDW (eq. 1, 3D distances) ------------------------------------------------------------------------------------
+@inline function idwRows(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
+  a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
+  const invR = f32x4.splat(hInvR), e = f32x4.splat(hE), logL2 = f32x4.splat(hLogL2), L = f32x4.splat(hL);
+  const LinvR = f32x4.splat(hLInvR), cw = f32x4.splat(hCw), thr = f32x4.splat(hThr);
+  const tiny = f32x4.splat(1.1754944e-38);
+  const s = <f32>a1;
+  const offx0 = f32x4(-3.5 * s, -2.5 * s, -1.5 * s, -0.5 * s), offx1 = f32x4(0.5 * s, 1.5 * s, 2.5 * s, 3.5 * s);
+  for (let r = 0; r < rows; r++) {
+    recentreRow(a3 + <f64>r * a5);
+    for (let j = 0; j < width; j += 8) {
+      const lanes = min(8, width - j);
+      const base = r * width + j;
+      const zp = Z + (<usize>base << 2);
+      const cx = a0 + (<f64>j + 3.5) * a1 + <f64>r * a2;
+      const vz0 = v128.load(zp), vz1 = v128.load(zp, 16);
+      let sw0 = f32x4.splat(0), sx0 = sw0, sy0 = sw0, sz0 = sw0, sw1 = sw0, sx1 = sw0, sy1 = sw0, sz1 = sw0;
+      for (let i = 0; i < nH; i++) {
+        const o = <usize>i << 2;
+        const pxs = <f32>(load<f64>(HX + (<usize>i << 3)) - cx);
+        store<f32>(SX + o, pxs); // for the radial fields
+        const px = f32x4.splat(pxs), pz = v128.load32_splat(ZH + o), pzl = v128.load32_splat(ZL + o);
+        const ey2 = v128.load32_splat(SY2 + o);
+        const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
+        const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
+        const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
+        const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+        const ddx = v128.load32_splat(DX + o), ddy = v128.load32_splat(DY + o), ddz = v128.load32_splat(DZ + o);
+        sw0 = f32x4.add(sw0, w0); sx0 = f32x4.add(sx0, f32x4.mul(w0, ddx));
+        sy0 = f32x4.add(sy0, f32x4.mul(w0, ddy)); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
+        sw1 = f32x4.add(sw1, w1); sx1 = f32x4.add(sx1, f32x4.mul(w1, ddx));
+        sy1 = f32x4.add(sy1, f32x4.mul(w1, ddy)); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
+      }
+      const dh0 = f32x4.max(f32x4.add(sw0, cw), tiny), dh1 = f32x4.max(f32x4.add(sw1, cw), tiny);
+      // Vertical handles: only the vertical component.
+      for (let i = nH; i < nA; i++) {
+        const o = <usize>i << 2;
+        const px = f32x4.splat(<f32>(load<f64>(HX + (<usize>i << 3)) - cx));
+        const pz = v128.load32_splat(ZH + o), pzl = v128.load32_splat(ZL + o);
+        const ey2 = v128.load32_splat(SY2 + o);
+        const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
+        const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
+        const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
+        const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+        const ddz = v128.load32_splat(DZ + o);
+        sw0 = f32x4.add(sw0, w0); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
+        sw1 = f32x4.add(sw1, w1); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
+      }
+      const ob = <usize>base << 2;
+      RDX = f32x4.div(sx0, dh0); RDY = f32x4.div(sy0, dh0);
+      if (nR > 0) radial(offx0);
+      storeVector(nanWhere(RDX, vz0), OX + ob, lanes); storeVector(nanWhere(RDY, vz0), OY + ob, lanes);
+      RDX = f32x4.div(sx1, dh1); RDY = f32x4.div(sy1, dh1);
+      if (nR > 0) radial(offx1);
+      storeVector(nanWhere(RDX, vz1), OX + ob + 16, lanes - 4); storeVector(nanWhere(RDY, vz1), OY + ob + 16, lanes - 4);
+      storeVector(nanWhere(f32x4.div(sz0, f32x4.max(f32x4.add(sw0, cw), tiny)), vz0), OZ + ob, lanes);
+      storeVector(nanWhere(f32x4.div(sz1, f32x4.max(f32x4.add(sw1, cw), tiny)), vz1), OZ + ob + 16, lanes - 4);
+      flagLanes(f32x4.gt(sw0, thr), base, FL, lanes);
+      flagLanes(f32x4.gt(sw1, thr), base + 4, FL, lanes - 4);
+    }
+  }
+}
+
+export function idw(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
+  a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): i32 {
+  flagCount = 0;
+  if (mode == 0) idwRows(0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (mode == 1) idwRows(1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (mode == 2) idwRows(2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else idwRows(3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  return flagCount;
+}
+
+// Metres / ε: with float32 (ε ≈ 6e-8, a few roundings per sum) this keeps the rotation's error under ~1e-4 m.
+const CONDITION_LIMIT: f32 = 400;
+let DMAX: f32 = 0; // largest horizontal drag |δ| of any handle
+
+export function setMaxDrag(d: f32): void { DMAX = d; }
+
+// ---- rigid MLS in the plane (eqs. 2–6) + IDW for z ----------------------------------------------------------------
+// One pass over the handles gathers W = Σm, Σm c, Σm δ, Σm c·(c + δ) and Σm c×δ with c = p − o about the block
+// origin o; the centred sums a = Σm p̂·q̂ and b = Σm p̂×q̂ follow without a second pass (docs/deformation.md).
+@inline function mlsVector(hm: i32, zm: i32, offx: v128, vz: v128, base: i32, FL: usize, lanes: i32, out: usize,
+  OX: usize, OY: usize, OZ: usize): void {
+  const hinvR = f32x4.splat(hInvR), he = f32x4.splat(hE), hlogL2 = f32x4.splat(hLogL2), hl = f32x4.splat(hL);
+  const hLinvR = f32x4.splat(hLInvR);
+  const zinvR = f32x4.splat(zInvR), ze = f32x4.splat(zE), zlogL2 = f32x4.splat(zLogL2), zl = f32x4.splat(zL);
+  const zLinvR = f32x4.splat(zLInvR);
+  const zero = f32x4.splat(0), one = f32x4.splat(1);
+  let W = zero, Scx = zero, Scy = zero, Sdx = zero, Sdy = zero, Sa = zero, Sb = zero, swz = zero, sz = zero;
+  for (let i = 0; i < nH; i++) {
+    const o = <usize>i << 2;
+    const ex = f32x4.sub(v128.load32_splat(SX + o), offx);
+    const ez = f32x4.add(f32x4.sub(v128.load32_splat(ZH + o), vz), v128.load32_splat(ZL + o));
+    const d2h = f32x4.add(f32x4.mul(ex, ex), v128.load32_splat(SY2 + o));
+    const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
+    let m: v128, wz: v128;
+    if (hm == 0 && zm == 0) {
+      // Both weights plain inverse squares: one division for the two.
+      const rr = f32x4.div(one, f32x4.mul(d2h, d23));
+      m = f32x4.mul(d23, rr); wz = f32x4.mul(d2h, rr);
+    } else {
+      m = weight(hm, d2h, hinvR, he, hlogL2, hl, hLinvR);
+      wz = weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
+    }
+    W = f32x4.add(W, m);
+    Scx = f32x4.add(Scx, f32x4.mul(m, v128.load32_splat(CX + o)));
+    Scy = f32x4.add(Scy, f32x4.mul(m, v128.load32_splat(CY + o)));
+    Sdx = f32x4.add(Sdx, f32x4.mul(m, v128.load32_splat(DX + o)));
+    Sdy = f32x4.add(Sdy, f32x4.mul(m, v128.load32_splat(DY + o)));
+    Sa = f32x4.add(Sa, f32x4.mul(m, v128.load32_splat(CA + o)));
+    Sb = f32x4.add(Sb, f32x4.mul(m, v128.load32_splat(CB + o)));
+    swz = f32x4.add(swz, wz);
+    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(DZ + o)));
+  }
+  for (let i = nH; i < nA; i++) {
+    const o = <usize>i << 2;
+    const ex = f32x4.sub(v128.load32_splat(SX + o), offx);
+    const ez = f32x4.add(f32x4.sub(v128.load32_splat(ZH + o), vz), v128.load32_splat(ZL + o));
+    const d2 = f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(SY2 + o));
+    const wz = weight(zm, d2, zinvR, ze, zlogL2, zl, zLinvR);
+    swz = f32x4.add(swz, wz);
+    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(DZ + o)));
+  }
+  const some = f32x4.gt(W, zero);
+  const invW = v128.and(f32x4.div(one, W), some);
+  const ecx = f32x4.mul(Scx, invW), ecy = f32x4.mul(Scy, invW); // p* − o
+  const dcx = f32x4.mul(Sdx, invW), dcy = f32x4.mul(Sdy, invW); // δ* = q* − p*
+  const a = f32x4.sub(Sa, f32x4.mul(W, f32x4.add(f32x4.mul(ecx, f32x4.add(ecx, dcx)), f32x4.mul(ecy, f32x4.add(ecy, dcy)))));
+  const b = f32x4.sub(Sb, f32x4.mul(W, f32x4.sub(f32x4.mul(ecx, dcy), f32x4.mul(ecy, dcx))));
+  const mu = f32x4.sqrt(f32x4.add(f32x4.mul(a, a), f32x4.mul(b, b)));
+  const has = f32x4.gt(mu, zero);
+  const invMu = v128.and(f32x4.div(one, mu), has);
+  const cos = v128.bitselect(f32x4.mul(a, invMu), one, has), sin = f32x4.mul(b, invMu);
+  // g = p* − v = (o − v) + (p* − o); f(v) − v = R(θ)(v − p*) + q* − v = g − R(θ)g + δ*, blended with the implicit
+  // counterweight.
+  const gx = v128.and(f32x4.add(f32x4.sub(f32x4.splat(OXR), offx), ecx), some);
+  const gy = v128.and(f32x4.add(f32x4.splat(OYR), ecy), some);
+  const blend = v128.and(f32x4.div(W, f32x4.add(W, f32x4.splat(hCw))), some);
+  const fx = f32x4.add(f32x4.sub(gx, f32x4.sub(f32x4.mul(cos, gx), f32x4.mul(sin, gy))), dcx);
+  const fy = f32x4.add(f32x4.sub(gy, f32x4.add(f32x4.mul(sin, gx), f32x4.mul(cos, gy))), dcy);
+  RDX = f32x4.mul(fx, blend);
+  RDY = f32x4.mul(fy, blend);
+  if (nR > 0) radial(offx);
+  // Ill-conditioned lanes: the rotation's effect on v is θ·|g|, and float32 rounding of the sums gives θ an error
+  // of about ε·(|a|·Eb + |b|·Ea)/μ², with Ea, Eb the magnitudes that cancel in a and b (Eb bounds Σm|c||δ| by
+  // Dmax·√(W·|Sa|)). Lanes whose predicted error exceeds ~1e-4 m go to the reference too.
+  const ne = f32x4.add(f32x4.mul(ecx, ecx), f32x4.mul(ecy, ecy)), nd = f32x4.add(f32x4.mul(dcx, dcx), f32x4.mul(dcy, dcy));
+  const ed = f32x4.mul(W, f32x4.sqrt(f32x4.mul(ne, nd)));
+  const Ea = f32x4.add(f32x4.add(f32x4.abs(Sa), f32x4.mul(W, ne)), ed);
+  const Eb = f32x4.add(f32x4.mul(f32x4.splat(DMAX), f32x4.sqrt(f32x4.mul(W, f32x4.abs(Sa)))), ed);
+  const gn = f32x4.sqrt(f32x4.add(f32x4.mul(gx, gx), f32x4.mul(gy, gy)));
+  const err = f32x4.mul(gn, f32x4.add(f32x4.mul(f32x4.abs(a), Eb), f32x4.mul(f32x4.abs(b), Ea)));
+  const illCond = f32x4.gt(err, f32x4.mul(f32x4.splat(CONDITION_LIMIT), f32x4.mul(mu, mu)));
+  flagLanes(v128.or(v128.or(f32x4.gt(W, f32x4.splat(hThr)), f32x4.gt(swz, f32x4.splat(zThr))), illCond), base, FL, lanes);
+  const dz = f32x4.div(sz, f32x4.max(f32x4.add(swz, f32x4.splat(zCw)), f32x4.splat(1.1754944e-38)));
+  storeVector(nanWhere(RDX, vz), OX + out, lanes);
+  storeVector(nanWhere(RDY, vz), OY + out, lanes);
+  storeVector(nanWhere(dz, vz), OZ + out, lanes);
+}
+
+// Blocks of 16 grid points (4 vectors, one at a time: 9 accumulators each), so that the per-block preparation
+// (x re-centring, the origin o and its moments) is shared widely.
+@inline function mlsRows(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize,
+  width: i32, rows: i32, a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
+  const s = <f32>a1;
+  const offx0 = f32x4(-7.5 * s, -6.5 * s, -5.5 * s, -4.5 * s), offx1 = f32x4(-3.5 * s, -2.5 * s, -1.5 * s, -0.5 * s);
+  const offx2 = f32x4(0.5 * s, 1.5 * s, 2.5 * s, 3.5 * s), offx3 = f32x4(4.5 * s, 5.5 * s, 6.5 * s, 7.5 * s);
+  for (let r = 0; r < rows; r++) {
+    const cy = a3 + <f64>r * a5;
+    recentreRow(cy);
+    for (let j = 0; j < width; j += 16) {
+      const lanes = min(16, width - j);
+      const base = r * width + j;
+      const zp = Z + (<usize>base << 2);
+      const cx = a0 + (<f64>j + 7.5) * a1 + <f64>r * a2;
+      recentreX(cx);
+      mlsOrigin(cx, cy);
+      const ob = <usize>base << 2;
+      mlsVector(hm, zm, offx0, v128.load(zp), base, FL, lanes, ob, OX, OY, OZ);
+      if (lanes > 4) mlsVector(hm, zm, offx1, v128.load(zp, 16), base + 4, FL, lanes - 4, ob + 16, OX, OY, OZ);
+      if (lanes > 8) mlsVector(hm, zm, offx2, v128.load(zp, 32), base + 8, FL, lanes - 8, ob + 32, OX, OY, OZ);
+      if (lanes > 12) mlsVector(hm, zm, offx3, v128.load(zp, 48), base + 12, FL, lanes - 12, ob + 48, OX, OY, OZ);
+    }
+  }
+}
+
+// hm, zm: weight modes of the horizontal (2D, exponent 2α) and vertical (3D, exponent t) parts; both have or both
+// lack an influence radius.
+export function mls(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
+  a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): i32 {
+  flagCount = 0;
+  if (hm == 0 && zm == 0) mlsRows(0, 0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 0 && zm == 2) mlsRows(0, 2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 2 && zm == 0) mlsRows(2, 0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 2 && zm == 2) mlsRows(2, 2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 1 && zm == 1) mlsRows(1, 1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 1 && zm == 3) mlsRows(1, 3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (hm == 3 && zm == 1) mlsRows(3, 1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else mlsRows(3, 3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  return flagCount;
+}
