@@ -44,12 +44,13 @@ function idw(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): Vec3 
 function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): [number, number] {
   const R = p.influenceRadius;
   const e = 2 * p.alpha;
-  let W = 0, px = 0, py = 0, qx = 0, qy = 0;
+  let W = 0, px = 0, py = 0, qx = 0, qy = 0, reached = 0;
   for (const c of cps) {
     const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
     const d2 = ex * ex + ey * ey;
     if (d2 < COINCIDENCE_EPS2) return [c.q[0] - c.p[0], c.q[1] - c.p[1]];
     const m = weight(d2, e, R); // eq. 3
+    if (m > 0) reached++;
     W += m; px += m * c.p[0]; py += m * c.p[1]; qx += m * c.q[0]; qy += m * c.q[1];
   }
   if (W === 0) return [0, 0];
@@ -63,7 +64,9 @@ function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): 
     a += m * (hx * kx + hy * ky);
     b += m * (hx * ky - hy * kx);
   }
-  const n = Math.hypot(a, b);
+  // With a single handle in reach p̂ = q̂ = 0, so a = b = 0 and there is no rotation; rounding leaves a, b at noise
+  // level instead, which would give an arbitrary angle (the implementations must agree here).
+  const n = reached > 1 ? Math.hypot(a, b) : 0;
   const cos = n > 0 ? a / n : 1, sin = n > 0 ? b / n : 0;
   const rx = v[0] - px, ry = v[1] - py;
   const fx = cos * rx - sin * ry + qx, fy = sin * rx + cos * ry + qy;
