@@ -1,19 +1,30 @@
-// The deformation of every grid vertex, evaluated once per edit into the displacement texture (RGBA32F, one texel per
-// grid vertex: dx, dy, dz in metres of model space, w = 1 where the DEM has data, 0 where it has none).
-// This mirrors src/core/deformation/reference.ts (displacementAt) term by term; docs/rendering.md explains the two
-// places where the algebra is rearranged for float32 (displacements u = q − p are stored, and the MLS sums are
-// accumulated in one loop relative to v). Constants arrive as #defines from src/core/deformation/constants.ts.
+// The deformation of the grid vertices, evaluated once per edit. This mirrors src/core/deformation/reference.ts
+// (displacementAt) term by term; docs/rendering.md lists the rearrangements made for float32 and for speed:
+//  - the displacements u = q − p are stored (in float64 on the CPU) rather than q;
+//  - the rigid-MLS centroids are accumulated relative to v; the Procrustes sums take a second loop over the
+//    non-vertical handles (row 3), as in the reference (an expansion into one loop cancels badly when one handle
+//    dominates);
+//  - cos θ − 1 is computed without cancellation;
+//  - each fragment evaluates FOUR grid vertices (columns 4b … 4b+3 of one row) as the lanes of vec4s, so each handle's
+//    two texels are fetched once per four vertices (texel fetches dominate on SwiftShader); the four results go to four
+//    render targets (MRT) and shaders/gather.frag.glsl interleaves them into the displacement texture.
+// Straight code: coincidences and masks are selects, not branches. Constants arrive as #defines from
+// src/core/deformation/constants.ts (see src/render/glsl.ts).
 //
-// Defines: COINCIDENCE_EPS2, KIND_VERTICAL, KIND_RADIAL, NODATA_LIMIT, METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
+// Defines: COINCIDENCE_EPS2, KIND_VERTICAL, NODATA_LIMIT, METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
 //          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1).
 precision highp float;
 precision highp int;
 precision highp sampler2D;
 
 uniform sampler2D uElevation;      // R32F, elevations; below NODATA_LIMIT where the DEM has no data
-uniform sampler2D uControlPoints;  // RGBA32F, column i = handle i; row 0: p.xyz, kind; row 1: (q − p).xyz, radius;
-                                   // row 2: strength, 0, 0, 0
-uniform int uCount;                // number of handles (columns)
+uniform sampler2D uControlPoints;  // RGBA32F; column i = handle i: row 0: p.xyz, kind; row 1: (q − p).xyz, radius;
+                                   // row 2, column j = the j-th radial handle: p.x, p.y, radius, strength;
+                                   // row 3, column j = the j-th non-vertical handle: p.x, p.y, u.x, u.y
+uniform int uCount;                // number of handles
+uniform int uRadialCount;          // number of radial handles listed in row 2
+uniform int uHorizontalCount;      // number of non-vertical handles listed in row 3
+uniform ivec2 uSize;               // grid width, height
 uniform vec2 uGridOrigin;          // model (x, y) of grid vertex (0, 0)
 uniform vec2 uGridColAxis;         // model (x, y) step per column
 uniform vec2 uGridRowAxis;         // model (x, y) step per row
@@ -23,135 +34,179 @@ uniform float uRadius;             // influence radius R (HAS_INFLUENCE_RADIUS o
 uniform float uCounterweight;      // implicit counterweight R^−t (0 without R)
 uniform float uMlsCounterweight;   // implicit counterweight R^−2α (0 without R)
 
-out vec4 outDisplacement;
+// Displacement of the grid vertex (4b + k, row): dx, dy, dz, 1 (0, 0, 0, 0 where the DEM has no data).
+layout(location = 0) out vec4 out0;
+layout(location = 1) out vec4 out1;
+layout(location = 2) out vec4 out2;
+layout(location = 3) out vec4 out3;
 
 // (R − d)₊ / (R·d): the localised Shepard base (Franke & Nielson) before the exponent.
-float reach(float d2) {
-  float d = sqrt(d2);
+vec4 reach(vec4 d2) {
+  vec4 d = sqrt(d2);
   return max(uRadius - d, 0.0) / (uRadius * d);
 }
 
-// reference.ts weight(d2, t, R)
-float weightT(float d2) {
+vec4 powPositive(vec4 s, float e) {
+  return mix(vec4(0.0), pow(max(s, 1e-30), vec4(e)), greaterThan(s, vec4(0.0)));
+}
+
+// reference.ts weight(d2, t, R); infinite at d2 = 0, where the callers select the coincidence instead.
+vec4 weightT(vec4 d2) {
 #if HAS_INFLUENCE_RADIUS
-  float s = reach(d2);
+  vec4 s = reach(d2);
   #if EXPONENT_IS_TWO
   return s * s;
   #else
-  return s > 0.0 ? pow(s, uExponent) : 0.0;
+  return powPositive(s, uExponent);
   #endif
 #else
   #if EXPONENT_IS_TWO
   return 1.0 / d2;
   #else
-  return pow(d2, -0.5 * uExponent);
+  return pow(d2, vec4(-0.5 * uExponent));
   #endif
 #endif
 }
 
 // reference.ts weight(d2, 2α, R): the MLS weights mᵢ (eq. 3)
-float weightM(float d2) {
+vec4 weightM(vec4 d2) {
 #if HAS_INFLUENCE_RADIUS
-  float s = reach(d2);
+  vec4 s = reach(d2);
   #if MLS_EXPONENT_IS_TWO
   return s * s;
   #else
-  return s > 0.0 ? pow(s, uMlsExponent) : 0.0;
+  return powPositive(s, uMlsExponent);
   #endif
 #else
   #if MLS_EXPONENT_IS_TWO
   return 1.0 / d2;
   #else
-  return pow(d2, -0.5 * uMlsExponent);
+  return pow(d2, vec4(-0.5 * uMlsExponent));
   #endif
 #endif
 }
 
-float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
-
-// reference.ts radialField: (v − c)·k·(1 − u²)² for u = |v − c|/radius < 1; fromCentre = v − c.
-vec2 radialField(vec2 fromCentre, float radius, float k) {
-  if (radius <= 0.0) return vec2(0.0);
-  float s = max(1.0 - dot(fromCentre, fromCentre) / (radius * radius), 0.0);
-  return fromCentre * (k * s * s);
-}
-
 void main() {
-  ivec2 cell = ivec2(gl_FragCoord.xy);
-  float z = texelFetch(uElevation, cell, 0).r;
-  if (z < NODATA_LIMIT) { outDisplacement = vec4(0.0); return; }
-  vec3 v = vec3(uGridOrigin + float(cell.x) * uGridColAxis + float(cell.y) * uGridRowAxis, z);
+  int row = int(gl_FragCoord.y);
+  int col0 = int(gl_FragCoord.x) * 4;
+  vec4 cols = vec4(float(col0), float(col0 + 1), float(col0 + 2), float(col0 + 3));
+  vec4 vz = vec4(
+    texelFetch(uElevation, ivec2(min(col0, uSize.x - 1), row), 0).r,
+    texelFetch(uElevation, ivec2(min(col0 + 1, uSize.x - 1), row), 0).r,
+    texelFetch(uElevation, ivec2(min(col0 + 2, uSize.x - 1), row), 0).r,
+    texelFetch(uElevation, ivec2(min(col0 + 3, uSize.x - 1), row), 0).r);
+  bvec4 valid = greaterThanEqual(vz, vec4(NODATA_LIMIT));
+  vz = mix(vec4(0.0), vz, valid);
+  vec4 vx = uGridOrigin.x + cols * uGridColAxis.x + float(row) * uGridRowAxis.x;
+  vec4 vy = uGridOrigin.y + cols * uGridColAxis.y + float(row) * uGridRowAxis.y;
 
-  // dz: IDW over all handles (3D distances). A coincident handle decides alone (the first one, as in the reference).
-  float wz = uCounterweight, sz = 0.0;
-  bool hitZ = false; float cz = 0.0;
+  // dz: IDW over all handles (3D distances). A coincident handle decides alone: the first one, as in the reference
+  // (hit* are 0/1 flags, c* the coincident handle's displacement).
+  vec4 wz = vec4(uCounterweight), sz = vec4(0.0), hitZ = vec4(0.0), cz = vec4(0.0);
   // dx, dy: over the non-vertical handles only.
-  bool hitH = false; vec2 ch = vec2(0.0);
+  vec4 hitH = vec4(0.0), chx = vec4(0.0), chy = vec4(0.0);
 #if METHOD_MLS
-  // Rigid MLS sums relative to v: W = Σm, P = Σm(p − v), U = Σm·u, S = Σm|p − v|², D = Σm(p − v)·u, C = Σm(p − v)×u.
-  float W = 0.0, S = 0.0, D = 0.0, C = 0.0;
-  vec2 P = vec2(0.0), U = vec2(0.0);
+  // Rigid MLS centroid sums relative to v: W = Σm, P = Σm(p − v), U = Σm·u.
+  vec4 W = vec4(0.0), Px = vec4(0.0), Py = vec4(0.0), Ux = vec4(0.0), Uy = vec4(0.0);
+  vec4 reached = vec4(0.0); // handles with m > 0: with fewer than two there is no rotation (reference.ts)
 #else
-  float wh = uCounterweight; vec2 sh = vec2(0.0);
+  vec4 wh = vec4(uCounterweight), shx = vec4(0.0), shy = vec4(0.0);
 #endif
-  vec2 radial = vec2(0.0);
 
   for (int i = 0; i < uCount; i++) {
     vec4 pk = texelFetch(uControlPoints, ivec2(i, 0), 0);
     vec4 ur = texelFetch(uControlPoints, ivec2(i, 1), 0);
-    vec3 e = pk.xyz - v;
-    float d2 = dot(e, e);
-    bool coincident = d2 < COINCIDENCE_EPS2;
-    float w = coincident ? 0.0 : weightT(d2);
-    bool horizontal = pk.w != KIND_VERTICAL;
-    if (coincident && !hitZ) { hitZ = true; cz = ur.z; }
+    float horizontal = pk.w == KIND_VERTICAL ? 0.0 : 1.0;
+    vec4 ex = pk.x - vx, ey = pk.y - vy, ez = pk.z - vz;
+    vec4 d2p = ex * ex + ey * ey;
+    vec4 d2 = d2p + ez * ez;
+    bvec4 coincident = lessThan(d2, vec4(COINCIDENCE_EPS2));
+    vec4 co = mix(vec4(0.0), vec4(1.0), coincident);
+    vec4 w = mix(weightT(d2), vec4(0.0), coincident);
+    cz = mix(cz, vec4(ur.z), co * (1.0 - hitZ));
+    hitZ = max(hitZ, co);
     wz += w;
     sz += w * ur.z;
 #if METHOD_MLS
-    float d2p = dot(e.xy, e.xy);
-    bool coincidentPlane = d2p < COINCIDENCE_EPS2;
-    if (coincidentPlane && horizontal && !hitH) { hitH = true; ch = ur.xy; }
-    float m = (coincidentPlane || !horizontal) ? 0.0 : weightM(d2p);
-    W += m;
-    P += m * e.xy;
-    U += m * ur.xy;
-    S += m * d2p;
-    D += m * dot(e.xy, ur.xy);
-    C += m * cross2(e.xy, ur.xy);
+    bvec4 coincidentPlane = lessThan(d2p, vec4(COINCIDENCE_EPS2));
+    vec4 take = mix(vec4(0.0), vec4(horizontal), coincidentPlane);
+    vec4 m = mix(weightM(d2p), vec4(0.0), coincidentPlane) * horizontal;
 #else
-    if (coincident && horizontal && !hitH) { hitH = true; ch = ur.xy; }
-    float wH = horizontal ? w : 0.0;
-    wh += wH;
-    sh += wH * ur.xy;
+    vec4 take = co * horizontal;
+    vec4 m = w * horizontal;
 #endif
-    if (pk.w == KIND_RADIAL) {
-      float k = texelFetch(uControlPoints, ivec2(i, 2), 0).x;
-      radial += radialField(-e.xy, ur.w, k);
-    }
+    chx = mix(chx, vec4(ur.x), take * (1.0 - hitH));
+    chy = mix(chy, vec4(ur.y), take * (1.0 - hitH));
+    hitH = max(hitH, take);
+#if METHOD_MLS
+    W += m;
+    Px += m * ex;
+    Py += m * ey;
+    Ux += m * ur.x;
+    Uy += m * ur.y;
+    reached += mix(vec4(0.0), vec4(1.0), greaterThan(m, vec4(0.0)));
+#else
+    wh += m;
+    shx += m * ur.x;
+    shy += m * ur.y;
+#endif
   }
 
-  vec2 dxy = vec2(0.0);
-#if METHOD_MLS
-  if (hitH) {
-    dxy = ch;
-  } else if (W > 0.0) {
-    // p* − v and u* = q* − p* (eq. 4); a, b: the Procrustes sums of p̂ᵢ·q̂ᵢ and p̂ᵢ×q̂ᵢ, expanded about the centroids.
-    vec2 pbar = P / W;
-    vec2 ubar = U / W;
-    float a = (S - dot(P, pbar)) + (D - dot(pbar, U));
-    float b = C - cross2(pbar, U);
-    float n = length(vec2(a, b));
-    // cos θ − 1 without cancellation for small angles.
-    float cosm1 = n > 0.0 ? (a >= 0.0 ? -(b * b) / (n * (n + a)) : a / n - 1.0) : 0.0;
-    float sinT = n > 0.0 ? b / n : 0.0;
-    // f(v) − v = R(θ)(v − p*) + q* − v = (R(θ) − I)(v − p*) + u*
-    vec2 r = -pbar;
-    vec2 f = vec2(cosm1 * r.x - sinT * r.y, sinT * r.x + cosm1 * r.y) + ubar;
-    dxy = f * (W / (W + uMlsCounterweight));
+  // reference.ts radialField, for the radial handles listed in row 2: (v − c)·k·(1 − u²)² for u = |v − c|/r < 1.
+  vec4 rx = vec4(0.0), ry = vec4(0.0);
+  for (int j = 0; j < uRadialCount; j++) {
+    vec4 c = texelFetch(uControlPoints, ivec2(j, 2), 0);
+    vec4 fx = vx - c.x, fy = vy - c.y;
+    vec4 s = max(1.0 - (fx * fx + fy * fy) / (c.z * c.z), 0.0);
+    vec4 f = c.w * s * s;
+    rx += fx * f;
+    ry += fy * f;
   }
+
+  vec4 dx, dy;
+#if METHOD_MLS
+  // p* − v and u* = q* − p* (eq. 4)
+  bvec4 any = greaterThan(W, vec4(0.0));
+  vec4 Ws = mix(vec4(1.0), W, any);
+  vec4 pbx = Px / Ws, pby = Py / Ws, ubx = Ux / Ws, uby = Uy / Ws;
+  // a = Σm p̂·q̂, b = Σm p̂×q̂ with p̂ = p − p*, q̂ = q − q* = p̂ + (u − u*)  (the weighted Procrustes angle, eqs. 5–6).
+  vec4 a = vec4(0.0), b = vec4(0.0);
+  for (int j = 0; j < uHorizontalCount; j++) {
+    vec4 c = texelFetch(uControlPoints, ivec2(j, 3), 0);
+    vec4 ex = c.x - vx, ey = c.y - vy;
+    vec4 d2p = ex * ex + ey * ey;
+    vec4 m = mix(weightM(d2p), vec4(0.0), lessThan(d2p, vec4(COINCIDENCE_EPS2)));
+    vec4 hx = ex - pbx, hy = ey - pby;
+    vec4 kx = hx + (c.z - ubx), ky = hy + (c.w - uby);
+    a += m * (hx * kx + hy * ky);
+    b += m * (hx * ky - hy * kx);
+  }
+  vec4 n = sqrt(a * a + b * b);
+  bvec4 turns = greaterThan(n * step(1.5, reached), vec4(0.0));
+  vec4 ns = mix(vec4(1.0), n, turns);
+  // cos θ − 1 without cancellation for small angles; θ = 0 where a = b = 0, as in the reference.
+  vec4 cosm1 = mix(a / ns - 1.0, -(b * b) / (ns * (ns + a)), greaterThanEqual(a, vec4(0.0)));
+  cosm1 = mix(vec4(0.0), cosm1, turns);
+  vec4 sinT = mix(vec4(0.0), b / ns, turns);
+  // f(v) − v = R(θ)(v − p*) + q* − v = (R(θ) − I)(v − p*) + u*, then blended with the counterweight.
+  vec4 blend = W / (W + uMlsCounterweight);
+  vec4 mx = (cosm1 * -pbx - sinT * -pby + ubx) * blend;
+  vec4 my = (sinT * -pbx + cosm1 * -pby + uby) * blend;
+  dx = mix(vec4(0.0), mx, any);
+  dy = mix(vec4(0.0), my, any);
 #else
-  dxy = hitH ? ch : (wh > 0.0 ? sh / wh : vec2(0.0));
+  bvec4 any = greaterThan(wh, vec4(0.0));
+  vec4 whs = mix(vec4(1.0), wh, any);
+  dx = mix(vec4(0.0), shx / whs, any);
+  dy = mix(vec4(0.0), shy / whs, any);
 #endif
-  float dz = hitZ ? cz : (wz > 0.0 ? sz / wz : 0.0);
-  outDisplacement = vec4(dxy + radial, dz, 1.0);
+  dx = mix(dx, chx, greaterThan(hitH, vec4(0.5))) + rx;
+  dy = mix(dy, chy, greaterThan(hitH, vec4(0.5))) + ry;
+  vec4 wzs = mix(vec4(1.0), wz, greaterThan(wz, vec4(0.0)));
+  vec4 dz = mix(mix(vec4(0.0), sz / wzs, greaterThan(wz, vec4(0.0))), cz, greaterThan(hitZ, vec4(0.5)));
+  vec4 ok = mix(vec4(0.0), vec4(1.0), valid);
+  out0 = vec4(dx.x, dy.x, dz.x, 1.0) * ok.x;
+  out1 = vec4(dx.y, dy.y, dz.y, 1.0) * ok.y;
+  out2 = vec4(dx.z, dy.z, dz.z, 1.0) * ok.z;
+  out3 = vec4(dx.w, dy.w, dz.w, 1.0) * ok.w;
 }

@@ -8,18 +8,23 @@ import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { implicitCounterweight } from '../core/deformation/reference';
 import type { GridTransform } from '../core/model-space';
-import { CONTROL_POINT_ROWS, packControlPoints } from './control-points';
+import { CONTROL_POINT_ROWS, type PackedControlPoints, packControlPoints } from './control-points';
 import { flag, sharedDefines } from './glsl';
 import fullscreenVert from '../../shaders/fullscreen.vert.glsl?raw';
 import deformationFrag from '../../shaders/deformation.frag.glsl?raw';
 import surfaceFrag from '../../shaders/surface.frag.glsl?raw';
 import foldCountFrag from '../../shaders/foldcount.frag.glsl?raw';
+import gatherFrag from '../../shaders/gather.frag.glsl?raw';
+
+/** Grid vertices per fragment of the deformation pass (one per render target; WebGL2 guarantees 4). */
+const BLOCK_COLUMNS = 4;
 
 /** Cells per side summed by one fragment of the fold count pass. */
 const FOLD_BLOCK = 16;
 
-function floatTarget(width: number, height: number): THREE.WebGLRenderTarget {
+function floatTarget(width: number, height: number, count = 1): THREE.WebGLRenderTarget {
   return new THREE.WebGLRenderTarget(width, height, {
+    count,
     type: THREE.FloatType, format: THREE.RGBAFormat, minFilter: THREE.NearestFilter, magFilter: THREE.NearestFilter,
     depthBuffer: false, stencilBuffer: false, generateMipmaps: false,
   });
@@ -40,6 +45,9 @@ export interface GridInfo {
 
 export class GpuDeformation {
   readonly displacement: THREE.WebGLRenderTarget;
+  /** The deformation pass's output: BLOCK_COLUMNS targets, texel b of target k = grid vertex (BLOCK_COLUMNS·b + k). */
+  private readonly blocks: THREE.WebGLRenderTarget;
+  private readonly gatherMaterial: THREE.RawShaderMaterial;
   readonly surface: THREE.WebGLRenderTarget;
   private readonly foldCounts: THREE.WebGLRenderTarget;
   private readonly scene = new THREE.Scene();
@@ -60,12 +68,14 @@ export class GpuDeformation {
       throw new Error(`This DEM level is ${width}×${height}; the graphics card takes at most ${max} per side. Choose a coarser level.`);
     }
     this.displacement = floatTarget(width, height);
+    this.blocks = floatTarget(Math.ceil(width / BLOCK_COLUMNS), height, BLOCK_COLUMNS);
     this.surface = floatTarget(width, height);
     this.foldCounts = floatTarget(Math.ceil(width / FOLD_BLOCK), Math.ceil(height / FOLD_BLOCK));
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.Float32BufferAttribute([-1, -1, 0, 3, -1, 0, -1, 3, 0], 3));
     this.deformationMaterial = passMaterial(deformationFrag, {
-      uElevation: { value: elevation }, uControlPoints: { value: null }, uCount: { value: 0 },
+      uElevation: { value: elevation }, uControlPoints: { value: null }, uCount: { value: 0 }, uRadialCount: { value: 0 }, uHorizontalCount: { value: 0 },
+      uSize: { value: new THREE.Vector2(width, height) },
       uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uExponent: { value: 2 }, uMlsExponent: { value: 2 },
       uRadius: { value: 1 }, uCounterweight: { value: 0 }, uMlsCounterweight: { value: 0 },
@@ -75,6 +85,8 @@ export class GpuDeformation {
       uSize: { value: new THREE.Vector2(width, height) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
     }, { DEFORMED: '0' });
+    this.gatherMaterial = passMaterial(gatherFrag, Object.fromEntries(
+      this.blocks.textures.map((t, k) => [`uBlock${k}`, { value: t }])), {});
     this.foldMaterial = passMaterial(foldCountFrag, {
       uSurface: { value: this.surface.texture }, uSize: { value: new THREE.Vector2(width, height) },
     }, { BLOCK: String(FOLD_BLOCK) });
@@ -91,7 +103,7 @@ export class GpuDeformation {
       this.runSurface(false);
       return;
     }
-    this.uploadControlPoints(cps);
+    const packed = this.uploadControlPoints(cps);
     const m = this.deformationMaterial;
     const R = params.influenceRadius;
     const mlsExponent = 2 * params.alpha;
@@ -104,13 +116,16 @@ export class GpuDeformation {
       m.needsUpdate = true;
     }
     const u = m.uniforms;
-    u.uCount.value = cps.length;
+    u.uCount.value = packed.count;
+    u.uRadialCount.value = packed.radialCount;
+    u.uHorizontalCount.value = packed.horizontalCount;
     u.uExponent.value = params.exponent;
     u.uMlsExponent.value = mlsExponent;
     u.uRadius.value = R ?? 1;
     u.uCounterweight.value = implicitCounterweight(params.exponent, R);
     u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R);
-    this.draw(m, this.displacement);
+    this.draw(m, this.blocks);
+    this.draw(this.gatherMaterial, this.displacement);
     this.deformed = true;
     this.runSurface(true);
   }
@@ -137,6 +152,8 @@ export class GpuDeformation {
 
   dispose(): void {
     this.displacement.dispose();
+    this.blocks.dispose();
+    this.gatherMaterial.dispose();
     this.surface.dispose();
     this.foldCounts.dispose();
     this.controlPoints?.dispose();
@@ -155,7 +172,7 @@ export class GpuDeformation {
     this.renderer.readRenderTargetPixels(this.surface, 0, 0, 1, 1, this.pixel);
   }
 
-  private uploadControlPoints(cps: readonly ControlPoint[]): void {
+  private uploadControlPoints(cps: readonly ControlPoint[]): PackedControlPoints {
     const packed = packControlPoints(cps);
     let t = this.controlPoints;
     if (!t || t.image.width !== packed.width) {
@@ -168,6 +185,7 @@ export class GpuDeformation {
       (t.image.data as Float32Array).set(packed.data);
     }
     t.needsUpdate = true;
+    return packed;
   }
 
   private draw(material: THREE.Material, target: THREE.WebGLRenderTarget): void {
