@@ -15,6 +15,7 @@ export interface AscReadOptions {
 }
 
 const HEADER_KEYS = new Set(['ncols', 'nrows', 'xllcorner', 'xllcenter', 'yllcorner', 'yllcenter', 'cellsize', 'dx', 'dy', 'nodata_value', 'nodata']);
+const ESRI_DEFAULT_NODATA = -9999;
 const POW10 = Array.from({ length: 23 }, (_, k) => 10 ** k);
 
 /** Whether the bytes start like an ESRI ASCII grid header. */
@@ -92,8 +93,12 @@ export function readAsc(bytes: Uint8Array, opts: AscReadOptions): Dem {
         `of data can hold at most ${fmtCount(Math.ceil(room / 2))}: it is truncated or its header is wrong.`,
     );
   }
-  const { elevations, isFloat, extra } = scanValues(name, bytes, h.dataStart, count, h.nodata, opts.onProgress);
+  // ESRI's default nodata, when the header declares none, is −9999.
+  const { elevations, isFloat, extra, nodataHits } = scanValues(name, bytes, h.dataStart, count, h.nodata ?? ESRI_DEFAULT_NODATA, opts.onProgress);
   const notices: string[] = [];
+  if (h.nodata === null && nodataHits > 0) {
+    notices.push(`${name} declares no NODATA_value; its ${fmtCount(nodataHits)} cells of −9999 (the ESRI default) were taken as voids.`);
+  }
   if (extra) notices.push(`${name} has more values than its header declares (${fmtCount(h.ncols)} × ${fmtCount(h.nrows)}); the extra ones were ignored.`);
 
   const x0 = h.xCentre ? h.x - h.dx / 2 : h.x;
@@ -144,11 +149,11 @@ function crsOf(
 
 /** Reads `count` whitespace-separated numbers starting at `start`. */
 function scanValues(
-  name: string, b: Uint8Array, start: number, count: number, nodata: number | null, onProgress: Progress,
-): { elevations: Float32Array; isFloat: boolean; extra: boolean } {
+  name: string, b: Uint8Array, start: number, count: number, nd: number, onProgress: Progress,
+): { elevations: Float32Array; isFloat: boolean; extra: boolean; nodataHits: number } {
   const out = new Float32Array(count);
   const n = b.length;
-  const nd = nodata ?? NaN;
+  let nodataHits = 0;
   let i = start;
   let isFloat = false;
   const step = 1 << 20;
@@ -201,11 +206,16 @@ function scanValues(
         isFloat = true;
       }
     }
-    out[k] = v === nd ? NaN : v;
+    if (v === nd) {
+      out[k] = NaN;
+      nodataHits++;
+    } else {
+      out[k] = v;
+    }
     if ((k & (step - 1)) === step - 1) reportProgress(onProgress, k / count);
   }
   while (i < n && b[i] <= 32) i++;
-  return { elevations: out, isFloat, extra: i < n };
+  return { elevations: out, isFloat, extra: i < n, nodataHits };
 }
 
 function lineOf(b: Uint8Array, at: number): number {

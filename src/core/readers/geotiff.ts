@@ -154,9 +154,15 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
   reportProgress(opts.onProgress, 1);
 
   const fx = W / outW, fy = H / outH;
-  const t: GeoTransform = outW === W && outH === H
+  let t: GeoTransform = outW === W && outH === H
     ? transform
     : [transform[0], transform[1] * fx, transform[2] * fy, transform[3], transform[4] * fx, transform[5] * fy];
+  if (t[2] === 0 && t[4] === 0 && t[5] > 0) {
+    // Stored south-up: flip so that row 0 is north, as every consumer of a Dem assumes.
+    flipRows(elevations, outW, outH);
+    t = [t[0], t[1], 0, t[3] + outH * t[5], 0, -t[5]];
+  }
+  if (nodata === null) undeclaredNodata(name, elevations, layout.dtype, notices);
   return requireValid({
     name,
     width: outW,
@@ -167,6 +173,29 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
     dtype: layout.dtype,
     notices,
   });
+}
+
+function flipRows(z: Float32Array, w: number, h: number): void {
+  const tmp = new Float32Array(w);
+  for (let a = 0, b = h - 1; a < b; a++, b--) {
+    tmp.set(z.subarray(a * w, a * w + w));
+    z.copyWithin(a * w, b * w, b * w + w);
+    z.set(tmp, b * w);
+  }
+}
+
+/** SRTM-like files often omit GDAL_NODATA: int16 −32768 and float values near −FLT_MAX are voids, not terrain. */
+function undeclaredNodata(name: string, z: Float32Array, dtype: string, notices: string[]): void {
+  let n = 0;
+  const float = dtype.startsWith('float');
+  if (dtype === 'int16') {
+    for (let i = 0; i < z.length; i++) if (z[i] === -32768) { z[i] = NaN; n++; }
+  } else if (float) {
+    for (let i = 0; i < z.length; i++) if (z[i] < -1e30 || z[i] > 1e30) { z[i] = NaN; n++; }
+  }
+  if (n > 0) {
+    notices.push(`${name} declares no nodata value; its ${n.toLocaleString('en-US')} cells of ${float ? 'about ±3.4e38' : '−32768'} were taken as voids.`);
+  }
 }
 
 /** GDAL_NODATA is ASCII, NUL-terminated; "nan" and friends mean NaN, which needs no comparison. */

@@ -120,3 +120,26 @@ describe('GeoTIFF details', () => {
     expect(detectFormat(new TextEncoder().encode('hello'), 'x.asc')).toBeNull();
   });
 });
+
+describe('GeoTIFF orientation and undeclared voids', () => {
+  it('flips a south-up raster so that row 0 is north, keeping every cell in place', async () => {
+    // Row 0 stored at Y = 1000 (south), rows going north by 20.
+    const m = [10, 0, 0, 500, 0, 20, 0, 1000, 0, 0, 0, 0, 0, 0, 0, 1];
+    const values = new Float32Array([1, 2, 3, 4, 5, 6]); // 3 × 2
+    const dem = await readDem(writeArrayBuffer(values, { width: 3, height: 2, ModelTransformation: m, ProjectedCSTypeGeoKey: 32632, GTModelTypeGeoKey: 1 } as never), { name: 'southup.tif' });
+    expect(dem.georef.transform).toEqual([500, 10, 0, 1040, 0, -20]);
+    expect(Array.from(dem.elevations)).toEqual([4, 5, 6, 1, 2, 3]);
+  });
+
+  it('takes int16 −32768 and float −3.4e38 as voids when no nodata is declared, with a notice', async () => {
+    const i16 = new Uint16Array([0x8000, 5, 6, 7]); // −32768 as its bit pattern
+    const a = await readDem(writeArrayBuffer(i16, { width: 2, height: 2, SampleFormat: [2] } as never), { name: 'srtm.tif' });
+    expect(a.elevations[0]).toBeNaN();
+    expect(a.elevations[1]).toBe(5);
+    expect(a.notices.join()).toMatch(/declares no nodata value; its 1 cells of −32768 were taken as voids/);
+    const f = new Float32Array([-3.4028234663852886e38, 1.5, 2, 3]);
+    const b = await readDem(writeArrayBuffer(f, { width: 2, height: 2 } as never), { name: 'f.tif' });
+    expect(b.elevations[0]).toBeNaN();
+    expect(b.elevations[1]).toBe(1.5);
+  });
+});

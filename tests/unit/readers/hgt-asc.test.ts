@@ -142,6 +142,14 @@ describe('ESRI ASCII grid', () => {
     expect(dem.notices.join()).toMatch(/no \.prj.*look like degrees/);
   });
 
+  it('takes −9999 as nodata, with a notice, when the header declares none', async () => {
+    const dem = await readDem(enc('ncols 3\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n-9999 12 -9998\n'), { name: 'nond.asc' });
+    expect(dem.nodata).toBeNull();
+    expect(dem.elevations[0]).toBeNaN();
+    expect(Array.from(dem.elevations.subarray(1))).toEqual([12, -9998]);
+    expect(dem.notices.join()).toMatch(/declares no NODATA_value; its 1 cells of −9999/);
+  });
+
   it('keeps the WKT and warns when the .prj cannot be understood', async () => {
     const grid = 'ncols 1\nnrows 1\nxllcorner 0\nyllcorner 0\ncellsize 1\n5\n';
     const dem = await readDem(enc(grid), { name: 'odd.asc', prj: 'this is not WKT' });
