@@ -4,6 +4,7 @@
  */
 import { type Dem, DemError } from '../dem';
 import type { Displacement } from '../deformation/reference';
+import { modelSpaceFor, type ModelSpace } from '../model-space';
 import { writeGeoTiff } from './geotiff-writer';
 import { EXPORT_NODATA, hasNaN } from './nodata';
 
@@ -11,10 +12,17 @@ export interface TiffExportOptions {
   compression?: 'none' | 'deflate';
 }
 
-export function exportDisplacementTiff(dem: Dem, d: Displacement, options: TiffExportOptions = {}): Uint8Array {
+export interface DisplacementTiffOptions extends TiffExportOptions {
+  /** The model space the displacement was computed in; default modelSpaceFor(dem). Its scale is recorded so that
+   *  readers can turn model metres into CRS units. */
+  modelSpace?: ModelSpace;
+}
+
+export function exportDisplacementTiff(dem: Dem, d: Displacement, options: DisplacementTiffOptions = {}): Uint8Array {
   if (d.width !== dem.width || d.height !== dem.height) {
     throw new DemError(`The displacement (${d.width}×${d.height}) does not match ${dem.name} (${dem.width}×${dem.height}).`);
   }
+  const ms = options.modelSpace ?? modelSpaceFor(dem);
   return writeGeoTiff({
     width: dem.width,
     height: dem.height,
@@ -23,6 +31,13 @@ export function exportDisplacementTiff(dem: Dem, d: Displacement, options: TiffE
     nodata: hasNaN(d.dx, d.dy, d.dz) ? EXPORT_NODATA : null,
     description: ['dx (east, model metres)', 'dy (north, model metres)', 'dz (up, metres)'],
     unit: 'metre',
+    metadata: {
+      // Plain numbers, no quotes: geotiff.js returns the XML text without unescaping it.
+      BERANN_MODEL_SPACE: ms.kind,
+      BERANN_MODEL_ORIGIN: `${ms.origin[0]} ${ms.origin[1]}`,
+      BERANN_MODEL_SCALE: `${ms.scale[0]} ${ms.scale[1]}`,
+      BERANN_DISPLACEMENT: 'deformed position = (X + dx / sx, Y + dy / sy, elevation + dz), sx sy = BERANN_MODEL_SCALE',
+    },
     compression: options.compression,
   });
 }

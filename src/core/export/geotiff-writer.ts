@@ -24,6 +24,8 @@ export interface GeoTiffOptions {
   description?: string[];
   /** Unit of the band values (GDAL_METADATA role="unittype"), e.g. 'metre'. */
   unit?: string;
+  /** Dataset-level GDAL_METADATA items (name → value), e.g. how to convert band values. */
+  metadata?: Record<string, string>;
   /** 'deflate' (zlib + floating-point predictor) or 'none'; default 'deflate'. */
   compression?: 'none' | 'deflate';
   /** Deflate level 1…9; default 1: on SRTM-like data level 6 saves about 4 % of the size at four times the time. */
@@ -122,7 +124,7 @@ export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
   if (spp > 1) entries.push({ tag: 338, type: TiffType.SHORT, values: repeat(0, spp - 1) }); // unspecified extras
   entries.push({ tag: 339, type: TiffType.SHORT, values: repeat(3, spp) }); // IEEE float
   entries.push(...georefEntries(georef));
-  const meta = gdalMetadata(opts.description, opts.unit, spp);
+  const meta = gdalMetadata(opts.description, opts.unit, spp, opts.metadata);
   if (meta !== null) entries.push({ tag: 42112, type: TiffType.ASCII, values: meta });
   if (nodata !== null) entries.push({ tag: 42113, type: TiffType.ASCII, values: formatNodata(nodata) });
   entries.sort((a, b) => a.tag - b.tag);
@@ -254,8 +256,10 @@ function georefEntries(g: Georef): Entry[] {
   return out;
 }
 
-function gdalMetadata(description: string[] | undefined, unit: string | undefined, spp: number): string | null {
+function gdalMetadata(description: string[] | undefined, unit: string | undefined, spp: number,
+  dataset: Record<string, string> | undefined): string | null {
   const items: string[] = [];
+  for (const [name, value] of Object.entries(dataset ?? {})) items.push(`  <Item name="${xml(name)}">${xml(value)}</Item>`);
   for (let b = 0; b < spp; b++) {
     const d = description?.[b];
     if (d !== undefined) items.push(`  <Item name="DESCRIPTION" sample="${b}" role="description">${xml(d)}</Item>`);

@@ -79,6 +79,16 @@ describe('writeGeoTiff', () => {
     expect(img.fileDirectory.hasTag('ModelTiepoint')).toBe(false);
   });
 
+  it('writes the linear unit, and a WKT without EPSG code as an ESRI PE citation', async () => {
+    const wkt = 'PROJCS["Local grid",GEOGCS["WGS 84",DATUM["WGS_1984",SPHEROID["WGS 84",6378137,298.257223563]]],UNIT["US survey foot",0.3048006096012192]]';
+    const feet: Georef = { ...UTM30, epsg: null, wkt, unit: 'us-survey-foot' };
+    const { img } = await readBack(writeGeoTiff({ width: 2, height: 2, bands: [new Float32Array(4)], georef: feet }));
+    const keys = img.getGeoKeys()!;
+    expect(keys.ProjectedCSTypeGeoKey).toBe(32767);
+    expect(keys.ProjLinearUnitsGeoKey).toBe(9003);
+    expect(keys.GTCitationGeoKey).toBe(`ESRI PE String = ${wkt}`);
+  });
+
   it('refuses bands of the wrong length', () => {
     expect(() => writeGeoTiff({ width: 3, height: 3, bands: [new Float32Array(8)], georef: UTM30 })).toThrow(/8 values for a 3×3/);
   });
@@ -111,6 +121,10 @@ describe('exportDisplacementTiff', () => {
       }
     }
     expect(holes).toBeGreaterThan(0);
+    const meta = (await img.getGDALMetadata()) as Record<string, string>;
+    expect(meta.BERANN_MODEL_SPACE).toBe('projected');
+    expect(meta.BERANN_MODEL_ORIGIN.split(' ').map(Number)).toEqual(ms.origin);
+    expect(meta.BERANN_MODEL_SCALE.split(' ').map(Number)).toEqual(ms.scale);
     const k = 20 * 42 + 20;
     expect(bands[0][k]).toBeCloseTo(30000, 0); // the handle's own vertex moves by the handle's offset
   });
