@@ -75,10 +75,13 @@ export function decimateDem(dem: Dem, maxCells: number): Dem {
   };
 }
 
-export function decimationNotice(name: string, W: number, H: number, maxCells: number, w: number, h: number): string {
+export function decimationNotice(
+  name: string, W: number, H: number, maxCells: number, w: number, h: number, fromOverview = false,
+): string {
+  const factor = (W / w).toFixed(2).replace(/\.?0+$/, '');
   return (
     `${name} is ${fmtCount(W)} × ${fmtCount(H)} cells, more than the limit of ${fmtCount(maxCells)}; ` +
-    `read every ${(W / w).toFixed(2).replace(/\.?0+$/, '')}th cell, giving ${fmtCount(w)} × ${fmtCount(h)}.`
+    `read it thinned ${factor}× (nearest cell${fromOverview ? ', from an overview' : ''}) to ${fmtCount(w)} × ${fmtCount(h)}.`
   );
 }
 

@@ -6,7 +6,7 @@
 import { fromArrayBuffer, fromUrl, type GeoTIFFImage, type TypedArray } from 'geotiff';
 import { type Dem, DemError, type GeoTransform, MAX_CELLS } from '../dem';
 import {
-  asDemError, checkDimensions, decimatedSize, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
+  asDemError, checkDimensions, decimatedSize, decimationNotice, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
 } from './common';
 import { crsFromGeoKeys, extentFitsDegrees, type GeoKeys, rawTransform, toCornerTransform, verticalScale } from './geokeys';
 import { countTiffImages } from './tiff-structure';
@@ -139,9 +139,7 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
       const src = overviews.filter((o) => o.w >= outW && o.h >= outH).pop();
       if (src) image = src.image;
       decimate = true;
-      notices.push(
-        `${head}; read every ${(W / outW).toFixed(1).replace(/\.0$/, '')}th cell${src ? ' (from an overview)' : ''}, giving ${fmtCount(outW)} × ${fmtCount(outH)}.`,
-      );
+      notices.push(decimationNotice(name, W, H, maxCells, outW, outH, src !== undefined));
     }
     if (image !== main) await checkImage(name, image, fileLength, false);
   }

@@ -130,7 +130,7 @@ describe('GeoTIFF overviews and decimation beyond maxCells', () => {
     const dem = await readDem(bytes, { name: 'fuji.tif', maxCells: 50_000 });
     expect(dem.width * dem.height).toBeLessThanOrEqual(50_000);
     expect(dem.width * dem.height).toBeGreaterThan(45_000);
-    expect(dem.notices.join()).toMatch(/more than the limit of 50,000; read every .* giving/);
+    expect(dem.notices.join()).toMatch(/more than the limit of 50,000; read it thinned [\d.]+× \(nearest cell, from an overview\) to \d+ × \d+\./);
     const ov = await rawBand(bytes, 2);
     // Nearest-neighbour: cell (r, c) comes from overview cell floor((r + ½)·H/h), floor((c + ½)·W/w).
     for (const [r, c] of [[0, 0], [dem.height >> 1, dem.width >> 1], [dem.height - 1, dem.width - 1], [17, 101]]) {

@@ -48,6 +48,21 @@ describe('SRTM .hgt', () => {
     expect(t[3] + (n - 0.5) * t[5]).toBeCloseTo(-1, 12);
   });
 
+  it('is thinned to maxCells by nearest cell, keeping its extent, with a notice', async () => {
+    const full = await readDem(bytesOf('test/N46W122.hgt'), { name: 'N46W122.hgt' });
+    const dem = await readDem(bytesOf('test/N46W122.hgt'), { name: 'N46W122.hgt', maxCells: 100_000 });
+    expect(dem.width * dem.height).toBeLessThanOrEqual(100_000);
+    expect(dem.width * dem.height).toBeGreaterThan(95_000);
+    expect(dem.georef.transform[0]).toBe(full.georef.transform[0]);
+    expect(dem.georef.transform[1] * dem.width).toBeCloseTo(full.georef.transform[1] * 1201, 12);
+    expect(dem.notices.join()).toMatch(/N46W122\.hgt is 1,201 × 1,201 cells, more than the limit of 100,000; read it thinned [\d.]+× \(nearest cell\) to/);
+    for (const [r, c] of [[0, 0], [150, 77], [dem.height - 1, dem.width - 1]]) {
+      const sr = Math.floor(((r + 0.5) * 1201) / dem.height), sc = Math.floor(((c + 0.5) * 1201) / dem.width);
+      const a = dem.elevations[r * dem.width + c], b = full.elevations[sr * 1201 + sc];
+      expect(a === b || (a !== a && b !== b)).toBe(true);
+    }
+  });
+
   it('is detected by extension, or by name and exact size', () => {
     expect(detectFormat(new Uint8Array(10), 'x.HGT')).toBe('hgt');
     expect(detectFormat(new Uint8Array(1201 * 1201 * 2), 'N46W122.bin')).toBe('hgt');
