@@ -12,18 +12,22 @@ export const MIN_EXAGGERATION = 0.1;
 export const MAX_EXAGGERATION = 20;
 
 const curvePoint = z.strictObject({
-  distance: z.number().min(0).describe('Metres along the axis from the foreground edge of the DEM extent'),
-  angle: z.number().min(-MAX_BENDING_ANGLE).max(MAX_BENDING_ANGLE)
+  distance: z.number({ error: 'must be a number of metres' }).min(0, { error: 'must be 0 or more metres from the foreground edge' }).describe('Metres along the axis from the foreground edge of the DEM extent'),
+  angle: z.number({ error: 'must be a number of degrees' })
+    .min(-MAX_BENDING_ANGLE, { error: `must be an angle from −${MAX_BENDING_ANGLE}° to ${MAX_BENDING_ANGLE}°` })
+    .max(MAX_BENDING_ANGLE, { error: `must be an angle from −${MAX_BENDING_ANGLE}° to ${MAX_BENDING_ANGLE}°` })
     .describe('Angle of the base in degrees; negative bends it down (convex, a horizon)'),
 });
 
-const factor = z.number().min(MIN_EXAGGERATION).max(MAX_EXAGGERATION);
+const factorRange = { error: `must be a factor from ${MIN_EXAGGERATION} to ${MAX_EXAGGERATION}` };
+const factor = z.number(factorRange).min(MIN_EXAGGERATION, factorRange).max(MAX_EXAGGERATION, factorRange);
 
 export const bendingSchema = z.strictObject({
   axis: z.strictObject({
-    direction: z.number().min(0).lt(360).describe('Azimuth of the foreground→background direction, degrees clockwise from north'),
+    direction: z.number({ error: 'must be a number of degrees' }).min(0, { error: 'must be an azimuth from 0° up to (not including) 360°' })
+      .lt(360, { error: 'must be an azimuth from 0° up to (not including) 360°' }).describe('Azimuth of the foreground→background direction, degrees clockwise from north'),
   }),
-  curve: z.array(curvePoint).max(MAX_CURVE_POINTS).superRefine((pts, ctx) => {
+  curve: z.array(curvePoint).max(MAX_CURVE_POINTS, { error: `may have at most ${MAX_CURVE_POINTS} points` }).superRefine((pts, ctx) => {
     for (let i = 1; i < pts.length; i++) {
       if (!(pts[i].distance > pts[i - 1].distance)) {
         ctx.addIssue({ code: 'custom', path: [i, 'distance'], input: pts[i].distance,
@@ -36,7 +40,7 @@ export const bendingSchema = z.strictObject({
     background: factor.describe('Vertical exaggeration at the background edge'),
   }),
   horizon: z.strictObject({
-    radius: z.number().positive().nullable().describe('Radius in metres of the horizon curvature across the axis; null = none'),
+    radius: z.number({ error: 'must be a number of metres, or null for none' }).positive({ error: 'must be more than 0 metres, or null for none' }).nullable().describe('Radius in metres of the horizon curvature across the axis; null = none'),
   }),
 }) satisfies z.ZodType<Bending>;
 
