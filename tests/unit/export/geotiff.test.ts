@@ -168,6 +168,19 @@ describe('deformed DEM', () => {
     for (let r = 1; r < h; r++) for (let c = 0; c < w; c++) expect(s[r * w + c]).toBe(dem.elevations[(r - 1) * w + c]);
   });
 
+  it('follows the grid axes of a rotated geotransform', () => {
+    const rotated = syntheticDem(w, h, (c, r) => dem.elevations[r * w + c], { ...UTM30, transform: [500000, 24, 18, 4100000, 18, -24] });
+    const rms = modelSpaceFor(rotated);
+    const a = gridToModelTransform(rotated, rms);
+    const d = zeroDisplacement(w, h);
+    d.dx.fill(a[1]); d.dy.fill(a[4]); // the model-space step of one column
+    const z = resampleDeformedDem(rotated, d, rms);
+    for (let r = 0; r < h; r++) {
+      expect(z[r * w]).toBeNaN();
+      for (let c = 1; c < w; c++) expect(z[r * w + c]).toBeCloseTo(dem.elevations[r * w + c - 1], 3);
+    }
+  });
+
   it('adds dz to the elevation for a vertical-only deformation', () => {
     const d = zeroDisplacement(w, h);
     for (let i = 0; i < w * h; i++) d.dz[i] = 0.5 * i - 3;

@@ -242,6 +242,14 @@ describe('exportGlb tiles', () => {
     await expectValid(glb);
   });
 
+  it('leaves out a tile without data', async () => {
+    const w = 7, h = 4;
+    const dem = syntheticDem(w, h, (c) => (c >= 4 ? NaN : c)); // tiles of 4×4 vertices: cols 0-3, 3-6
+    const g = parseGlb(exportGlb({ dem, displacement: zeroDisplacement(w, h), modelSpace: modelSpaceFor(dem), tileVertices: 16 }));
+    expect(g.json.meshes.map((m: { name: string }) => m.name)).toEqual(['tile_r0_c0']);
+    expect(g.json.nodes[0].children).toEqual([1]);
+  });
+
   it('accepts the largest 16-bit tile (65535 vertices) on a grid bigger than one tile', async () => {
     const w = 300, h = 260;
     const dem = syntheticDem(w, h, (c, r) => (c * r) % 17);
