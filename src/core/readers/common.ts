@@ -101,6 +101,15 @@ export function asDemError(name: string, e: unknown): DemError {
   if (e instanceof RangeError || /out of bounds|offset|beyond|invalid (typed )?array length|end of (data|buffer|stream)|unexpected end/i.test(msg)) {
     return new DemError(`${name} is truncated or corrupt: its data ends before what its header declares.`);
   }
+  if (/data check|header check|lengths set|distances? (set|too far)|bit length|buffer error|decompress|zlib|inflate|unexpected EOF|invalid (block|stored|code)/i.test(msg)) {
+    return new DemError(`${name} is corrupt: its compressed data cannot be decompressed.`);
+  }
+  if (/filter|interlace|color type|chunk|crc|signature/i.test(msg)) {
+    return new DemError(`${name} is a corrupt PNG (${firstLine(msg)}).`);
+  }
+  if (/geoKey|MAX_SAFE_INTEGER|planar configuration/i.test(msg)) {
+    return new DemError(`${name} is corrupt: its TIFF or GeoKey directory holds impossible values.`);
+  }
   if (/compression/i.test(msg)) {
     return new DemError(`${name} uses a compression Berann cannot decode (${firstLine(msg)}).`);
   }
