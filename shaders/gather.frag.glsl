@@ -1,5 +1,6 @@
 // Interleaves the four block textures of the deformation pass (vertex 4b + k of a row is texel b of target k) into
-// the displacement texture, one texel per grid vertex.
+// the displacement texture, and writes the deformed positions that the surface pass and the terrain shader read.
+// Defines: NODATA_LIMIT, DEFORMED (0: no deformation; the block textures are not read).
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -8,15 +9,31 @@ uniform sampler2D uBlock0;
 uniform sampler2D uBlock1;
 uniform sampler2D uBlock2;
 uniform sampler2D uBlock3;
+uniform sampler2D uElevation;
+uniform vec2 uGridOrigin;
+uniform vec2 uGridColAxis;
+uniform vec2 uGridRowAxis;
 
-out vec4 outDisplacement;
+// dx, dy, dz, 1 per grid vertex (0 where the DEM has no data)
+layout(location = 0) out vec4 outDisplacement;
+// deformed model position x, y, z, and the original elevation (below NODATA_LIMIT where the DEM has no data;
+// the position is then the undeformed grid point at height 0)
+layout(location = 1) out vec4 outPosition;
 
 void main() {
   ivec2 c = ivec2(gl_FragCoord.xy);
+  float z = texelFetch(uElevation, c, 0).r;
+  vec4 d = vec4(0.0);
+#if DEFORMED
   ivec2 b = ivec2(c.x / 4, c.y);
   int k = c.x - b.x * 4;
-  if (k == 0) outDisplacement = texelFetch(uBlock0, b, 0);
-  else if (k == 1) outDisplacement = texelFetch(uBlock1, b, 0);
-  else if (k == 2) outDisplacement = texelFetch(uBlock2, b, 0);
-  else outDisplacement = texelFetch(uBlock3, b, 0);
+  if (k == 0) d = texelFetch(uBlock0, b, 0);
+  else if (k == 1) d = texelFetch(uBlock1, b, 0);
+  else if (k == 2) d = texelFetch(uBlock2, b, 0);
+  else d = texelFetch(uBlock3, b, 0);
+#endif
+  bool valid = z >= NODATA_LIMIT;
+  outDisplacement = valid ? vec4(d.xyz, 1.0) : vec4(0.0);
+  vec2 xy = uGridOrigin + float(c.x) * uGridColAxis + float(c.y) * uGridRowAxis;
+  outPosition = valid ? vec4(vec3(xy, z) + d.xyz, z) : vec4(xy, 0.0, z);
 }

@@ -1,7 +1,8 @@
-// The terrain: each vertex carries only its grid (col, row); elevation, displacement and normal are fetched from
-// textures, so a deformed frame costs the same as an undeformed one (the deformation itself was evaluated once per edit).
+// The terrain: each vertex carries only its grid (col, row); its deformed position, original elevation and normal
+// are fetched from the textures the per-edit passes wrote, so a deformed frame costs exactly what an undeformed one
+// does (the deformation itself was evaluated once per edit).
 // Model space (x east, y north, z up) maps to three.js as (x, z·exaggeration, −y).
-// Defines: NODATA_LIMIT, DEFORMED (0/1).
+// Defines: NODATA_LIMIT.
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -10,12 +11,8 @@ in vec2 grid;
 
 uniform mat4 modelViewMatrix;
 uniform mat4 projectionMatrix;
-uniform sampler2D uElevation;
-uniform sampler2D uDisplacement;
-uniform sampler2D uSurface;
-uniform vec2 uGridOrigin;
-uniform vec2 uGridColAxis;
-uniform vec2 uGridRowAxis;
+uniform sampler2D uPosition;     // deformed model position xyz, w = original elevation (< NODATA_LIMIT: no data)
+uniform sampler2D uSurface;      // model-space normal xyz, fold flag w
 uniform vec2 uGridSize;
 uniform float uExaggeration;
 uniform float uElevationFloor;   // where nodata vertices are parked (their triangles are discarded)
@@ -28,17 +25,13 @@ out vec2 vGrid;
 
 void main() {
   ivec2 c = ivec2(grid);
-  float z = texelFetch(uElevation, c, 0).r;
-  bool valid = z >= NODATA_LIMIT;
-  z = valid ? z : uElevationFloor;
-  vec3 m = vec3(uGridOrigin + grid.x * uGridColAxis + grid.y * uGridRowAxis, z);
-#if DEFORMED
-  m += texelFetch(uDisplacement, c, 0).xyz;
-#endif
+  vec4 m = texelFetch(uPosition, c, 0);
+  bool valid = m.w >= NODATA_LIMIT;
+  m.z = valid ? m.z : uElevationFloor;
   vec3 n = texelFetch(uSurface, c, 0).xyz;
   vNormal = vec3(n.xy, n.z / uExaggeration);
   vValid = valid ? 1.0 : 0.0;
-  vElevation = z;
+  vElevation = valid ? m.w : uElevationFloor;
   vUv = (grid + 0.5) / uGridSize;
   vGrid = grid;
   gl_Position = projectionMatrix * modelViewMatrix * vec4(m.x, m.z * uExaggeration, -m.y, 1.0);

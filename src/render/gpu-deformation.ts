@@ -44,7 +44,9 @@ export interface GridInfo {
 }
 
 export class GpuDeformation {
-  readonly displacement: THREE.WebGLRenderTarget;
+  /** Two targets: the displacement texture (dx, dy, dz, valid) and the position texture (deformed x, y, z; original
+   *  elevation), one texel per grid vertex. */
+  private readonly vertices: THREE.WebGLRenderTarget;
   /** The deformation pass's output: BLOCK_COLUMNS targets, texel b of target k = grid vertex (BLOCK_COLUMNS·b + k). */
   private readonly blocks: THREE.WebGLRenderTarget;
   private readonly gatherMaterial: THREE.RawShaderMaterial;
@@ -67,7 +69,7 @@ export class GpuDeformation {
     if (width > max || height > max) {
       throw new Error(`This DEM level is ${width}×${height}; the graphics card takes at most ${max} per side. Choose a coarser level.`);
     }
-    this.displacement = floatTarget(width, height);
+    this.vertices = floatTarget(width, height, 2);
     this.blocks = floatTarget(Math.ceil(width / BLOCK_COLUMNS), height, BLOCK_COLUMNS);
     this.surface = floatTarget(width, height);
     this.foldCounts = floatTarget(Math.ceil(width / FOLD_BLOCK), Math.ceil(height / FOLD_BLOCK));
@@ -81,12 +83,14 @@ export class GpuDeformation {
       uRadius: { value: 1 }, uCounterweight: { value: 0 }, uMlsCounterweight: { value: 0 },
     }, {});
     this.surfaceMaterial = passMaterial(surfaceFrag, {
-      uElevation: { value: elevation }, uDisplacement: { value: this.displacement.texture },
-      uSize: { value: new THREE.Vector2(width, height) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
-      uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
+      uPosition: { value: this.position }, uSize: { value: new THREE.Vector2(width, height) },
+      uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
+    }, {});
+    this.gatherMaterial = passMaterial(gatherFrag, {
+      ...Object.fromEntries(this.blocks.textures.map((t, k) => [`uBlock${k}`, { value: t }])),
+      uElevation: { value: elevation }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
+      uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
     }, { DEFORMED: '0' });
-    this.gatherMaterial = passMaterial(gatherFrag, Object.fromEntries(
-      this.blocks.textures.map((t, k) => [`uBlock${k}`, { value: t }])), {});
     this.foldMaterial = passMaterial(foldCountFrag, {
       uSurface: { value: this.surface.texture }, uSize: { value: new THREE.Vector2(width, height) },
     }, { BLOCK: String(FOLD_BLOCK) });
@@ -125,7 +129,6 @@ export class GpuDeformation {
     u.uCounterweight.value = implicitCounterweight(params.exponent, R);
     u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R);
     this.draw(m, this.blocks);
-    this.draw(this.gatherMaterial, this.displacement);
     this.deformed = true;
     this.runSurface(true);
   }
@@ -134,7 +137,7 @@ export class GpuDeformation {
   readDisplacement(): Float32Array {
     const { width, height } = this.grid;
     const out = new Float32Array(width * height * 4);
-    if (this.deformed) this.renderer.readRenderTargetPixels(this.displacement, 0, 0, width, height, out);
+    if (this.deformed) this.renderer.readRenderTargetPixels(this.vertices, 0, 0, width, height, out, undefined, 0);
     return out;
   }
 
@@ -151,7 +154,7 @@ export class GpuDeformation {
   }
 
   dispose(): void {
-    this.displacement.dispose();
+    this.vertices.dispose();
     this.blocks.dispose();
     this.gatherMaterial.dispose();
     this.surface.dispose();
@@ -163,11 +166,18 @@ export class GpuDeformation {
     this.foldMaterial.dispose();
   }
 
+  /** The displacement texture: dx, dy, dz, 1 per grid vertex (0, 0, 0, 0 where the DEM has no data). */
+  get displacement(): THREE.Texture { return this.vertices.textures[0]; }
+  /** The deformed positions: x, y, z in model space and the original elevation (below NODATA_LIMIT: no data). */
+  get position(): THREE.Texture { return this.vertices.textures[1]; }
+
+  /** Interleaves the deformation (or zeros) into the displacement and position textures, then the surface. */
   private runSurface(deformed: boolean): void {
-    const m = this.surfaceMaterial;
+    const g = this.gatherMaterial;
     const d = flag(deformed);
-    if (m.defines.DEFORMED !== d) { m.defines.DEFORMED = d; m.needsUpdate = true; }
-    this.draw(m, this.surface);
+    if (g.defines.DEFORMED !== d) { g.defines.DEFORMED = d; g.needsUpdate = true; }
+    this.draw(g, this.vertices);
+    this.draw(this.surfaceMaterial, this.surface);
     // Reading one texel waits for the passes to finish (gl.finish does not, on SwiftShader).
     this.renderer.readRenderTargetPixels(this.surface, 0, 0, 1, 1, this.pixel);
   }

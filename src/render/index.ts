@@ -94,8 +94,10 @@ export class ThreeTerrainView implements TerrainView {
     if (!(range.min <= range.max)) range = { min: 0, max: 0 };
     const elevation = elevationTexture(dem);
     const gpu = new GpuDeformation(this.renderer, elevation, grid);
-    const mesh = new TerrainMesh({ width: grid.width, height: grid.height, transform: grid.transform, elevation, elevationRange: range });
-    mesh.setTextures(gpu.displacement.texture, gpu.surface.texture);
+    const mesh = new TerrainMesh({
+      width: grid.width, height: grid.height, transform: grid.transform,
+      position: gpu.position, surface: gpu.surface.texture, elevationRange: range,
+    });
     mesh.setExaggeration(this.exaggeration);
     mesh.setShowFolds(this.overlays.foldOver);
     if (this.drape) mesh.setDrape(this.drape);
@@ -110,7 +112,6 @@ export class ThreeTerrainView implements TerrainView {
     const t = this.terrain;
     if (!t) return;
     t.gpu.run(cps, params);
-    t.mesh.setDeformed(t.gpu.deformed);
     t.readback = null;
     t.surface = null;
     t.folds = null;

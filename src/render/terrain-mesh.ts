@@ -45,7 +45,9 @@ export interface TerrainMeshOptions {
   width: number;
   height: number;
   transform: GridTransform;
-  elevation: THREE.Texture;
+  /** The per-edit passes' outputs (GpuDeformation.position, .surface.texture). */
+  position: THREE.Texture;
+  surface: THREE.Texture;
   elevationRange: { min: number; max: number };
 }
 
@@ -61,15 +63,11 @@ export class TerrainMesh {
       vertexShader: terrainVert,
       fragmentShader: terrainFrag,
       side: THREE.DoubleSide,
-      defines: { ...sharedDefines(), DEFORMED: '0', HAS_DRAPE: '0', SHOW_FOLDS: '0' },
+      defines: { ...sharedDefines(), HAS_DRAPE: '0', SHOW_FOLDS: '0' },
       uniforms: {
-        uElevation: { value: o.elevation },
-        uDisplacement: { value: null },
-        uSurface: { value: null },
+        uPosition: { value: o.position },
+        uSurface: { value: o.surface },
         uDrape: { value: null },
-        uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
-        uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
-        uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
         uGridSize: { value: new THREE.Vector2(o.width, o.height) },
         uExaggeration: { value: 1 },
         uElevationFloor: { value: o.elevationRange.min },
@@ -92,12 +90,6 @@ export class TerrainMesh {
     this.vertexCount = o.width * o.height;
   }
 
-  setTextures(displacement: THREE.Texture, surface: THREE.Texture): void {
-    this.material.uniforms.uDisplacement.value = displacement;
-    this.material.uniforms.uSurface.value = surface;
-  }
-
-  setDeformed(deformed: boolean): void { this.setDefine('DEFORMED', deformed); }
   setShowFolds(show: boolean): void { this.setDefine('SHOW_FOLDS', show); }
   setExaggeration(e: number): void { this.material.uniforms.uExaggeration.value = e; }
 
