@@ -25,7 +25,12 @@ const MODE_KEYS: Record<string, ViewMode> = { p: 'perspective', m: 'map', b: 'sp
 function typingIn(target: EventTarget | null): boolean {
   const el = target as HTMLElement | null;
   if (!el || !el.tagName) return false;
-  return el.tagName === 'INPUT' || el.tagName === 'SELECT' || el.tagName === 'TEXTAREA' || el.isContentEditable;
+  if (el.tagName === 'INPUT') {
+    // Checkboxes and buttons take no typing; text, number and URL fields do.
+    const type = (el as HTMLInputElement).type;
+    return !['checkbox', 'radio', 'button', 'submit', 'reset', 'file', 'range', 'color'].includes(type);
+  }
+  return el.tagName === 'SELECT' || el.tagName === 'TEXTAREA' || el.isContentEditable;
 }
 
 export function connectShortcuts(store: Store, deleteSelected: () => void): void {

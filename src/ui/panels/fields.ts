@@ -36,10 +36,13 @@ export function checkField(label: string, hint: string, input: HTMLInputElement)
   input.id = id;
   input.type = 'checkbox';
   input.title = hint;
+  const descId = `${id}-hint`;
+  input.setAttribute('aria-describedby', descId);
   return h('div', { class: 'check' },
     input,
     h('label', { for: id, text: label, title: hint }),
     h('span', { class: 'hint', title: hint, 'aria-hidden': 'true', text: 'i' }),
+    h('div', { class: 'hint-text', id: descId, text: hint }),
   );
 }
 

@@ -1,0 +1,442 @@
+/**
+ * The browser's store of projects and DEMs (docs/storage.md): IndexedDB database "berann" through `idb`.
+ *
+ * Nothing is ever lost silently. openStorage() never throws: when the browser refuses IndexedDB it returns a
+ * storage that keeps everything in memory, with `persistent = false` and a `warning` to show. A write that fails
+ * later (quota, a closed database) switches to memory for the rest of the session, keeps the data that failed to
+ * save, and reports through onWarning. DEMs are stored once, keyed by their SHA-256; projects refer to them.
+ */
+import type { IDBPDatabase } from 'idb';
+import { parseProject, serializeProject, type Project } from '../../core/project';
+import { sha256Hex } from '../../core/sha256';
+import {
+  IdbBackend, KEY_PATHS, MemoryBackend, OverlayBackend, STORE_NAMES, openIdb, type Backend, type WriteOp,
+} from './backends';
+
+export const DB_NAME = 'berann';
+/** Bump with a migration step in upgrade() whenever the stores or record shapes change. */
+export const DB_VERSION = 1;
+/** How long a deleted project can be restored with undeleteProject. */
+export const DEFAULT_TRASH_MS = 30_000;
+const DEFAULT_OPEN_TIMEOUT_MS = 5_000;
+const LAST_PROJECT_KEY = 'lastProjectId';
+
+export type Thumbnail = string | Blob;
+
+export interface StoredDem {
+  sha256: string;
+  name: string;
+  bytes: ArrayBuffer | Blob;
+  /** Bytes. */
+  size: number;
+  /** ms since the epoch. */
+  added: number;
+}
+
+/** What the projects dialog lists. */
+export interface ProjectSummary {
+  id: string;
+  name: string;
+  /** A data URL or an image Blob; null when none was saved. */
+  thumbnail: Thumbnail | null;
+  /** Last save, ms since the epoch. */
+  updated: number;
+  demSha256: string;
+  demName: string;
+}
+
+export interface StoredProject extends ProjectSummary {
+  project: Project;
+  /** The History's JSON as saved (History.fromJSON validates it), or null. */
+  history: unknown;
+}
+
+export interface SaveProjectInput {
+  /** Omitted: a new project (a new id is returned). */
+  id?: string;
+  project: Project;
+  history?: unknown;
+  /** Omitted: the thumbnail saved before is kept. */
+  thumbnail?: Thumbnail | null;
+}
+
+export interface StorageUsage {
+  /** Bytes used by Berann's data. */
+  bytes: number;
+  /** Bytes the browser allows this site, when it says. */
+  quota: number | null;
+  /** 'browser': navigator.storage.estimate(); 'counted': the sum of the stored records' sizes. */
+  source: 'browser' | 'counted';
+}
+
+export interface OpenStorageOptions {
+  /** Default: the global `indexedDB`. */
+  indexedDB?: IDBFactory | null;
+  name?: string;
+  onWarning?: (message: string) => void;
+  trashMs?: number;
+  /** How long to wait for a database another tab blocks before working in memory. */
+  openTimeoutMs?: number;
+  now?: () => number;
+}
+
+/** Records as stored: the project as its JSON text (serializeProject), so what is read back is re-validated. */
+interface ProjectRecord extends ProjectSummary {
+  project: string;
+  history: unknown;
+  [k: string]: unknown;
+}
+interface TrashRecord {
+  id: string;
+  deletedAt: number;
+  record: ProjectRecord;
+  [k: string]: unknown;
+}
+
+/** The reason part of a warning, from what the browser threw. */
+export function describeStorageFailure(e: unknown): string {
+  const name = typeof e === 'object' && e !== null && 'name' in e ? String((e as { name: unknown }).name) : '';
+  switch (name) {
+    case 'QuotaExceededError': return 'the storage space for this site is full';
+    case 'SecurityError': return 'storage is not allowed here, as in private browsing';
+    case 'InvalidStateError': return 'storage is unavailable, as in private browsing';
+    case 'VersionError': return 'the saved projects were written by a newer Berann';
+    case 'UnknownError': return "the browser's database failed";
+    case 'AbortError': return 'the browser aborted the write';
+    case 'DataCloneError': return 'the data could not be stored';
+    default: {
+      const msg = e instanceof Error ? e.message : String(e);
+      return (msg || 'unknown error').slice(0, 200);
+    }
+  }
+}
+
+const KEEP = 'work is kept in memory only for this tab — download the project to keep it.';
+export const openFailureMessage = (reason: string) => `Your browser refused storage (${reason}); ${KEEP}`;
+export const writeFailureMessage = (reason: string) => `Saving in the browser failed (${reason}); ${KEEP}`;
+
+function newId(): string {
+  const c = globalThis.crypto;
+  if (c && typeof c.randomUUID === 'function') return c.randomUUID();
+  return `p-${Date.now().toString(36)}-${Math.random().toString(36).slice(2, 10)}`;
+}
+
+function sizeOf(v: unknown): number {
+  if (v === null || v === undefined) return 0;
+  if (typeof v === 'string') return v.length * 2;
+  if (v instanceof ArrayBuffer) return v.byteLength;
+  if (typeof Blob !== 'undefined' && v instanceof Blob) return v.size;
+  return JSON.stringify(v)?.length ?? 0;
+}
+
+function summary(r: ProjectRecord): ProjectSummary {
+  return { id: r.id, name: r.name, thumbnail: r.thumbnail, updated: r.updated, demSha256: r.demSha256, demName: r.demName };
+}
+
+function upgrade(db: IDBPDatabase, oldVersion: number): void {
+  // One step per version, applied in order, so a database of any older version reaches this one.
+  if (oldVersion < 1) {
+    for (const s of STORE_NAMES) db.createObjectStore(s, { keyPath: KEY_PATHS[s] });
+  }
+}
+
+export class ProjectStorage {
+  /** True while data goes to IndexedDB and survives the tab. */
+  persistent: boolean;
+  /** The latest warning, or null. Show it as text (it is never HTML). */
+  warning: string | null = null;
+  /** Called with each new warning. */
+  onWarning: ((message: string) => void) | null;
+
+  private backend: Backend;
+  private readonly trashMs: number;
+  private readonly now: () => number;
+  /** DEMs stored in this session: kept even when no saved project refers to them yet. */
+  private readonly pinned = new Set<string>();
+  private readonly timers = new Set<ReturnType<typeof setTimeout>>();
+  private closed = false;
+
+  /** Use openStorage(). */
+  constructor(backend: Backend, persistent: boolean, options: OpenStorageOptions) {
+    this.backend = backend;
+    this.persistent = persistent;
+    this.onWarning = options.onWarning ?? null;
+    this.trashMs = options.trashMs ?? DEFAULT_TRASH_MS;
+    this.now = options.now ?? Date.now;
+  }
+
+  /** Tells the user; with `toMemory`, first switches to memory for the rest of the session. Only the first switch
+   *  is reported: after it nothing more goes to IndexedDB, so later failures have nothing new to say. */
+  warn(message: string, toMemory: boolean): void {
+    if (toMemory) {
+      if (!this.persistent) return;
+      this.persistent = false;
+      this.backend = new OverlayBackend(new MemoryBackend(), this.backend);
+    }
+    this.warning = message;
+    this.onWarning?.(message);
+  }
+
+  private async write(ops: WriteOp[]): Promise<void> {
+    try {
+      await this.backend.write(ops);
+    } catch (e) {
+      this.warn(writeFailureMessage(describeStorageFailure(e)), true);
+      await this.backend.write(ops);
+    }
+  }
+
+  private async read<T>(f: (b: Backend) => Promise<T>): Promise<T> {
+    try {
+      return await f(this.backend);
+    } catch (e) {
+      this.warn(writeFailureMessage(describeStorageFailure(e)), true);
+      return f(this.backend);
+    }
+  }
+
+  // ---- DEMs
+
+  /** Stores a DEM's bytes once, under their SHA-256 (computed here); returns the SHA-256. Storing the same bytes
+   *  again writes nothing. The bytes are kept by reference: do not modify them afterwards. */
+  async putDem(name: string, bytes: ArrayBuffer | Blob): Promise<string> {
+    const buf = bytes instanceof ArrayBuffer ? bytes : await bytes.arrayBuffer();
+    const sha256 = await sha256Hex(buf);
+    this.pinned.add(sha256);
+    const existing = await this.read((b) => b.get('dems', sha256));
+    if (existing) return sha256;
+    const size = bytes instanceof ArrayBuffer ? bytes.byteLength : bytes.size;
+    const record: StoredDem & Record<string, unknown> = { sha256, name, bytes, size, added: this.now() };
+    await this.write([{ store: 'dems', put: record }]);
+    return sha256;
+  }
+
+  async getDem(sha256: string): Promise<StoredDem | undefined> {
+    return (await this.read((b) => b.get('dems', sha256))) as StoredDem | undefined;
+  }
+
+  // ---- projects
+
+  /** Saves (creates or replaces) a project with its history and thumbnail; returns its summary. The project is
+   *  validated first (a ProjectError for an invalid one). */
+  async saveProject(input: SaveProjectInput): Promise<ProjectSummary> {
+    const text = serializeProject(input.project);
+    const id = input.id ?? newId();
+    const previous = input.id ? ((await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined) : undefined;
+    const p = input.project;
+    const record: ProjectRecord = {
+      id,
+      name: p.name || p.dem.name,
+      thumbnail: input.thumbnail !== undefined ? input.thumbnail : previous?.thumbnail ?? null,
+      updated: this.now(),
+      demSha256: p.dem.sha256,
+      demName: p.dem.name,
+      project: text,
+      history: input.history ?? null,
+    };
+    await this.write([{ store: 'projects', put: record }]);
+    return summary(record);
+  }
+
+  /** A saved project; undefined when there is none with this id. Throws ProjectError when the stored project no
+   *  longer validates (the message names it). */
+  async getProject(id: string): Promise<StoredProject | undefined> {
+    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
+    if (!r) return undefined;
+    return { ...summary(r), project: parseProject(r.project, `Saved project "${r.name}"`), history: r.history ?? null };
+  }
+
+  /** Saved projects, newest first. */
+  async listProjects(): Promise<ProjectSummary[]> {
+    const all = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
+    return all.map(summary).sort((a, b) => b.updated - a.updated || a.name.localeCompare(b.name));
+  }
+
+  /** Renames a project (its record and the project's own name). Returns false when there is no such project. */
+  async renameProject(id: string, name: string): Promise<boolean> {
+    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
+    if (!r) return false;
+    const clean = name.trim().slice(0, 200);
+    const { name: _old, ...project } = parseProject(r.project, `Saved project "${r.name}"`);
+    // An empty name removes it: the project is then listed under its DEM's name.
+    const renamed: Project = clean ? { ...project, name: clean } : project;
+    const record: ProjectRecord = { ...r, name: clean || project.dem.name, project: serializeProject(renamed), updated: this.now() };
+    await this.write([{ store: 'projects', put: record }]);
+    return true;
+  }
+
+  /** A copy under a new id, named "<name> (copy)" unless a name is given; undefined when there is no such project. */
+  async duplicateProject(id: string, name?: string): Promise<ProjectSummary | undefined> {
+    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
+    if (!r) return undefined;
+    const copyName = (name ?? `${r.name} (copy)`).slice(0, 200);
+    const project = parseProject(r.project, `Saved project "${r.name}"`);
+    const copy: ProjectRecord = { ...r, id: newId(), name: copyName, project: serializeProject({ ...project, name: copyName }), updated: this.now() };
+    await this.write([{ store: 'projects', put: copy }]);
+    return summary(copy);
+  }
+
+  /** Moves a project to the trash, from where undeleteProject restores it for `trashMs` (30 s by default), until
+   *  it is purged (then, or at the next start). Returns false when there is no such project. */
+  async deleteProject(id: string): Promise<boolean> {
+    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
+    if (!r) return false;
+    const t: TrashRecord = { id, deletedAt: this.now(), record: r };
+    await this.write([{ store: 'trash', put: t }, { store: 'projects', del: id }]);
+    this.schedulePurge(this.trashMs);
+    return true;
+  }
+
+  /** Restores a deleted project that was not purged yet. Returns false when it is gone. */
+  async undeleteProject(id: string): Promise<boolean> {
+    const t = (await this.read((b) => b.get('trash', id))) as TrashRecord | undefined;
+    if (!t) return false;
+    await this.write([{ store: 'projects', put: t.record }, { store: 'trash', del: id }]);
+    return true;
+  }
+
+  /** Deletes for good the trashed projects older than trashMs, and the DEMs no project refers to any more.
+   *  Runs by itself after a delete and when the storage opens. */
+  async purgeTrash(): Promise<number> {
+    const now = this.now();
+    const trash = (await this.read((b) => b.getAll('trash'))) as TrashRecord[];
+    const expired = trash.filter((t) => now - t.deletedAt >= this.trashMs);
+    if (expired.length === 0) return 0;
+    const projects = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
+    const inUse = new Set([...projects.map((p) => p.demSha256), ...trash.filter((t) => !expired.includes(t)).map((t) => t.record.demSha256), ...this.pinned]);
+    const ops: WriteOp[] = expired.map((t) => ({ store: 'trash', del: t.id }));
+    for (const sha of new Set(expired.map((t) => t.record.demSha256))) if (!inUse.has(sha)) ops.push({ store: 'dems', del: sha });
+    await this.write(ops);
+    return expired.length;
+  }
+
+  private schedulePurge(ms: number): void {
+    if (this.closed) return;
+    const t = setTimeout(() => {
+      this.timers.delete(t);
+      if (!this.closed) this.purgeTrash().catch(() => {});
+    }, Math.max(0, ms));
+    this.timers.add(t);
+  }
+
+  /** Schedules purges for trash entries left from an earlier session. */
+  async start(): Promise<void> {
+    await this.purgeTrash();
+    const trash = (await this.read((b) => b.getAll('trash'))) as TrashRecord[];
+    if (trash.length > 0) {
+      const next = Math.min(...trash.map((t) => t.deletedAt + this.trashMs)) - this.now();
+      this.schedulePurge(next);
+    }
+  }
+
+  // ---- the last open project
+
+  async setLastProjectId(id: string | null): Promise<void> {
+    await this.write([id === null ? { store: 'meta', del: LAST_PROJECT_KEY } : { store: 'meta', put: { key: LAST_PROJECT_KEY, value: id } }]);
+  }
+
+  /** The project open last, if it still exists. */
+  async getLastProjectId(): Promise<string | null> {
+    const m = (await this.read((b) => b.get('meta', LAST_PROJECT_KEY))) as { value?: unknown } | undefined;
+    if (!m || typeof m.value !== 'string') return null;
+    const exists = await this.read((b) => b.get('projects', m.value as string));
+    return exists ? m.value : null;
+  }
+
+  // ---- space
+
+  /** Space used: the browser's estimate for the site when it gives one and data is persistent, else a sum. */
+  async usage(): Promise<StorageUsage> {
+    const est = (globalThis as { navigator?: { storage?: { estimate?: () => Promise<{ usage?: number; quota?: number }> } } }).navigator?.storage?.estimate;
+    if (this.persistent && est) {
+      try {
+        const e = await est.call((globalThis as unknown as { navigator: { storage: unknown } }).navigator.storage);
+        if (typeof e.usage === 'number') return { bytes: e.usage, quota: typeof e.quota === 'number' ? e.quota : null, source: 'browser' };
+      } catch { /* fall through to counting */ }
+    }
+    let bytes = 0;
+    for (const d of (await this.read((b) => b.getAll('dems'))) as StoredDem[]) bytes += d.size;
+    for (const store of ['projects', 'trash'] as const) {
+      for (const r of (await this.read((b) => b.getAll(store))) as (ProjectRecord | TrashRecord)[]) {
+        const p = 'record' in r ? (r as TrashRecord).record : (r as ProjectRecord);
+        bytes += sizeOf(p.project) + sizeOf(p.history) + sizeOf(p.thumbnail);
+      }
+    }
+    return { bytes, quota: null, source: 'counted' };
+  }
+
+  /** Asks the browser not to evict the data under storage pressure (call it from a user gesture, e.g. the first
+   *  save). Resolves to whether the data is now protected. */
+  async requestPersistence(): Promise<boolean> {
+    const s = (globalThis as { navigator?: { storage?: { persist?: () => Promise<boolean> } } }).navigator?.storage;
+    if (!this.persistent || !s?.persist) return false;
+    try {
+      return await s.persist();
+    } catch {
+      return false;
+    }
+  }
+
+  /** Stops timers and closes the database. */
+  close(): void {
+    this.closed = true;
+    for (const t of this.timers) clearTimeout(t);
+    this.timers.clear();
+    this.backend.close();
+  }
+}
+
+/** Kept for the name the issue uses. */
+export type Storage = ProjectStorage;
+
+/**
+ * Opens the browser's project storage. Never throws: when IndexedDB is missing, refused (private browsing), blocked
+ * by another tab or of a newer version, the result keeps everything in memory, with `persistent` false and a
+ * `warning` (also passed to onWarning).
+ */
+export async function openStorage(options: OpenStorageOptions = {}): Promise<ProjectStorage> {
+  const memory = (reason: string) => {
+    const s = new ProjectStorage(new MemoryBackend(), false, options);
+    s.warning = openFailureMessage(reason);
+    s.onWarning?.(s.warning);
+    return s;
+  };
+  const factory = options.indexedDB === undefined ? (globalThis as { indexedDB?: IDBFactory }).indexedDB : options.indexedDB;
+  if (!factory) return memory('IndexedDB is not available');
+
+  let storage: ProjectStorage | null = null;
+  let db: IDBPDatabase;
+  try {
+    let blocked = false;
+    const opening = openIdb({
+      factory,
+      name: options.name ?? DB_NAME,
+      version: DB_VERSION,
+      upgrade,
+      onBlocked: () => { blocked = true; },
+      onVersionChange: () => {
+        // Let the newer tab upgrade; this one carries on in memory.
+        db.close();
+        storage?.warn(writeFailureMessage('a newer Berann opened in another tab; reload this tab to save again'), true);
+      },
+      onTerminated: () => storage?.warn(writeFailureMessage('the browser closed the database'), true),
+    });
+    let timer: ReturnType<typeof setTimeout> | undefined;
+    const timeout = new Promise<'timeout'>((resolve) => { timer = setTimeout(() => resolve('timeout'), options.openTimeoutMs ?? DEFAULT_OPEN_TIMEOUT_MS); });
+    const result = await Promise.race([opening, timeout]);
+    clearTimeout(timer);
+    if (result === 'timeout') {
+      // If it opens later after all, let it go: this session already works in memory.
+      opening.then((late) => late.close(), () => {});
+      return memory(blocked ? 'another Berann tab holds the saved projects open; close it and reload' : 'the database did not open in time');
+    }
+    db = result;
+  } catch (e) {
+    return memory(describeStorageFailure(e));
+  }
+  storage = new ProjectStorage(new IdbBackend(db), true, options);
+  try {
+    await storage.start();
+  } catch { /* a failed purge is retried at the next start */ }
+  return storage;
+}
