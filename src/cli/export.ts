@@ -8,7 +8,7 @@ import { AtomicOutput, CliError, readInput, readText, sha256Hex } from './files'
 import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
-import { cliDeform, cliStages } from './backends';
+import { cliDeform } from './backends';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
 
@@ -76,7 +76,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const mismatch = demHashWarning(project, sha256Hex(bytes), basename(demPath));
     if (mismatch) { progress.done(); warn(mismatch); }
 
-    const opts = { level, fillVoids: a.flags.has('fill-voids'), stages: cliStages };
+    const opts = { level, fillVoids: a.flags.has('fill-voids') };
     const prepared = prepareDeformation(dem, project, opts);
     progress.done();
     for (const w of prepared.warnings) warn(w);

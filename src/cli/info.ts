@@ -1,5 +1,6 @@
 /** `berann info <dem> [--json]`. */
 import { countValid, elevationRange, type Dem } from '../core/dem';
+import { levelCount } from '../core/pyramid';
 import { parseArgs, UsageError } from './args';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { INFO_HELP } from './help';
@@ -25,6 +26,8 @@ export interface DemInfo {
   validCells: number;
   nodataCells: number;
   nodata: number | null;
+  /** Pyramid levels `export --level` accepts: 0 … levels − 1. */
+  levels: number;
   /** Range of the valid cells in metres, before any void filling; null if there are none. */
   min: number | null;
   max: number | null;
@@ -60,6 +63,7 @@ export function describeDem(dem: Dem): DemInfo {
     validCells: valid,
     nodataCells: dem.width * dem.height - valid,
     nodata: dem.nodata,
+    levels: levelCount(dem, 2),
     min: valid > 0 ? min : null,
     max: valid > 0 ? max : null,
     notices: [...dem.notices],
@@ -81,6 +85,7 @@ export function formatInfo(i: DemInfo): string {
     `  extent      west ${c(i.extent.west)}, south ${c(i.extent.south)}, east ${c(i.extent.east)}, north ${c(i.extent.north)}`,
     `  elevation   ${i.min === null ? 'no valid cells' : `${c(i.min)} … ${c(i.max!)} m`}`,
     `  voids       ${n(i.nodataCells)} cells${i.cells ? ` (${((100 * i.nodataCells) / i.cells).toFixed(2)}%)` : ''}`,
+    `  levels      0 … ${i.levels - 1} (export --level)`,
   ];
   for (const notice of i.notices) lines.push(`  note        ${notice}`);
   return lines.join('\n') + '\n';

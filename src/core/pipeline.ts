@@ -8,22 +8,19 @@ import { DemError } from './dem';
 import { modelSpaceFor, type ModelSpace } from './model-space';
 import { toControlPoints, type ControlPoint } from './handle';
 import { gridPointsFor } from './deformation/grid';
-import { deformGridReference, type Displacement, type GridPoints } from './deformation/reference';
+import type { Displacement, GridPoints } from './deformation/reference';
+import { deformGrid } from './deformation';
 import type { DeformationParams } from './deformation/params';
 import { handlesOf, paramsOf, type Project } from './project';
 import { fillVoids } from './voids';
+import { levelCount, pyramidLevel } from './pyramid';
 import { exportGlb, type GlbInput } from './export/glb';
 import { exportDisplacementTiff } from './export/displacement-tiff';
 import { exportDeformedDem } from './export/deformed-dem';
 
-/** A deformation routine: deformGrid, deformGridReference or a parallel one (which returns a promise). */
+/** A deformation routine: deformGrid (the default), deformGridReference or the parallel Node one (a promise). All
+ *  implement the one definition in deformation/reference.ts, to float32 accuracy. */
 export type DeformFn = (grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) => Displacement | Promise<Displacement>;
-
-/** How a pyramid level is made; the app passes its cached pyramid, so the level is not computed twice. */
-export interface PipelineStages {
-  pyramidLevel?: (dem: Dem, level: number) => Dem;
-  levelCount?: (dem: Dem) => number;
-}
 
 export interface PrepareOptions {
   /** Pyramid level: 0 is the full-resolution DEM, each level halves it. */
@@ -50,17 +47,13 @@ export interface DeformedProject extends PreparedDeformation {
 }
 
 /** Everything up to the deformation itself: the level, voids, model space and control points. */
-export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOptions & { stages?: PipelineStages } = {}): PreparedDeformation {
+export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOptions = {}): PreparedDeformation {
   const level = opts.level ?? 0;
-  const stages = opts.stages ?? {};
-  let d = dem;
-  if (level !== 0) {
-    if (!Number.isInteger(level) || level < 0) throw new DemError(`Pyramid level ${level} is not a whole number ≥ 0.`);
-    if (!stages.pyramidLevel) throw new DemError('Pyramid levels are not available in this build.');
-    const count = stages.levelCount ? stages.levelCount(dem) : Infinity;
-    if (level >= count) throw new DemError(`${dem.name} has pyramid levels 0 to ${count - 1}; level ${level} does not exist.`);
-    d = stages.pyramidLevel(dem, level);
-  }
+  if (!Number.isInteger(level) || level < 0) throw new DemError(`Pyramid level ${level} is not a whole number ≥ 0.`);
+  // Down to 2 × 2 cells, the smallest grid every export accepts.
+  const count = levelCount(dem, 2);
+  if (level >= count) throw new DemError(`${dem.name} has pyramid levels 0 to ${count - 1}; level ${level} does not exist.`);
+  let d = pyramidLevel(dem, level);
   let filledVoids = 0;
   if (opts.fillVoids) {
     d = { ...d, elevations: d.elevations.slice(), notices: [...d.notices] };
@@ -77,10 +70,10 @@ export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOpti
 export async function deformForProject(
   dem: Dem,
   project: Project,
-  opts: PrepareOptions & { stages?: PipelineStages; deform?: DeformFn } = {},
+  opts: PrepareOptions & { deform?: DeformFn } = {},
 ): Promise<DeformedProject> {
   const prepared = prepareDeformation(dem, project, opts);
-  const deform = opts.deform ?? deformGridReference;
+  const deform = opts.deform ?? deformGrid;
   const displacement = await deform(prepared.grid, prepared.controlPoints, prepared.params);
   return { ...prepared, displacement };
 }

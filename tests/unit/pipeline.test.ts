@@ -86,9 +86,21 @@ describe('deformForProject', () => {
     expect(r.warnings).toEqual([expect.stringMatching(/^synthetic\.tif: handle "lost" lies outside the DEM's extent/)]);
   });
 
+  it('deforms a pyramid level with the handles in the same place', async () => {
+    const dem = terrain();
+    const r = await deformForProject(dem, p, { level: 1 });
+    expect([r.dem.width, r.dem.height]).toEqual([W / 2, H / 2]);
+    expect(r.displacement.dz.length).toBe((W / 2) * (H / 2));
+    expect(r.modelSpace).toEqual(modelSpaceFor(dem));
+    // Level-1 vertex (2, 3) covers level-0 cells 4–5 × 6–7, where the raised handle sits (cell 5, 6).
+    expect(r.displacement.dz[3 * (W / 2) + 2]).toBeGreaterThan(150);
+  });
+
   it('refuses a level the DEM does not have', () => {
-    expect(() => prepareDeformation(terrain(), p, { level: 40, stages: { pyramidLevel: (d) => d, levelCount: () => 3 } })).toThrow(DemError);
-    expect(() => prepareDeformation(terrain(), p, { level: 40, stages: { pyramidLevel: (d) => d, levelCount: () => 3 } })).toThrow(/levels 0 to 2; level 40/);
+    // 24 × 18 → 12 × 9 → 6 × 4 → 3 × 2: levels 0 to 3.
+    expect(() => prepareDeformation(terrain(), p, { level: 4 })).toThrow(DemError);
+    expect(() => prepareDeformation(terrain(), p, { level: 4 })).toThrow(/synthetic\.tif has pyramid levels 0 to 3; level 4 does not exist/);
+    expect(() => prepareDeformation(terrain(), p, { level: 3 })).not.toThrow();
   });
 });
 
