@@ -10,7 +10,8 @@ import { DemError, type Dem } from '../../../src/core/dem';
 import { accessor, parseGlb, readTiffDem, syntheticDem, validate, zeroDisplacement, UTM30, type ParsedGlb } from './helpers';
 
 /** A baseline JPEG of one grey 8×8 block cropped to 1×1, assembled by hand: JFIF APP0, a flat quantisation table,
- *  SOF0 1×1 with one component, one-code DC and AC Huffman tables (category 0 / EOB), and a scan of two 0 bits. */
+ *  SOF0 1×1 with one component, one-code DC and AC Huffman tables (category 0 / EOB), and a scan of two 0 bits.
+ *  Chromium decodes it to one grey pixel (128, 128, 128). */
 const JPEG_1x1 = new Uint8Array([
   0xff, 0xd8,
   0xff, 0xe0, 0x00, 0x10, 0x4a, 0x46, 0x49, 0x46, 0x00, 0x01, 0x01, 0x00, 0x00, 0x01, 0x00, 0x01, 0x00, 0x00,
