@@ -249,8 +249,7 @@ describe('project storage (IndexedDB)', () => {
       [{ indexedDB: { open: () => { throw new DOMException('denied', 'SecurityError'); } } as unknown as IDBFactory }, /private browsing/],
     ];
     const newer = new IDBFactory();
-    const db = await wrap(newer.open('berann', 7));
-    (db as IDBDatabase).close();
+    ((await wrap(newer.open('berann', 7))) as IDBPDatabase).close();
     cases.push([{ indexedDB: newer }, /written by a newer Berann/]);
 
     for (const [options, reason] of cases) {
