@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
 import {
   applyBending, bendingFrame, bendingTable, bendJacobian, bendPoint, BENDING_PRESETS, compileBending, DEFAULT_BENDING,
-  DEFAULT_TABLE_SAMPLES, evalAngle, angleCurve, unbendDirection, unbendPoint, type Bending, type BendingFrame,
+  DEFAULT_TABLE_SAMPLES, evalAngle, angleCurve, slopesOf, bendingUniforms, type BendingUniforms, unbendDirection, unbendPoint, type Bending, type BendingFrame,
 } from '../../src/core/bending';
 import type { Vec3 } from '../../src/core/handle';
 import type { GridPoints } from '../../src/core/deformation/reference';
@@ -357,10 +357,51 @@ describe('GPU table', () => {
     const t32 = bendingTable(f, b, 1024);
     expect(t32.length).toBe(1024 * 4);
     const tb = compileBending(f, b, 1024);
-    const tb32 = { ...tb, rows: Float64Array.from(t32) };
+    const tb32 = { ...tb, rows: Float64Array.from(t32), slopes: slopesOf(t32, 1024) };
     for (let k = 0; k <= 100; k++) {
       const v = pointAt(f, (k / 100) * f.length, 4000, 1200);
       expect(norm(sub(bendPoint(f, tb32, v), bendPoint(f, tb, v)))).toBeLessThan(0.01);
+    }
+  });
+});
+
+/** The GLSL `bend()` of docs/bending.md, transliterated: float32 table rows and uniforms, nothing else. */
+function documentedBend(U: BendingUniforms, T: Float32Array, v: Vec3): Vec3 {
+  if (U.enabled === 0) return v;
+  const row = (k: number) => [T[4 * k], T[4 * k + 1], T[4 * k + 2], T[4 * k + 3]];
+  const s = v[0] * U.axis[0] + v[1] * U.axis[1] - U.sMin;
+  const t = v[0] * U.across[0] + v[1] * U.across[1] - U.tMid;
+  const h = v[2] - U.base;
+  let B: [number, number, number];
+  if (s <= 0 || s >= U.length) {
+    const r = row(s <= 0 ? 0 : U.samples - 1), ds = s <= 0 ? s : s - U.length, sh = Math.sin(0.5 * r[2]);
+    B = [r[0] + -2 * sh * sh * ds, r[1] + Math.sin(r[2]) * ds, r[2]];
+  } else {
+    const x = s / U.step, k = Math.min(Math.floor(x), U.samples - 2), u = x - k, hh = U.step;
+    const a = row(k), b = row(k + 1), sa = Math.sin(0.5 * a[2]), sb = Math.sin(0.5 * b[2]);
+    const ma = [-2 * sa * sa, Math.sin(a[2])], mb = [-2 * sb * sb, Math.sin(b[2])];
+    const u2 = u * u, u3 = u2 * u;
+    const h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * hh, h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * hh;
+    B = [h00 * a[0] + h10 * ma[0] + h01 * b[0] + h11 * mb[0], h00 * a[1] + h10 * ma[1] + h01 * b[1] + h11 * mb[1],
+      h00 * a[2] + h10 * a[3] + h01 * b[2] + h11 * b[3]];
+  }
+  const u = Math.min(Math.max(s / U.length, 0), 1);
+  const e = U.exaggerationForeground * (1 - u) + U.exaggerationBackground * u; // GLSL mix()
+  const H = h * e - u * t * t * U.horizonK;
+  const dAlong = B[0] - Math.sin(B[2]) * H, dUp = B[1] + Math.cos(B[2]) * H - h;
+  return [v[0] + U.axis[0] * dAlong, v[1] + U.axis[1] * dAlong, v[2] + dUp];
+}
+
+describe('the documented GLSL construction', () => {
+  it('reproduces bendPoint from bendingUniforms and the float32 table within a centimetre', () => {
+    const f = frameFor(75);
+    for (const b of [sharp(f), BENDING_PRESETS.berann(f), BENDING_PRESETS.horizonless(f), DEFAULT_BENDING]) {
+      const tb = compileBending(f, b);
+      const U = bendingUniforms(tb), T = bendingTable(f, b);
+      for (let k = 0; k <= 60; k++) {
+        const v = pointAt(f, (k / 50 - 0.1) * f.length, (k % 7) * 2000 - 6000, (k % 5) * 400);
+        expect(norm(sub(documentedBend(U, T, v), bendPoint(f, tb, v)))).toBeLessThan(0.01);
+      }
     }
   });
 });

@@ -101,6 +101,7 @@ export function applyBending(grid: GridPoints, d: Displacement | null, b: Bendin
   const R = tb.bending.horizon.radius;
   const k = R === null ? 0 : 1 / (2 * R);
   const tMid = (f.tMin + f.tMax) / 2;
+  const L = f.length, { foreground: ef, background: eb } = tb.bending.exaggeration;
   for (let row = 0, i = 0; row < grid.height; row++) {
     for (let col = 0; col < grid.width; col++, i++) {
       const z = grid.elevations[i];
@@ -110,8 +111,8 @@ export function applyBending(grid: GridPoints, d: Displacement | null, b: Bendin
       const x = a[0] + col * a[1] + row * a[2] + dx, y = a[3] + col * a[4] + row * a[5] + dy;
       const s = x * ax + y * ay - f.sMin, t = x * f.across[0] + y * f.across[1] - tMid, h = z + dz - f.base;
       sampleBase(tb, s, B);
-      const p = profiles(tb, s);
-      const H = h * p.e - p.c * t * t * k;
+      const u = s <= 0 ? 0 : s >= L ? 1 : s / L;
+      const H = h * (ef + (eb - ef) * u) - u * t * t * k;
       const dAlong = B.U - Math.sin(B.theta) * H;
       out.dx[i] = dx + ax * dAlong;
       out.dy[i] = dy + ay * dAlong;

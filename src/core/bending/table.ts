@@ -5,7 +5,7 @@
  * derivatives are (cos θ_k − 1, sin θ_k, θ′_k, and for θ itself θ′_k), so the CPU and the GLSL version evaluate the
  * same C¹ function from the same four floats per row (an RGBA32F 1D texture).
  */
-import { angleCurve, evalAngle, hermite, type AngleCurve } from './curve';
+import { angleCurve, evalAngle, type AngleCurve } from './curve';
 import type { Bending, BendingFrame } from './types';
 
 export const DEFAULT_TABLE_SAMPLES = 1024;
@@ -18,6 +18,8 @@ export interface BendingTable {
   step: number;
   /** samples × TABLE_COLUMNS, row-major (U, Z, θ, θ′). */
   rows: Float64Array;
+  /** Per row (U′, Z′) = (cos θ − 1, sin θ): derived from θ, kept so evaluation needs no trigonometry per row. */
+  slopes: Float64Array;
   /** True when the bending leaves every point where it is. */
   identity: boolean;
 }
@@ -48,7 +50,17 @@ export function compileBending(frame: BendingFrame, b: Bending, samples = DEFAUL
     const r = k * TABLE_COLUMNS;
     rows[r] = U; rows[r + 1] = Z; rows[r + 2] = th[0]; rows[r + 3] = th[1];
   }
-  return { frame, bending: b, samples, step, rows, identity: isFlatBending(b) };
+  return { frame, bending: b, samples, step, rows, slopes: slopesOf(rows, samples), identity: isFlatBending(b) };
+}
+
+/** (cos θ_k − 1, sin θ_k) of each row; cos θ − 1 as −2 sin²(θ/2), free of cancellation. */
+export function slopesOf(rows: ArrayLike<number>, samples: number): Float64Array {
+  const out = new Float64Array(samples * 2);
+  for (let k = 0; k < samples; k++) {
+    const t = rows[k * TABLE_COLUMNS + 2], h = Math.sin(t / 2);
+    out[2 * k] = -2 * h * h; out[2 * k + 1] = Math.sin(t);
+  }
+  return out;
 }
 
 /** The table for the GPU as float32 rows (U, Z, θ, θ′); see docs/bending.md for the sampling. */
@@ -80,25 +92,28 @@ function integrate(c: AngleCurve, a: number, b: number): [number, number] {
 export interface BaseSample { U: number; Z: number; theta: number; dU: number; dZ: number; dTheta: number }
 
 export function sampleBase(tb: BendingTable, s: number, out: BaseSample): BaseSample {
-  const n = tb.samples, R = tb.rows, C = TABLE_COLUMNS;
+  const n = tb.samples, R = tb.rows, S = tb.slopes, C = TABLE_COLUMNS;
   if (s <= 0 || s >= tb.frame.length) {
     // Beyond the extent the base goes on straight at the end angle.
-    const r = s <= 0 ? 0 : (n - 1) * C;
+    const k = s <= 0 ? 0 : n - 1;
     const ds = s <= 0 ? s : s - tb.frame.length;
-    const t = R[r + 2], sh = Math.sin(t / 2);
-    out.theta = t; out.dTheta = 0;
-    out.dU = -2 * sh * sh; out.dZ = Math.sin(t);
-    out.U = R[r] + out.dU * ds; out.Z = R[r + 1] + out.dZ * ds;
+    out.theta = R[k * C + 2]; out.dTheta = 0;
+    out.dU = S[2 * k]; out.dZ = S[2 * k + 1];
+    out.U = R[k * C] + out.dU * ds; out.Z = R[k * C + 1] + out.dZ * ds;
     return out;
   }
   const x = s / tb.step;
   const k = Math.min(Math.floor(x), n - 2), u = x - k, h = tb.step;
-  const r0 = k * C, r1 = r0 + C;
-  const t0 = R[r0 + 2], t1 = R[r1 + 2];
-  const a0 = Math.sin(t0 / 2), a1 = Math.sin(t1 / 2);
-  const v: [number, number] = [0, 0];
-  hermite(R[r0], -2 * a0 * a0 * h, R[r1], -2 * a1 * a1 * h, u, v); out.U = v[0]; out.dU = v[1] / h;
-  hermite(R[r0 + 1], Math.sin(t0) * h, R[r1 + 1], Math.sin(t1) * h, u, v); out.Z = v[0]; out.dZ = v[1] / h;
-  hermite(t0, R[r0 + 3] * h, t1, R[r1 + 3] * h, u, v); out.theta = v[0]; out.dTheta = v[1] / h;
+  const r0 = k * C, r1 = r0 + C, q0 = 2 * k, q1 = q0 + 2;
+  // Hermite basis and its derivative, shared by the three interpolants.
+  const u2 = u * u, u3 = u2 * u;
+  const h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * h, h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * h;
+  const g00 = (6 * u2 - 6 * u) / h, g10 = 3 * u2 - 4 * u + 1, g01 = -g00, g11 = 3 * u2 - 2 * u;
+  out.U = h00 * R[r0] + h10 * S[q0] + h01 * R[r1] + h11 * S[q1];
+  out.dU = g00 * R[r0] + g10 * S[q0] + g01 * R[r1] + g11 * S[q1];
+  out.Z = h00 * R[r0 + 1] + h10 * S[q0 + 1] + h01 * R[r1 + 1] + h11 * S[q1 + 1];
+  out.dZ = g00 * R[r0 + 1] + g10 * S[q0 + 1] + g01 * R[r1 + 1] + g11 * S[q1 + 1];
+  out.theta = h00 * R[r0 + 2] + h10 * R[r0 + 3] + h01 * R[r1 + 2] + h11 * R[r1 + 3];
+  out.dTheta = g00 * R[r0 + 2] + g10 * R[r0 + 3] + g01 * R[r1 + 2] + g11 * R[r1 + 3];
   return out;
 }
