@@ -21,7 +21,7 @@ export function fillVoids(dem: Dem): number {
   const holes = new Int32Array(voids);
   for (let i = 0, k = 0; i < n; i++) if (z[i] !== z[i]) holes[k++] = i;
 
-  pushPull(z, w, h);
+  pushPull(z, w, h, holes);
   relax(z, w, h, holes);
 
   const pct = (100 * voids) / n;
@@ -39,12 +39,12 @@ interface Level {
   m: Uint8Array;
 }
 
-function pushPull(z: Float32Array, w: number, h: number): void {
-  const base: Level = { w, h, v: z, m: new Uint8Array(w * h) };
-  for (let i = 0; i < w * h; i++) base.m[i] = z[i] === z[i] ? 1 : 0;
+function pushPull(z: Float32Array, w: number, h: number, holes: Int32Array): void {
+  const base: Level = { w, h, v: z, m: new Uint8Array(w * h).fill(1) };
+  for (let k = 0; k < holes.length; k++) base.m[holes[k]] = 0;
   const levels: Level[] = [base];
   // Pull: average the valid cells of each 2×2 block, until a level has no void left.
-  for (let L = base; hasVoid(L) && (L.w > 1 || L.h > 1); ) {
+  for (let L = base; (L === base || hasVoid(L)) && (L.w > 1 || L.h > 1); ) {
     const cw = (L.w + 1) >> 1, ch = (L.h + 1) >> 1;
     const v = new Float32Array(cw * ch), m = new Uint8Array(cw * ch);
     for (let r = 0; r < ch; r++) {
@@ -69,22 +69,41 @@ function pushPull(z: Float32Array, w: number, h: number): void {
     levels.push(L);
   }
   // Push: coarsest first, each void takes the bilinear interpolation of the (by then complete) coarser level.
-  for (let li = levels.length - 2; li >= 0; li--) {
-    const F = levels[li], C = levels[li + 1];
-    for (let r = 0; r < F.h; r++) {
-      // Fine cell centre r maps to coarse coordinate (r + 0.5)/2 − 0.5.
-      const cy = Math.min(Math.max((r + 0.5) / 2 - 0.5, 0), C.h - 1);
-      const y0 = Math.floor(cy), y1 = Math.min(y0 + 1, C.h - 1), fy = cy - y0;
-      for (let c = 0; c < F.w; c++) {
-        const i = r * F.w + c;
-        if (F.m[i]) continue;
-        const cx = Math.min(Math.max((c + 0.5) / 2 - 0.5, 0), C.w - 1);
-        const x0 = Math.floor(cx), x1 = Math.min(x0 + 1, C.w - 1), fx = cx - x0;
-        const top = C.v[y0 * C.w + x0] * (1 - fx) + C.v[y0 * C.w + x1] * fx;
-        const bottom = C.v[y1 * C.w + x0] * (1 - fx) + C.v[y1 * C.w + x1] * fx;
-        F.v[i] = top * (1 - fy) + bottom * fy;
-        F.m[i] = 1;
-      }
+  for (let li = levels.length - 2; li >= 1; li--) pushLevel(levels[li], levels[li + 1]);
+  // The finest level: only its holes need visiting.
+  if (levels.length > 1) {
+    const C = levels[1];
+    for (let k = 0; k < holes.length; k++) {
+      const i = holes[k], r = (i / w) | 0, c = i - r * w;
+      z[i] = bilinear(C, (r + 0.5) / 2 - 0.5, (c + 0.5) / 2 - 0.5);
+    }
+  }
+}
+
+function bilinear(C: Level, y: number, x: number): number {
+  const cy = Math.min(Math.max(y, 0), C.h - 1), cx = Math.min(Math.max(x, 0), C.w - 1);
+  const y0 = Math.floor(cy), y1 = Math.min(y0 + 1, C.h - 1), fy = cy - y0;
+  const x0 = Math.floor(cx), x1 = Math.min(x0 + 1, C.w - 1), fx = cx - x0;
+  const top = C.v[y0 * C.w + x0] * (1 - fx) + C.v[y0 * C.w + x1] * fx;
+  const bottom = C.v[y1 * C.w + x0] * (1 - fx) + C.v[y1 * C.w + x1] * fx;
+  return top * (1 - fy) + bottom * fy;
+}
+
+/** Fills the voids of level F from the complete coarser level C. */
+function pushLevel(F: Level, C: Level): void {
+  for (let r = 0; r < F.h; r++) {
+    // Fine cell centre r maps to coarse coordinate (r + 0.5)/2 − 0.5.
+    const cy = Math.min(Math.max((r + 0.5) / 2 - 0.5, 0), C.h - 1);
+    const y0 = Math.floor(cy), y1 = Math.min(y0 + 1, C.h - 1), fy = cy - y0;
+    for (let c = 0; c < F.w; c++) {
+      const i = r * F.w + c;
+      if (F.m[i]) continue;
+      const cx = Math.min(Math.max((c + 0.5) / 2 - 0.5, 0), C.w - 1);
+      const x0 = Math.floor(cx), x1 = Math.min(x0 + 1, C.w - 1), fx = cx - x0;
+      const top = C.v[y0 * C.w + x0] * (1 - fx) + C.v[y0 * C.w + x1] * fx;
+      const bottom = C.v[y1 * C.w + x0] * (1 - fx) + C.v[y1 * C.w + x1] * fx;
+      F.v[i] = top * (1 - fy) + bottom * fy;
+      F.m[i] = 1;
     }
   }
 }

@@ -79,7 +79,7 @@ describe('fillVoids', () => {
     const { ms, regions } = checkFill(dem);
     expect(regions).toBeGreaterThan(10);
     console.log(`fillVoids on everest (1201², 9% voids): ${ms.toFixed(0)} ms`);
-    expect(ms).toBeLessThan(500);
+    expect(ms).toBeLessThan(800); // ~120 ms of CPU on an idle core; the margin is for a machine shared with other builds
   });
 
   it('fills the Rainier summit voids', async () => {
