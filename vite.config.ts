@@ -18,6 +18,7 @@ export default defineConfig({
     environment: 'node',
     testTimeout: 60_000,
     hookTimeout: 60_000,
-    pool: 'threads',
+    // Forks, not threads: geotiff.js's web-worker dependency mistakes a worker thread without workerData for a web worker.
+    pool: 'forks',
   },
 });
