@@ -2,7 +2,7 @@ import { deflateSync } from 'fflate';
 import { describe, expect, it } from 'vitest';
 import { newProject, withHandles, type Project } from '../../src/core/project';
 import {
-  LINK_PREFIX, LinkError, MAX_LINK_CHARS, decodeProjectLink, encodeProjectLink, projectUrl,
+  LINK_PREFIX, LinkError, MAX_LINK_CHARS, decodeProjectLink, encodeProjectLink, linkedDem, projectUrl,
 } from '../../src/core/project/link';
 import type { Handle } from '../../src/core/handle';
 
@@ -202,5 +202,13 @@ describe('project links', () => {
     const newerLink = refusal(() => decodeProjectLink(`b2.${encodeProjectLink(projectWith(1)).slice(3)}`));
     expect(newerLink.problem).toBe('newer');
     expect(newerLink.message).toMatch(/^This link was made by a newer Berann \(link version 2\)/);
+  });
+
+  it('says where the DEM of a link comes from', () => {
+    const base = projectWith(1);
+    const withSource = (source: string) => decodeProjectLink(encodeProjectLink({ ...base, dem: { ...base.dem, source } }));
+    expect(linkedDem(withSource('sample:fuji'))).toEqual({ kind: 'sample', id: 'fuji', name: 'fuji_srtm1_cog.tif', sha256: SHA });
+    expect(linkedDem(withSource('https://example.org/dem/a.tif?x=1'))).toEqual({ kind: 'https', url: 'https://example.org/dem/a.tif?x=1', name: 'fuji_srtm1_cog.tif', sha256: SHA });
+    expect(linkedDem(withSource('file'))).toEqual({ kind: 'file', name: 'fuji_srtm1_cog.tif', sha256: SHA });
   });
 });

@@ -268,6 +268,36 @@ describe('project storage (IndexedDB)', () => {
     }
   });
 
+  it('works in memory when another tab blocks the database, instead of waiting for ever', async () => {
+    const real = new IDBFactory();
+    const holder = (await wrap(real.open('held', 1))) as IDBPDatabase; // an old tab that ignores versionchange
+    // A factory whose open asks for a newer version of a database that tab holds: the request stays blocked.
+    const factory = { open: () => real.open('held', 2) } as unknown as IDBFactory;
+    const t0 = performance.now();
+    const s = await open(factory, { openTimeoutMs: 100 });
+    expect(performance.now() - t0).toBeLessThan(2000);
+    expect(s.persistent).toBe(false);
+    expect(s.warning).toMatch(/another Berann tab holds the saved projects open; close it and reload/);
+    const p = await s.saveProject({ project: project('9'.repeat(64), 'Blocked') });
+    expect((await s.getProject(p.id))!.name).toBe('Blocked');
+    holder.close();
+  });
+
+  it('steps aside for a newer Berann in another tab and carries on in memory', async () => {
+    const factory = new IDBFactory();
+    const warnings: string[] = [];
+    const s = await open(factory, { onWarning: (m) => warnings.push(m) });
+    const before = await s.saveProject({ project: project('8'.repeat(64), 'Before') });
+    const newer = (await wrap(factory.open('berann', 2))) as IDBPDatabase; // would be blocked if we held on
+    expect(s.persistent).toBe(false);
+    expect(warnings).toEqual([expect.stringMatching(/a newer Berann opened in another tab; reload this tab to save again/)]);
+    const after = await s.saveProject({ project: project('8'.repeat(64), 'After') });
+    expect((await s.getProject(after.id))!.name).toBe('After');
+    expect(await newer.get('projects', before.id)).toBeDefined();
+    expect(await newer.get('projects', after.id)).toBeUndefined();
+    newer.close();
+  });
+
   it('reports usage: the browser estimate when there is one, else a count of what is stored', async () => {
     const s = await open(new IDBFactory());
     const u0 = await s.usage();

@@ -221,6 +221,21 @@ export function decodeProjectLink(fragment: string): Project {
   }
 }
 
+/** Where the page gets the DEM of an opened link. Whatever the kind, the bytes it gets are checked with
+ *  matchesSha256(bytes, sha256) (src/core/sha256.ts) before the handles are shown on them. */
+export type LinkedDem =
+  | { kind: 'sample'; id: string; name: string; sha256: string }
+  | { kind: 'https'; url: string; name: string; sha256: string }
+  /** A local file: look it up in browser storage by sha256, else ask the user for the file called `name`. */
+  | { kind: 'file'; name: string; sha256: string };
+
+export function linkedDem(p: Project): LinkedDem {
+  const { name, sha256, source } = p.dem;
+  if (source.startsWith('sample:')) return { kind: 'sample', id: source.slice('sample:'.length), name, sha256 };
+  if (source.startsWith('https://')) return { kind: 'https', url: source, name, sha256 };
+  return { kind: 'file', name, sha256 };
+}
+
 /** `base` with its fragment replaced by the project's link (`…#p=b1.…`). */
 export function projectUrl(base: string, p: Project): string {
   const u = new URL(base);
