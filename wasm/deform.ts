@@ -153,6 +153,12 @@ let RDY: v128 = i32x4(0, 0, 0, 0);
 
 let flagCount: i32 = 0;
 
+// Lanes to hand to the reference: a weight sum above the coincidence threshold, or not a number (0·∞ where a grid
+// point sits exactly on a handle), on a lane whose elevation is valid.
+@inline function candidate(sw: v128, thr: v128, vz: v128): v128 {
+  return v128.and(v128.or(f32x4.gt(sw, thr), f32x4.ne(sw, sw)), f32x4.eq(vz, vz));
+}
+
 @inline function flagLanes(mask: v128, base: i32, FL: usize, lanes: i32): void {
   if (!v128.any_true(mask)) return;
   if (lanes > 0 && i32x4.extract_lane(mask, 0) != 0) { store<i32>(FL + (<usize>flagCount << 2), base); flagCount++; }
@@ -229,8 +235,8 @@ export function heapBase(): usize { return __heap_base; }
       storeVector(nanWhere(RDX, vz1), OX + ob + 16, lanes - 4); storeVector(nanWhere(RDY, vz1), OY + ob + 16, lanes - 4);
       storeVector(nanWhere(f32x4.div(sz0, f32x4.max(f32x4.add(sw0, cw), tiny)), vz0), OZ + ob, lanes);
       storeVector(nanWhere(f32x4.div(sz1, f32x4.max(f32x4.add(sw1, cw), tiny)), vz1), OZ + ob + 16, lanes - 4);
-      flagLanes(f32x4.gt(sw0, thr), base, FL, lanes);
-      flagLanes(f32x4.gt(sw1, thr), base + 4, FL, lanes - 4);
+      flagLanes(candidate(sw0, thr, vz0), base, FL, lanes);
+      flagLanes(candidate(sw1, thr, vz1), base + 4, FL, lanes - 4);
     }
   }
 }
@@ -326,7 +332,8 @@ export function setMaxDrag(d: f32): void { DMAX = d; }
   const gn = f32x4.sqrt(f32x4.add(f32x4.mul(gx, gx), f32x4.mul(gy, gy)));
   const err = f32x4.mul(gn, f32x4.add(f32x4.mul(f32x4.abs(a), Eb), f32x4.mul(f32x4.abs(b), Ea)));
   const illCond = f32x4.gt(err, f32x4.mul(f32x4.splat(CONDITION_LIMIT), f32x4.mul(mu, mu)));
-  flagLanes(v128.or(v128.or(f32x4.gt(W, f32x4.splat(hThr)), f32x4.gt(swz, f32x4.splat(zThr))), illCond), base, FL, lanes);
+  const cand = v128.or(candidate(W, f32x4.splat(hThr), vz), candidate(swz, f32x4.splat(zThr), vz));
+  flagLanes(v128.or(cand, v128.and(illCond, f32x4.eq(vz, vz))), base, FL, lanes);
   const dz = f32x4.div(sz, f32x4.max(f32x4.add(swz, f32x4.splat(zCw)), f32x4.splat(1.1754944e-38)));
   storeVector(nanWhere(RDX, vz), OX + out, lanes);
   storeVector(nanWhere(RDY, vz), OY + out, lanes);
