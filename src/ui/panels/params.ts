@@ -1,6 +1,7 @@
 /** The "Parameters" and "Overlays" panels: the deformation's parameters and the view's settings. */
 import type { Store } from '../store';
 import { changeLevel } from '../loading';
+import { levelSize } from '../../core/pyramid';
 import { demExtentMetres } from '../interaction';
 import { fmtVertices, describeFoldOver } from '../format';
 import { checkField, field, h, numberInput, readNumber, syncValue } from './fields';
@@ -98,7 +99,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     const full = s.fullDem;
     if (!full) return;
     for (let l = 0; l < s.levelCount; l++) {
-      const w = Math.max(1, Math.ceil(full.width / 2 ** l)), hh = Math.max(1, Math.ceil(full.height / 2 ** l));
+      const { width: w, height: hh } = levelSize(full, l);
       level.append(h('option', { value: String(l), text: `${l}: ${w} × ${hh} (${fmtVertices(w * hh)} vertices)` }));
     }
     level.value = String(s.level);

@@ -1,0 +1,78 @@
+/**
+ * The draped image and the glTF download: a bright solid-colour PNG must colour the terrain and "Remove image" must
+ * undo it; "Download glTF" must hand over a <name>.glb that the Khronos validator accepts without errors.
+ */
+import { test, expect, type Page } from '@playwright/test';
+import { encode } from 'fast-png';
+import { readFileSync } from 'node:fs';
+import { createRequire } from 'node:module';
+import { diffFraction, openApp, shot, viewport, waitReady, type Pixels } from './app-helpers';
+
+test.describe.configure({ mode: 'serial' });
+
+let page: Page;
+test.beforeAll(async ({ browser }) => {
+  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+  await openApp(page);
+});
+test.afterAll(async () => { await page.close(); });
+
+/** Fraction of pixels that are strongly magenta (red and blue high, green low). */
+function magenta(p: Pixels): number {
+  let n = 0, m = 0;
+  for (let i = 0; i < p.width * p.height; i += 3) {
+    const j = i * p.channels;
+    n++;
+    if (p.data[j] > 120 && p.data[j + 2] > 120 && p.data[j + 1] < 0.6 * Math.min(p.data[j], p.data[j + 2])) m++;
+  }
+  return m / n;
+}
+
+test('a draped PNG colours the terrain; "Remove image" restores it', async () => {
+  const before = await shot(viewport(page));
+  expect(magenta(before)).toBeLessThan(0.02);
+  const w = 64, h = 64, data = new Uint8Array(w * h * 3);
+  for (let i = 0; i < w * h; i++) { data[i * 3] = 255; data[i * 3 + 1] = 0; data[i * 3 + 2] = 255; }
+  const png = Buffer.from(encode({ width: w, height: h, data, channels: 3, depth: 8 }));
+  const chooser = page.waitForEvent('filechooser');
+  await page.getByRole('button', { name: 'Drape image' }).click();
+  await (await chooser).setFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: png });
+  await expect(page.getByRole('status')).toContainText('Draped magenta.png');
+  await waitReady(page);
+  const draped = await shot(viewport(page));
+  expect(magenta(draped)).toBeGreaterThan(0.15);
+  await page.getByRole('button', { name: 'Remove image' }).click();
+  await waitReady(page);
+  const removed = await shot(viewport(page));
+  expect(magenta(removed)).toBeLessThan(0.02);
+  expect(diffFraction(before, removed)).toBeLessThan(0.01);
+});
+
+test('"Download glTF" exports the deformed terrain as a valid GLB', async () => {
+  await page.evaluate(async () => {
+    const b = window.berann;
+    const ms = b.modelSpace()!;
+    const X = ms.origin[0], Y = ms.origin[1];
+    await b.setHandles([{ id: 'h1', kind: 'point', from: [X, Y, 2000], to: [X + 0.02, Y, 2600] }]);
+  });
+  const download = page.waitForEvent('download');
+  await page.getByRole('button', { name: 'Download glTF' }).click();
+  const d = await download;
+  expect(d.suggestedFilename()).toBe('fuji.glb');
+  const file = await d.path();
+  await waitReady(page);
+  await expect(page.getByRole('status')).toContainText('Exported fuji.glb');
+  const bytes = new Uint8Array(readFileSync(file));
+  expect(new TextDecoder().decode(bytes.subarray(0, 4))).toBe('glTF');
+  const validator = createRequire(import.meta.url)('gltf-validator') as { validateBytes(b: Uint8Array, o?: object): Promise<{ issues: { numErrors: number; messages: unknown[] } }> };
+  const report = await validator.validateBytes(bytes, { maxIssues: 20 });
+  expect(report.issues.numErrors, JSON.stringify(report.issues.messages)).toBe(0);
+  // The export's vertex count is the level shown: the JSON chunk's first POSITION accessor sums to it.
+  const jsonLen = new DataView(bytes.buffer, bytes.byteOffset).getUint32(12, true);
+  const gltf = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLen)));
+  const dem = await page.evaluate(() => { const d = window.berann.store.getState().dem!; return d.width * d.height; });
+  const positions = gltf.meshes.flatMap((m: { primitives: Array<{ attributes: { POSITION: number } }> }) => m.primitives.map((p) => gltf.accessors[p.attributes.POSITION].count));
+  const total = positions.reduce((a: number, b: number) => a + b, 0);
+  expect(total).toBeGreaterThan(0.9 * dem);
+  expect(total).toBeLessThanOrEqual(dem * 1.1);
+});
