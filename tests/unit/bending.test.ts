@@ -75,6 +75,16 @@ describe('bending frame', () => {
   });
 });
 
+describe('table compilation', () => {
+  it('refuses a frame computed for another axis, and too few samples', () => {
+    const f = frameFor(10);
+    expect(() => compileBending(f, bending(11, [], 1, 2))).toThrow(/computed for an axis of 10°, not 11°/);
+    expect(() => compileBending(f, bending(11, [{ distance: 0, angle: -3 }]))).toThrow(/not 11°/);
+    expect(() => compileBending(f, bending(10, []), 1)).toThrow(/at least 2 samples/);
+    expect(compileBending(f, DEFAULT_BENDING).identity).toBe(true);
+  });
+});
+
 describe('zero bending', () => {
   const f = frameFor(37);
   const points: Vec3[] = [pointAt(f, 0, 0, 0), pointAt(f, 0.3 * f.length, 2000, 812.5), pointAt(f, 1.2 * f.length, -9000, -40), [12.5, -3.25, 4000]];

@@ -35,6 +35,11 @@ export function isFlatBending(b: Bending): boolean {
 
 export function compileBending(frame: BendingFrame, b: Bending, samples = DEFAULT_TABLE_SAMPLES): BendingTable {
   if (!Number.isInteger(samples) || samples < 2) throw new Error(`A bending table needs at least 2 samples, not ${samples}.`);
+  if (frame.direction !== b.axis.direction && !isFlatBending(b)) {
+    // The frame's extent depends on the axis; a stale frame would bend about the wrong foreground edge. (The
+    // identity needs no frame, so a flat bending of any direction is fine.)
+    throw new Error(`The bending frame was computed for an axis of ${frame.direction}°, not ${b.axis.direction}°; recompute it with bendingFrame.`);
+  }
   const curve = angleCurve(b.curve);
   const step = frame.length / (samples - 1);
   const rows = new Float64Array(samples * TABLE_COLUMNS);
