@@ -94,3 +94,45 @@ test('window.berann.loadDemBytes opens a DEM from bytes', async () => {
   await waitReady(page);
   await expect(page.getByRole('status')).toContainText('eudem.tif: 42 × 42 cells');
 });
+
+test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progress bar meanwhile', async () => {
+  const url = new URL('samples/fuji.tif', page.url()).href;
+  const ranges: string[] = [];
+  page.on('request', (r) => { const h = r.headers().range; if (r.url() === url && h) ranges.push(h); });
+  // Record whether the progress bar showed up, with its label, while the read was under way.
+  await page.evaluate(() => {
+    const w = window as unknown as { sawProgress: string | null };
+    w.sawProgress = null;
+    new MutationObserver(() => {
+      const bar = document.querySelector('[role=progressbar]') as HTMLElement;
+      if (!document.getElementById('progress')!.hidden) w.sawProgress = bar.getAttribute('aria-labelledby') && document.getElementById(bar.getAttribute('aria-labelledby')!)!.textContent;
+    }).observe(document.getElementById('progress')!, { attributes: true, childList: true, subtree: true });
+  });
+  await page.getByRole('button', { name: 'Open URL' }).click();
+  await page.getByLabel('DEM URL').fill(url);
+  await page.getByRole('button', { name: 'Load URL' }).click();
+  await expect(page.getByRole('status')).toContainText('fuji.tif: 1712 × 1425 cells');
+  await waitReady(page);
+  expect(ranges.length).toBeGreaterThan(0);
+  expect(await page.evaluate(() => (window as unknown as { sawProgress: string | null }).sawProgress)).toContain('Reading fuji.tif');
+  // A URL that is no web address is refused in words.
+  await page.getByRole('button', { name: 'Open URL' }).click();
+  await page.getByLabel('DEM URL').fill('ftp://example.org/dem.tif');
+  await page.getByRole('button', { name: 'Load URL' }).click();
+  await expect(page.locator('[role=alert]')).toContainText('not an http(s) address');
+});
+
+test('a DEM dropped onto the page opens', async () => {
+  const bytes = Array.from(readFileSync(testData('landlab_pre_runout_DEM.asc')));
+  await page.evaluate((b) => {
+    const dt = new DataTransfer();
+    dt.items.add(new File([new Uint8Array(b)], 'dropped.asc'));
+    const target = document.getElementById('viewport')!;
+    target.dispatchEvent(new DragEvent('dragenter', { dataTransfer: dt, bubbles: true }));
+    target.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    target.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+  }, bytes);
+  await expect(page.getByRole('status')).toContainText('dropped.asc: 80 × 122 cells');
+  await waitReady(page);
+  await expect(page.locator('#drop-hint')).toBeHidden();
+});
