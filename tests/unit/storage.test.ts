@@ -177,6 +177,36 @@ describe('project storage (IndexedDB)', () => {
     expect((await s3.listProjects()).map((x) => x.id)).toEqual([keep.id]);
   });
 
+  it('purges trash left by an earlier session when each entry is due', async () => {
+    vi.useFakeTimers({ toFake: ['setTimeout', 'clearTimeout', 'Date'], now: 0 });
+    // fake-indexeddb runs on setImmediate, which stays real: let its work finish.
+    const settle = async () => { for (let i = 0; i < 200; i++) await new Promise((r) => setImmediate(r)); };
+    try {
+      const factory = new IDBFactory();
+      const s1 = await open(factory);
+      const a = await s1.saveProject({ project: project('7'.repeat(64), 'A') });
+      const b = await s1.saveProject({ project: project('7'.repeat(64), 'B') });
+      await s1.deleteProject(a.id);
+      vi.setSystemTime(10_000);
+      await s1.deleteProject(b.id);
+      s1.close();
+      vi.setSystemTime(20_000);
+      const s2 = await open(factory);
+      const db = await raw(factory);
+      expect(await db.count('trash')).toBe(2);
+      await vi.advanceTimersByTimeAsync(10_001);
+      await settle();
+      expect(await db.getAllKeys('trash')).toEqual([b.id]);
+      await vi.advanceTimersByTimeAsync(10_000);
+      await settle();
+      expect(await db.count('trash')).toBe(0);
+      expect(await s2.undeleteProject(b.id)).toBe(false);
+      db.close();
+    } finally {
+      vi.useRealTimers();
+    }
+  });
+
   it('reports a stored project that no longer validates by name', async () => {
     const factory = new IDBFactory();
     const s = await open(factory);

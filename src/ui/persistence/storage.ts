@@ -153,7 +153,8 @@ export class ProjectStorage {
   private readonly now: () => number;
   /** DEMs stored in this session: kept even when no saved project refers to them yet. */
   private readonly pinned = new Set<string>();
-  private readonly timers = new Set<ReturnType<typeof setTimeout>>();
+  private purgeTimer: ReturnType<typeof setTimeout> | null = null;
+  private purgeDue = Infinity;
   private closed = false;
 
   /** Use openStorage(). */
@@ -283,7 +284,7 @@ export class ProjectStorage {
     if (!r) return false;
     const t: TrashRecord = { id, deletedAt: this.now(), record: r };
     await this.write([{ store: 'trash', put: t }, { store: 'projects', del: id }]);
-    this.schedulePurge(this.trashMs);
+    this.schedulePurge(t.deletedAt + this.trashMs);
     return true;
   }
 
@@ -295,38 +296,33 @@ export class ProjectStorage {
     return true;
   }
 
-  /** Deletes for good the trashed projects older than trashMs, and the DEMs no project refers to any more.
-   *  Runs by itself after a delete and when the storage opens. */
+  /** Deletes for good the trashed projects older than trashMs, and the DEMs no project refers to any more; then
+   *  schedules the next purge for what is left in the trash. Runs by itself after a delete and at open. */
   async purgeTrash(): Promise<number> {
     const now = this.now();
     const trash = (await this.read((b) => b.getAll('trash'))) as TrashRecord[];
     const expired = trash.filter((t) => now - t.deletedAt >= this.trashMs);
-    if (expired.length === 0) return 0;
-    const projects = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
-    const inUse = new Set([...projects.map((p) => p.demSha256), ...trash.filter((t) => !expired.includes(t)).map((t) => t.record.demSha256), ...this.pinned]);
-    const ops: WriteOp[] = expired.map((t) => ({ store: 'trash', del: t.id }));
-    for (const sha of new Set(expired.map((t) => t.record.demSha256))) if (!inUse.has(sha)) ops.push({ store: 'dems', del: sha });
-    await this.write(ops);
+    const left = trash.filter((t) => !expired.includes(t));
+    if (expired.length > 0) {
+      const projects = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
+      const inUse = new Set([...projects.map((p) => p.demSha256), ...left.map((t) => t.record.demSha256), ...this.pinned]);
+      const ops: WriteOp[] = expired.map((t) => ({ store: 'trash', del: t.id }));
+      for (const sha of new Set(expired.map((t) => t.record.demSha256))) if (!inUse.has(sha)) ops.push({ store: 'dems', del: sha });
+      await this.write(ops);
+    }
+    if (left.length > 0) this.schedulePurge(Math.min(...left.map((t) => t.deletedAt + this.trashMs)));
     return expired.length;
   }
 
-  private schedulePurge(ms: number): void {
-    if (this.closed) return;
-    const t = setTimeout(() => {
-      this.timers.delete(t);
+  /** One timer, for the earliest trash entry due. */
+  private schedulePurge(due: number): void {
+    if (this.closed || (this.purgeTimer !== null && this.purgeDue <= due)) return;
+    if (this.purgeTimer !== null) clearTimeout(this.purgeTimer);
+    this.purgeDue = due;
+    this.purgeTimer = setTimeout(() => {
+      this.purgeTimer = null;
       if (!this.closed) this.purgeTrash().catch(() => {});
-    }, Math.max(0, ms));
-    this.timers.add(t);
-  }
-
-  /** Schedules purges for trash entries left from an earlier session. */
-  async start(): Promise<void> {
-    await this.purgeTrash();
-    const trash = (await this.read((b) => b.getAll('trash'))) as TrashRecord[];
-    if (trash.length > 0) {
-      const next = Math.min(...trash.map((t) => t.deletedAt + this.trashMs)) - this.now();
-      this.schedulePurge(next);
-    }
+    }, Math.max(0, due - this.now()));
   }
 
   // ---- the last open project
@@ -380,8 +376,8 @@ export class ProjectStorage {
   /** Stops timers and closes the database. */
   close(): void {
     this.closed = true;
-    for (const t of this.timers) clearTimeout(t);
-    this.timers.clear();
+    if (this.purgeTimer !== null) clearTimeout(this.purgeTimer);
+    this.purgeTimer = null;
     this.backend.close();
   }
 }
@@ -436,7 +432,7 @@ export async function openStorage(options: OpenStorageOptions = {}): Promise<Pro
   }
   storage = new ProjectStorage(new IdbBackend(db), true, options);
   try {
-    await storage.start();
+    await storage.purgeTrash();
   } catch { /* a failed purge is retried at the next start */ }
   return storage;
 }
