@@ -1,8 +1,10 @@
-/** The fastest deformation available to the CLI. */
+/** The fastest deformation available to the CLI: deformGrid on all cores (worker threads running the bundled
+ *  dist/cli/deform-worker.mjs); it falls back to one thread by itself where the worker bundle is missing. */
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
-import { deformGrid, type Displacement, type GridPoints } from '../core/deformation';
+import type { Displacement, GridPoints } from '../core/deformation';
+import { deformGridParallel } from '../core/deformation/parallel-node';
 
-export async function cliDeform(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, _threads: number): Promise<Displacement> {
-  return deformGrid(grid, cps, params);
+export function cliDeform(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, threads: number): Promise<Displacement> {
+  return deformGridParallel(grid, cps, params, threads);
 }

@@ -15,7 +15,7 @@ import { MAX_TILE_VERTICES } from '../core/export/glb';
 const SPEC = {
   project: { value: true }, out: { value: true }, format: { value: true }, level: { value: true },
   texture: { value: true }, 'fill-voids': { value: false }, 'tile-vertices': { value: true },
-  quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
+  threads: { value: true }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
 } as const;
 
 /** The format an output name implies when --format is not given. */
@@ -54,6 +54,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   const format = (f as ExportFormat | undefined) ?? defaultFormat(out);
   const level = intOption('export', 'level', a.values.get('level'), 0, 30) ?? 0;
   const tileVertices = intOption('export', 'tile-vertices', a.values.get('tile-vertices'), 4, MAX_TILE_VERTICES);
+  const threads = intOption('export', 'threads', a.values.get('threads'), 1, 256) ?? availableParallelism();
   const texturePath = a.values.get('texture');
   if (format !== 'glb' && (texturePath !== undefined || tileVertices !== undefined)) {
     throw new UsageError(`export: --texture and --tile-vertices apply to --format glb only`);
@@ -81,7 +82,6 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     progress.done();
     for (const w of prepared.warnings) warn(w);
     const points = prepared.dem.width * prepared.dem.height;
-    const threads = availableParallelism();
     progress.stage(
       `deforming ${count(points)} points × ${count(prepared.controlPoints.length)} handle${prepared.controlPoints.length === 1 ? '' : 's'}` +
         `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}…`,

@@ -43,6 +43,7 @@ options:
   --tile-vertices <n>  GLB: at most n vertices per mesh primitive (e.g. 65535 for 16-bit indices)
   --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
   --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
+  --threads <n>        deform on n threads (default: all cores); the result does not depend on it
   --quiet              no progress on stderr
   -h, --help           this help
 `;

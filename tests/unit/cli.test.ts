@@ -175,7 +175,7 @@ describe('berann --help, --version, usage', () => {
     expect(ih.code).toBe(0);
     expect(ih.stdout).toMatch(/--json/);
     expect(eh.code).toBe(0);
-    for (const opt of ['--project', '--out', '--format', '--level', '--texture', '--fill-voids', '--tile-vertices', '--quiet']) expect(eh.stdout).toContain(opt);
+    for (const opt of ['--project', '--out', '--format', '--level', '--texture', '--fill-voids', '--tile-vertices', '--threads', '--quiet']) expect(eh.stdout).toContain(opt);
   });
 
   it('usage errors exit 2 with one line', async () => {
@@ -314,6 +314,17 @@ describe('berann export', () => {
     expect(vertexCount(gltf)).toBeGreaterThanOrEqual(j.validCells * 0.99);
     expect(gltf.asset.extras).toMatchObject({ project: `test ${basename(FUJI)}`, handles: 3 });
   }, 60_000);
+
+  it('--threads does not change a byte of the output', async () => {
+    const project = await projectFile(FRONTRANGE);
+    const one = join(dir, 'fr-t1.glb'), two = join(dir, 'fr-t2.glb');
+    const [a, b] = await Promise.all([
+      berann(['export', FRONTRANGE, '--project', project, '--out', one, '--threads', '1', '--quiet']),
+      berann(['export', FRONTRANGE, '--project', project, '--out', two, '--threads', '2', '--quiet']),
+    ]);
+    expect([a.code, b.code], a.stderr + b.stderr).toEqual([0, 0]);
+    expect(readFileSync(one).equals(readFileSync(two))).toBe(true);
+  });
 
   it('--quiet prints nothing; a DEM that is not the project\'s gives a warning, not a failure', async () => {
     const out = join(dir, 'quiet.glb');
