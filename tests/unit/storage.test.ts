@@ -109,11 +109,15 @@ describe('project storage (IndexedDB)', () => {
     expect((await s.getProject(copy!.id))!.project.handles).toEqual((await s.getProject(b.id))!.project.handles);
     expect((await s.listProjects()).map((x) => x.name)).toEqual(['Beta (copy)', '<b>Gamma</b>', 'Beta']);
 
-    // Saving again keeps the thumbnail unless a new one is given, and moves the project to the top.
+    // Saving again keeps the thumbnail and history unless new ones are given, and moves the project to the top.
     t = 5000;
+    await s.saveProject({ id: a.id, project: renamed!.project, history: { format: 'berann-history', mark: 1 } });
     await s.saveProject({ id: a.id, project: { ...renamed!.project, handles: [] } });
     const list = await s.listProjects();
     expect(list[0]).toMatchObject({ id: a.id, thumbnail: 'data:image/png;base64,AA==', updated: 5000 });
+    expect((await s.getProject(a.id))!.history).toEqual({ format: 'berann-history', mark: 1 });
+    await s.saveProject({ id: a.id, project: renamed!.project, history: null, thumbnail: null });
+    expect(await s.getProject(a.id)).toMatchObject({ history: null, thumbnail: null });
 
     await s.setLastProjectId(b.id);
     expect(await s.deleteProject(b.id)).toBe(true);

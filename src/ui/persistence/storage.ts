@@ -55,6 +55,7 @@ export interface SaveProjectInput {
   /** Omitted: a new project (a new id is returned). */
   id?: string;
   project: Project;
+  /** Omitted: the history saved before is kept; null removes it. */
   history?: unknown;
   /** Omitted: the thumbnail saved before is kept. */
   thumbnail?: Thumbnail | null;
@@ -114,6 +115,7 @@ export function describeStorageFailure(e: unknown): string {
 const KEEP = 'work is kept in memory only for this tab — download the project to keep it.';
 export const openFailureMessage = (reason: string) => `Your browser refused storage (${reason}); ${KEEP}`;
 export const writeFailureMessage = (reason: string) => `Saving in the browser failed (${reason}); ${KEEP}`;
+export const readFailureMessage = (reason: string) => `Reading the saved projects failed (${reason}); ${KEEP}`;
 
 function newId(): string {
   const c = globalThis.crypto;
@@ -191,7 +193,7 @@ export class ProjectStorage {
     try {
       return await f(this.backend);
     } catch (e) {
-      this.warn(writeFailureMessage(describeStorageFailure(e)), true);
+      this.warn(readFailureMessage(describeStorageFailure(e)), true);
       return f(this.backend);
     }
   }
@@ -233,7 +235,7 @@ export class ProjectStorage {
       demSha256: p.dem.sha256,
       demName: p.dem.name,
       project: text,
-      history: input.history ?? null,
+      history: input.history !== undefined ? input.history : previous?.history ?? null,
     };
     await this.write([{ store: 'projects', put: record }]);
     return summary(record);
@@ -253,7 +255,8 @@ export class ProjectStorage {
     return all.map(summary).sort((a, b) => b.updated - a.updated || a.name.localeCompare(b.name));
   }
 
-  /** Renames a project (its record and the project's own name). Returns false when there is no such project. */
+  /** Renames a project (its record and the project's own name). Returns false when there is no such project.
+   *  Renaming the open project: change the app's project name too, or its next autosave writes the old one back. */
   async renameProject(id: string, name: string): Promise<boolean> {
     const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
     if (!r) return false;
