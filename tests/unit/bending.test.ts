@@ -38,6 +38,7 @@ const norm = (a: Vec3): number => Math.hypot(a[0], a[1], a[2]);
 const cross = (a: Vec3, b: Vec3): Vec3 => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
 const angleBetween = (a: Vec3, b: Vec3): number => Math.atan2(norm(cross(a, b)), dot(a, b));
 
+const DEG_TEST = Math.PI / 180;
 const grid = syntheticGrid(61, 81, 250, 0.3);
 const frameFor = (direction: number): BendingFrame => bendingFrame(grid, { axis: { direction } });
 
@@ -375,7 +376,15 @@ describe('GPU table', () => {
   });
 });
 
-/** The GLSL `bend()` of docs/bending.md, transliterated: float32 table rows and uniforms, nothing else. */
+/** bendSinCosm1 of docs/bending.md: Taylor polynomials for (sin x, cos x − 1). */
+function sinCosm1(x: number): [number, number] {
+  const x2 = x * x;
+  const s = x * (1 + x2 * (-1 / 6 + x2 * (1 / 120 + x2 * (-1 / 5040 + x2 * (1 / 362880 + x2 * (-1 / 39916800))))));
+  const cm1 = x2 * (-0.5 + x2 * (1 / 24 + x2 * (-1 / 720 + x2 * (1 / 40320 + x2 * (-1 / 3628800 + x2 * (1 / 479001600))))));
+  return [s, cm1];
+}
+
+/** The GLSL `bend()` of docs/bending.md, transliterated: float32 table rows and uniforms, no trigonometry. */
 function documentedBend(U: BendingUniforms, T: Float32Array, v: Vec3): Vec3 {
   if (U.enabled === 0) return v;
   const row = (k: number) => [T[4 * k], T[4 * k + 1], T[4 * k + 2], T[4 * k + 3]];
@@ -384,12 +393,12 @@ function documentedBend(U: BendingUniforms, T: Float32Array, v: Vec3): Vec3 {
   const h = v[2] - U.base;
   let B: [number, number, number];
   if (s <= 0 || s >= U.length) {
-    const r = row(s <= 0 ? 0 : U.samples - 1), ds = s <= 0 ? s : s - U.length, sh = Math.sin(0.5 * r[2]);
-    B = [r[0] + -2 * sh * sh * ds, r[1] + Math.sin(r[2]) * ds, r[2]];
+    const r = row(s <= 0 ? 0 : U.samples - 1), ds = s <= 0 ? s : s - U.length, sc = sinCosm1(r[2]);
+    B = [r[0] + sc[1] * ds, r[1] + sc[0] * ds, r[2]];
   } else {
     const x = s / U.step, k = Math.min(Math.floor(x), U.samples - 2), u = x - k, hh = U.step;
-    const a = row(k), b = row(k + 1), sa = Math.sin(0.5 * a[2]), sb = Math.sin(0.5 * b[2]);
-    const ma = [-2 * sa * sa, Math.sin(a[2])], mb = [-2 * sb * sb, Math.sin(b[2])];
+    const a = row(k), b = row(k + 1), sa = sinCosm1(a[2]), sb = sinCosm1(b[2]);
+    const ma = [sa[1], sa[0]], mb = [sb[1], sb[0]];
     const u2 = u * u, u3 = u2 * u;
     const h00 = 2 * u3 - 3 * u2 + 1, h10 = (u3 - 2 * u2 + u) * hh, h01 = -2 * u3 + 3 * u2, h11 = (u3 - u2) * hh;
     B = [h00 * a[0] + h10 * ma[0] + h01 * b[0] + h11 * mb[0], h00 * a[1] + h10 * ma[1] + h01 * b[1] + h11 * mb[1],
@@ -398,7 +407,8 @@ function documentedBend(U: BendingUniforms, T: Float32Array, v: Vec3): Vec3 {
   const u = Math.min(Math.max(s / U.length, 0), 1);
   const e = U.exaggerationForeground * (1 - u) + U.exaggerationBackground * u; // GLSL mix()
   const H = h * e - u * t * t * U.horizonK;
-  const dAlong = B[0] - Math.sin(B[2]) * H, dUp = B[1] + Math.cos(B[2]) * H - h;
+  const sc = sinCosm1(B[2]);
+  const dAlong = B[0] - sc[0] * H, dUp = B[1] + sc[1] * H + (H - h);
   return [v[0] + U.axis[0] * dAlong, v[1] + U.axis[1] * dAlong, v[2] + dUp];
 }
 
@@ -412,6 +422,15 @@ describe('the documented GLSL construction', () => {
         const v = pointAt(f, (k / 50 - 0.1) * f.length, (k % 7) * 2000 - 6000, (k % 5) * 400);
         expect(norm(sub(documentedBend(U, T, v), bendPoint(f, tb, v)))).toBeLessThan(0.01);
       }
+    }
+  });
+
+  it('its sin/cos polynomials are float32-exact on ±89°', () => {
+    for (let k = 0; k <= 1000; k++) {
+      const x = (k / 500 - 1) * 89 * DEG_TEST;
+      const [sn, cm1] = sinCosm1(x);
+      expect(Math.abs(sn - Math.sin(x))).toBeLessThan(1e-7);
+      expect(Math.abs(cm1 - (Math.cos(x) - 1))).toBeLessThan(1e-8);
     }
   });
 });
