@@ -2,7 +2,7 @@
 import { basename, extname } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { parseProject } from '../core/project';
-import { demHashWarning, deformForProject, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation } from '../core/pipeline';
+import { demHashWarning, deformForProject, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
 import { AtomicOutput, CliError, readInput, readText, sha256Hex } from './files';
 import { EXPORT_HELP } from './help';
@@ -96,13 +96,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       modelSpace: deformed.modelSpace,
       ...(texture ? { texture } : {}),
       ...(tileVertices !== undefined ? { tileVertices } : {}),
-      extras: {
-        generator: `berann ${version}`,
-        project: project.name ?? basename(projectPath),
-        dem: project.dem.name,
-        level,
-        handles: project.handles.length,
-      },
+      extras: projectExtras(project, { level, generator: `berann ${version}` }),
       onProgress: (x) => progress.fraction(x),
     });
     await checkpoint();

@@ -100,6 +100,18 @@ export function demHashWarning(project: Project, actualSha256: string, fileName:
   return `${fileName} does not match the project's DEM (${project.dem.name}, sha256 ${project.dem.sha256.slice(0, 12)}…, this file ${actualSha256.slice(0, 12)}…); handles may be misplaced.`;
 }
 
+/** What a GLB records about where it came from (asset.extras), the same from the app and the CLI. */
+export function projectExtras(project: Project, opts: { level: number; generator: string }): Record<string, unknown> {
+  return {
+    generator: opts.generator,
+    project: project.name ?? null,
+    dem: project.dem.name,
+    demSha256: project.dem.sha256,
+    level: opts.level,
+    handles: project.handles.length,
+  };
+}
+
 export type ExportFormat = 'glb' | 'displacement' | 'dem';
 export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'displacement', 'dem'];
 

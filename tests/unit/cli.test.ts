@@ -312,8 +312,27 @@ describe('berann export', () => {
     const gltf = await validGlb(out);
     expect(vertexCount(gltf)).toBeLessThanOrEqual(j.width * j.height);
     expect(vertexCount(gltf)).toBeGreaterThanOrEqual(j.validCells * 0.99);
-    expect(gltf.asset.extras).toMatchObject({ project: `test ${basename(FUJI)}`, handles: 3 });
+    expect(gltf.asset.extras).toMatchObject({ project: `test ${basename(FUJI)}`, dem: basename(FUJI), demSha256: sha256(FUJI), level: 0, handles: 3 });
   }, 60_000);
+
+  it('gives byte for byte what the pipeline gives in-process (as the app\'s export worker calls it)', async () => {
+    const { readDem } = await import('../../src/core/readers');
+    const { deformForProject, exportBytes, projectExtras } = await import('../../src/core/pipeline');
+    const { parseProject } = await import('../../src/core/project');
+    const version = JSON.parse(readFileSync(join(repo, 'package.json'), 'utf8')).version;
+    const projectPath = await projectFile(EVEREST);
+    const project = parseProject(readFileSync(projectPath, 'utf8'));
+    const dem = await readDem(new Uint8Array(readFileSync(EVEREST)), { name: basename(EVEREST) });
+    const r = await deformForProject(dem, project, { level: 2, fillVoids: true });
+    const input = { dem: r.dem, displacement: r.displacement, modelSpace: r.modelSpace };
+    for (const format of ['glb', 'dem'] as const) {
+      const out = join(dir, `same.${format}`);
+      const cli = await berann(['export', EVEREST, '--project', projectPath, '--out', out, '--format', format, '--level', '2', '--fill-voids', '--quiet']);
+      expect(cli.code, cli.stderr).toBe(0);
+      const extras = format === 'glb' ? { extras: projectExtras(project, { level: 2, generator: `berann ${version}` }) } : {};
+      expect(readFileSync(out).equals(Buffer.from(exportBytes(format, { ...input, ...extras })))).toBe(true);
+    }
+  });
 
   it('--threads does not change a byte of the output', async () => {
     const project = await projectFile(FRONTRANGE);
