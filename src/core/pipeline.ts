@@ -9,7 +9,7 @@ import { modelSpaceFor, type ModelSpace } from './model-space';
 import { toControlPoints, type ControlPoint } from './handle';
 import { gridPointsFor } from './deformation/grid';
 import type { Displacement, GridPoints } from './deformation/reference';
-import { deformGrid } from './deformation';
+import { deformGrid, preloadKernel } from './deformation';
 import type { DeformationParams } from './deformation/params';
 import { handlesOf, paramsOf, type Project } from './project';
 import { fillVoids } from './voids';
@@ -73,6 +73,9 @@ export async function deformForProject(
   opts: PrepareOptions & { deform?: DeformFn } = {},
 ): Promise<DeformedProject> {
   const prepared = prepareDeformation(dem, project, opts);
+  // Without the compiled kernel (a browser compiles it asynchronously only) deformGrid would take the float64
+  // reference, and the app's export would differ from the CLI's in the last bits.
+  if (!opts.deform) await preloadKernel();
   const deform = opts.deform ?? deformGrid;
   const displacement = await deform(prepared.grid, prepared.controlPoints, prepared.params);
   return { ...prepared, displacement };
