@@ -162,7 +162,7 @@ export class History<S> {
    */
   toJSON(options: { maxChars?: number } = {}): HistoryJSON<S> {
     const budget = options.maxChars ?? DEFAULT_HISTORY_JSON_CHARS;
-    const sizes = this.states.map((s, k) => JSON.stringify(s).length + JSON.stringify(this.labels[k]).length + 2);
+    const sizes = this.states.map((s, k) => jsonLength(s) + JSON.stringify(this.labels[k]).length + 2);
     let lo = 0;
     let hi = this.states.length - 1;
     let total = sizes.reduce((a, b) => a + b, 100);
@@ -249,6 +249,19 @@ export class HistoryError extends Error {
 
 function damaged(why: string): HistoryError {
   return new HistoryError(`The saved undo history is damaged (${why}); it is not restored.`);
+}
+
+// Autosave calls toJSON about once a second during a drag; states are immutable, so their sizes are measured once.
+const jsonLengths = new WeakMap<object, number>();
+
+function jsonLength(state: unknown): number {
+  if (typeof state !== 'object' || state === null) return JSON.stringify(state)?.length ?? 0;
+  let n = jsonLengths.get(state);
+  if (n === undefined) {
+    n = JSON.stringify(state)?.length ?? 0;
+    jsonLengths.set(state, n);
+  }
+  return n;
 }
 
 function cleanLabel(label: string): string {
