@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
 import {
-  applyBending, bendingFrame, bendingTable, bendJacobian, bendPoint, BENDING_PRESETS, compileBending, DEFAULT_BENDING,
+  applyBending, applyBendingRowsInto, bendingFrame, bendingTable, bendJacobian, bendPoint, BENDING_PRESETS, compileBending, DEFAULT_BENDING,
   DEFAULT_TABLE_SAMPLES, evalAngle, angleCurve, slopesOf, bendingUniforms, type BendingUniforms, unbendDirection, unbendPoint, type Bending, type BendingFrame,
 } from '../../src/core/bending';
 import type { Vec3 } from '../../src/core/handle';
@@ -114,6 +114,24 @@ describe('zero bending', () => {
     expect(out.dx).toEqual(d.dx); expect(out.dy).toEqual(d.dy); expect(out.dz).toEqual(d.dz);
     const none = applyBending(grid, null, bending(0, [], 1, 1, null));
     expect(none.dz.every((x) => x === 0)).toBe(true);
+  });
+});
+
+describe('applyBending', () => {
+  it('applyBendingRowsInto in parts, in place, equals applyBending', () => {
+    const f = frameFor(0);
+    const b = sharp(f);
+    const tb = compileBending(f, b);
+    const n = grid.width * grid.height;
+    const d = { width: grid.width, height: grid.height, dx: new Float32Array(n).map((_, i) => (i % 13) - 6), dy: new Float32Array(n).fill(4), dz: new Float32Array(n).map((_, i) => i % 7) };
+    d.dz[5] = NaN;
+    const whole = applyBending(grid, d, b, tb);
+    const inPlace = { width: d.width, height: d.height, dx: d.dx.slice(), dy: d.dy.slice(), dz: d.dz.slice() };
+    applyBendingRowsInto(grid, inPlace, tb, inPlace, 0, 30);
+    applyBendingRowsInto(grid, inPlace, tb, inPlace, 30, grid.height);
+    expect(inPlace.dx).toEqual(whole.dx); expect(inPlace.dy).toEqual(whole.dy); expect(inPlace.dz).toEqual(whole.dz);
+    expect(Number.isNaN(whole.dx[5])).toBe(true);
+    expect(whole.dz.some((x, i) => x !== d.dz[i])).toBe(true);
   });
 });
 

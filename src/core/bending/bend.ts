@@ -95,6 +95,16 @@ export function applyBending(grid: GridPoints, d: Displacement | null, b: Bendin
   const tb = table ?? compileBending(bendingFrame(grid, b), b);
   const n = grid.width * grid.height;
   const out: Displacement = { width: grid.width, height: grid.height, dx: new Float32Array(n), dy: new Float32Array(n), dz: new Float32Array(n) };
+  applyBendingRowsInto(grid, d, tb, out, 0, grid.height);
+  return out;
+}
+
+/**
+ * Rows [row0, row1) of applyBending into `out` (same layout as the grid), for workers and progress reporting.
+ * `out` may be `d` itself: each point is read before it is written.
+ */
+export function applyBendingRowsInto(grid: GridPoints, d: Displacement | null, tb: BendingTable, out: Displacement,
+  row0: number, row1: number): void {
   const a = grid.transform, f = tb.frame;
   const [ax, ay] = f.axis;
   const B = scratch();
@@ -102,8 +112,8 @@ export function applyBending(grid: GridPoints, d: Displacement | null, b: Bendin
   const k = R === null ? 0 : 1 / (2 * R);
   const tMid = (f.tMin + f.tMax) / 2;
   const L = f.length, { foreground: ef, background: eb } = tb.bending.exaggeration;
-  for (let row = 0, i = 0; row < grid.height; row++) {
-    for (let col = 0; col < grid.width; col++, i++) {
+  for (let row = row0; row < row1; row++) {
+    for (let col = 0, i = row * grid.width; col < grid.width; col++, i++) {
       const z = grid.elevations[i];
       const dx = d === null ? 0 : d.dx[i], dy = d === null ? 0 : d.dy[i], dz = d === null ? 0 : d.dz[i];
       if (z !== z || dx !== dx || dy !== dy || dz !== dz) { out.dx[i] = NaN; out.dy[i] = NaN; out.dz[i] = NaN; continue; }
@@ -119,5 +129,4 @@ export function applyBending(grid: GridPoints, d: Displacement | null, b: Bendin
       out.dz[i] = dz + B.Z + Math.cos(B.theta) * H - h;
     }
   }
-  return out;
 }
