@@ -92,7 +92,7 @@ export function formatInfo(i: DemInfo): string {
 }
 
 export async function infoCommand(argv: readonly string[]): Promise<number> {
-  const a = parseArgs(argv, { json: { value: false }, help: { value: false }, quiet: { value: false }, ...DEM_OPTIONS }, 'info');
+  const a = parseArgs(argv, { json: { value: false }, help: { value: false }, ...DEM_OPTIONS }, 'info');
   if (a.flags.has('help')) { process.stdout.write(INFO_HELP); return 0; }
   if (a.positionals.length !== 1) throw new UsageError(`info: expected one DEM file, got ${a.positionals.length} (usage: berann info <dem> [--json])`);
   // info is quick; its progress would only clutter the output.

@@ -269,6 +269,24 @@ describe('berann info', () => {
     expect(r.stdout).toMatch(/voids\s+130,\d{3} cells \(9\.\d+%\)/);
   });
 
+  it('--tile and --encoding place and decode a tile PNG whose name says nothing', async () => {
+    const original = testFile('fuji_srtm1_terrarium_10_906_404.png');
+    const renamed = join(dir, 'tile.png');
+    writeFileSync(renamed, readFileSync(original));
+    const bare = await berann(['info', renamed, '--json']);
+    expectOneLineFailure(bare, 1, /^berann: tile\.png/);
+    const [withOpts, wrongTile, badTile] = await Promise.all([
+      berann(['info', renamed, '--json', '--tile', '10/906/404', '--encoding', 'terrarium']),
+      berann(['info', renamed, '--json', '--tile', '10/900/404', '--encoding', 'terrarium']),
+      berann(['info', renamed, '--tile', '10/2000/404']),
+    ]);
+    expect(withOpts.code, withOpts.stderr).toBe(0);
+    const a = JSON.parse(withOpts.stdout), b = await info(original);
+    expect([a.extent, a.min, a.max]).toEqual([b.extent, b.min, b.max]);
+    expect(JSON.parse(wrongTile.stdout).extent.west).toBeLessThan(b.extent.west);
+    expectOneLineFailure(badTile, 2, /--tile 10\/2000\/404 is not a tile address/);
+  });
+
   it('reports the peak memory when BERANN_REPORT_RSS=1', async () => {
     const r = await berann(['info', FRONTRANGE, '--json'], { BERANN_REPORT_RSS: '1' });
     expect(r.code).toBe(0);
