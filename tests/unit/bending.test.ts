@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
 import {
-  applyBending, applyBendingRowsInto, bendingFrame, bendingTable, bendJacobian, bendPoint, BENDING_PRESETS, compileBending, DEFAULT_BENDING,
+  applyBending, applyBendingRowsInto, axisVector, bendingFrame, directionFromView, bendingTable, bendJacobian, bendPoint, BENDING_PRESETS, compileBending, DEFAULT_BENDING,
   DEFAULT_TABLE_SAMPLES, evalAngle, angleCurve, slopesOf, bendingUniforms, type BendingUniforms, unbendDirection, unbendPoint, type Bending, type BendingFrame,
 } from '../../src/core/bending';
 import type { Vec3 } from '../../src/core/handle';
@@ -60,6 +60,18 @@ const curveArb = (L: number) => fc
   });
 
 describe('bending frame', () => {
+  it('takes the default axis from the viewing direction projected onto the ground', () => {
+    expect(directionFromView([0, 1, -1])).toBeCloseTo(0, 12);
+    expect(directionFromView([1, 0, -0.2])).toBeCloseTo(90, 12);
+    expect(directionFromView([0, -3, -1])).toBeCloseTo(180, 12);
+    expect(directionFromView([-1, 1, -5])).toBeCloseTo(315, 12);
+    expect(directionFromView([0, 0, -1])).toBeNull();
+    expect(directionFromView([0, 0, 0])).toBeNull();
+    const d = directionFromView([0.3, 0.8, -0.5])!;
+    const a = axisVector(d);
+    expect(a[0] / a[1]).toBeCloseTo(0.3 / 0.8, 12);
+  });
+
   it('puts s = 0 at the foreground edge and measures the extent along the axis', () => {
     const f = frameFor(0);
     // The grid is rotated by 0.3 rad: its extent along north is the projection of both sides.

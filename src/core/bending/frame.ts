@@ -10,6 +10,18 @@ export function axisVector(direction: number): [number, number] {
   return [Math.sin(direction * DEG), Math.cos(direction * DEG)];
 }
 
+/**
+ * The axis azimuth for a viewing direction (model x, y, z), projected onto the ground: degrees in [0, 360), or null
+ * when the view is (nearly) straight down and has no ground direction.
+ */
+export function directionFromView(view: readonly [number, number, number]): number | null {
+  const len = Math.hypot(view[0], view[1], view[2]);
+  if (!(len > 0) || Math.hypot(view[0], view[1]) < 1e-6 * len) return null;
+  const deg = (Math.atan2(view[0], view[1]) * 180) / Math.PI;
+  const d = deg < 0 ? deg + 360 : deg;
+  return d >= 360 ? 0 : d;
+}
+
 /** The frame of a grid for the bending's axis. Compute it once from the finest pyramid level and reuse it. */
 export function bendingFrame(grid: GridPoints, b: Pick<Bending, 'axis'>, opts: { base?: number } = {}): BendingFrame {
   const direction = b.axis.direction;

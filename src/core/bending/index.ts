@@ -1,7 +1,7 @@
 /** Progressive bending, fg/bg exaggeration and horizon curvature; see docs/bending.md. */
 export type { Bending, BendingCurvePoint, BendingExtent, BendingFrame } from './types';
 export { angleCurve, bendingAngle, evalAngle } from './curve';
-export { axisVector, bendingFrame, extentLength, MIN_LENGTH } from './frame';
+export { axisVector, bendingFrame, directionFromView, extentLength, MIN_LENGTH } from './frame';
 export { bendingTable, compileBending, isFlatBending, sampleBase, slopesOf, DEFAULT_TABLE_SAMPLES, TABLE_COLUMNS, type BendingTable } from './table';
 export { applyBending, applyBendingRowsInto, bendJacobian, bendPoint, localCoordinates } from './bend';
 export { unbendDirection, unbendPoint } from './unbend';
