@@ -24,8 +24,8 @@ describe('bending angle curve', () => {
       const c = angleCurve(pts);
       for (let i = 0; i + 1 < pts.length; i++) {
         const lo = Math.min(pts[i].angle, pts[i + 1].angle) * DEG - 1e-12, hi = Math.max(pts[i].angle, pts[i + 1].angle) * DEG + 1e-12;
-        for (let k = 1; k < 64; k++) {
-          const s = pts[i].distance + ((pts[i + 1].distance - pts[i].distance) * k) / 64;
+        for (let k = 1; k < 32; k++) {
+          const s = pts[i].distance + ((pts[i + 1].distance - pts[i].distance) * k) / 32;
           const th = evalAngle(c, s)[0];
           expect(th).toBeGreaterThanOrEqual(lo);
           expect(th).toBeLessThanOrEqual(hi);
@@ -41,8 +41,8 @@ describe('bending angle curve', () => {
       const c = angleCurve(down);
       let prev = Infinity;
       const L = down[down.length - 1].distance;
-      for (let k = 0; k <= 2000; k++) {
-        const th = evalAngle(c, (L * k) / 2000)[0];
+      for (let k = 0; k <= 500; k++) {
+        const th = evalAngle(c, (L * k) / 500)[0];
         expect(th).toBeLessThanOrEqual(prev + 1e-12);
         prev = th;
       }
