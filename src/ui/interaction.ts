@@ -50,6 +50,8 @@ interface HandleDrag {
   startY: number;
   /** Model-space q of every dragged handle at the start. */
   startQ: Map<string, Vec3>;
+  /** The handles' stored targets at the start, to put them back exactly if the drag is cancelled. */
+  startTo: Map<string, Vec3>;
   height: number;
   anchor: Vec3 | null;
   /** Screen direction of +z at the grabbed handle and metres per pixel along it (vertical drags). */
@@ -180,6 +182,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
         kind: 'handles', pointerId: e.pointerId, ids, grabbed: id, vertical,
         startX: e.clientX, startY: e.clientY, lastX: e.clientX, lastY: e.clientY,
         startQ: new Map(ids.map((i) => [i, toControlPoint(byId(i)!, ms).q])),
+        startTo: new Map(ids.map((i) => [i, [...byId(i)!.to] as Vec3])),
         height: q[2], anchor: view.rayToHorizontalPlane(e.clientX, e.clientY, q[2]),
         upDir: vs.dir, metresPerPx: vs.mpp, moved: false, deselectOnClick,
       };
@@ -246,6 +249,22 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
   };
   el.addEventListener('pointerup', (e) => end(e, false), { capture: true });
   el.addEventListener('pointercancel', (e) => end(e, true), { capture: true });
+
+  // Esc during a drag puts the dragged handles back where the drag began (the app's Esc handler then also clears
+  // the selection and the tool, as Esc does at any time).
+  document.addEventListener('keydown', (e) => {
+    if (e.key !== 'Escape' || !g) return;
+    const done = g;
+    g = null;
+    if (frame) { cancelAnimationFrame(frame); frame = 0; }
+    if (done.kind === 'handles' && done.moved) {
+      store.dispatch({ type: 'moveHandles', moves: [...done.startTo].map(([id, to]) => ({ id, to })) });
+    }
+    showBox(null);
+    el.classList.remove('dragging');
+    if (el.hasPointerCapture(done.pointerId)) el.releasePointerCapture(done.pointerId);
+    view.setNavigationEnabled(true);
+  }, { capture: true });
 
   store.subscribe((s, prev) => {
     if (s.tool !== prev.tool) el.classList.toggle('tool-add', s.tool === 'point' || s.tool === 'vertical' || s.tool === 'radial');

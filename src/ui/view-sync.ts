@@ -65,7 +65,10 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
 
   store.subscribe((s, prev) => {
     if (s.dem !== prev.dem && s.dem) {
+      // Another level of the same DEM keeps the camera; a new DEM gets the view's default framing.
+      const keep = s.fullDem === prev.fullDem ? view.getCamera() : null;
       view.setTerrain(s.dem);
+      if (keep) view.setCamera(keep);
       scheduleDeformation();
     }
     if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();

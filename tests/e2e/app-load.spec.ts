@@ -81,8 +81,12 @@ test('a big DEM gets the "Pyramid level" control; changing the level changes the
   await waitReady(page);
   const level = page.getByLabel('Pyramid level');
   await expect(level).toHaveValue('1');
+  const camera = await page.evaluate(() => window.berann.view.getCamera());
   await level.selectOption('2');
   await waitReady(page);
+  // Another level of the same DEM keeps the view.
+  const after = await page.evaluate(() => window.berann.view.getCamera());
+  for (let k = 0; k < 3; k++) expect(after.position[k]).toBeCloseTo(camera.position[k], 0);
   const dims = await page.evaluate(() => { const d = window.berann.store.getState().dem!; return [d.width, d.height]; });
   expect(dims[0]).toBeLessThan(400);
   await expect(page.getByRole('status')).toContainText('pyramid level 2');

@@ -215,3 +215,18 @@ test('vertical and radial handles are added with their kinds and defaults', asyn
   expect(v.to[0]).toBe(v.from[0]);
   expect(diffFraction(before, await shot(viewport(page)))).toBeGreaterThan(0.002);
 });
+
+test('Esc during a drag puts the handles back where the drag began', async () => {
+  const h0 = (await getHandles(page)).find((h) => h.id === 'h2')!;
+  const p = await handleOnScreen(page, 'h2');
+  await page.mouse.move(p[0], p[1]);
+  await page.mouse.down();
+  await page.mouse.move(p[0] + 80, p[1] + 20, { steps: 5 });
+  await waitReady(page);
+  expect((await getHandles(page)).find((h) => h.id === 'h2')!.to).not.toEqual(h0.to);
+  await page.keyboard.press('Escape');
+  await page.mouse.move(p[0] + 120, p[1] + 40, { steps: 2 });
+  await page.mouse.up();
+  await waitReady(page);
+  expect((await getHandles(page)).find((h) => h.id === 'h2')).toEqual(h0);
+});
