@@ -1,9 +1,9 @@
 // The deformation of the grid vertices, evaluated once per edit. This mirrors src/core/deformation/reference.ts
 // (displacementAt) term by term; docs/rendering.md lists the rearrangements made for float32 and for speed:
 //  - the displacements u = q − p are stored (in float64 on the CPU) rather than q;
-//  - the rigid-MLS centroids are accumulated relative to v; the Procrustes sums take a second loop over the
-//    non-vertical handles (row 3), as in the reference (an expansion into one loop cancels badly when one handle
-//    dominates);
+//  - the rigid-MLS sums are taken in a second loop over the non-vertical handles (row 3), about o, the position of
+//    the handle with the largest weight (found in the first loop), and expanded about the centroids; about o the
+//    expansion is well conditioned even when one handle dominates (near the influence radius), which float32 needs;
 //  - cos θ − 1 is computed without cancellation;
 //  - each fragment evaluates FOUR grid vertices (columns 4b … 4b+3 of one row) as the lanes of vec4s, so each handle's
 //    two texels are fetched once per four vertices (texel fetches dominate on SwiftShader); the four results go to four
@@ -31,8 +31,8 @@ uniform vec2 uGridRowAxis;         // model (x, y) step per row
 uniform float uExponent;           // IDW exponent t
 uniform float uMlsExponent;        // MLS weight exponent 2α
 uniform float uRadius;             // influence radius R (HAS_INFLUENCE_RADIUS only)
-uniform float uCounterweight;      // implicit counterweight R^−t (0 without R)
-uniform float uMlsCounterweight;   // implicit counterweight R^−2α (0 without R)
+uniform float uCounterweight;      // implicit counterweight R^−t, times R^t as the weights (so 1; 0 without R)
+uniform float uMlsCounterweight;   // implicit counterweight R^−2α, times R^2α (so 1; 0 without R)
 
 // Displacement of the grid vertex (4b + k, row): dx, dy, dz, 1 (0, 0, 0, 0 where the DEM has no data).
 layout(location = 0) out vec4 out0;
@@ -40,10 +40,12 @@ layout(location = 1) out vec4 out1;
 layout(location = 2) out vec4 out2;
 layout(location = 3) out vec4 out3;
 
-// (R − d)₊ / (R·d): the localised Shepard base (Franke & Nielson) before the exponent.
+// (R − d)₊ / d: the localised Shepard base (Franke & Nielson) before the exponent, times R. The reference's base is
+// (R − d)₊ / (R·d); scaling every weight and the counterweight by Rᵉ leaves all ratios unchanged and keeps the sums
+// of the MLS pass far from float32's underflow (weights of 1e-30 occur near the radius).
 vec4 reach(vec4 d2) {
   vec4 d = sqrt(d2);
-  return max(uRadius - d, 0.0) / (uRadius * d);
+  return max(uRadius - d, 0.0) / d;
 }
 
 vec4 powPositive(vec4 s, float e) {
@@ -106,9 +108,9 @@ void main() {
   // dx, dy: over the non-vertical handles only.
   vec4 hitH = vec4(0.0), chx = vec4(0.0), chy = vec4(0.0);
 #if METHOD_MLS
-  // Rigid MLS centroid sums relative to v: W = Σm, P = Σm(p − v), U = Σm·u.
-  vec4 W = vec4(0.0), Px = vec4(0.0), Py = vec4(0.0), Ux = vec4(0.0), Uy = vec4(0.0);
-  vec4 reached = vec4(0.0); // handles with m > 0: with fewer than two there is no rotation (reference.ts)
+  // The position of the handle with the largest weight: the MLS sums are taken about it (second loop), which keeps
+  // them well conditioned in float32 when one handle dominates.
+  vec4 mMax = vec4(0.0), ox = vx, oy = vy;
 #else
   vec4 wh = vec4(uCounterweight), shx = vec4(0.0), shy = vec4(0.0);
 #endif
@@ -139,12 +141,10 @@ void main() {
     chy = mix(chy, vec4(ur.y), take * (1.0 - hitH));
     hitH = max(hitH, take);
 #if METHOD_MLS
-    W += m;
-    Px += m * ex;
-    Py += m * ey;
-    Ux += m * ur.x;
-    Uy += m * ur.y;
-    reached += mix(vec4(0.0), vec4(1.0), greaterThan(m, vec4(0.0)));
+    bvec4 larger = greaterThan(m, mMax);
+    mMax = max(m, mMax);
+    ox = mix(ox, vec4(pk.x), larger);
+    oy = mix(oy, vec4(pk.y), larger);
 #else
     wh += m;
     shx += m * ur.x;
@@ -165,23 +165,39 @@ void main() {
 
   vec4 dx, dy;
 #if METHOD_MLS
-  // p* − v and u* = q* − p* (eq. 4)
-  bvec4 any = greaterThan(W, vec4(0.0));
-  vec4 Ws = mix(vec4(1.0), W, any);
-  vec4 pbx = Px / Ws, pby = Py / Ws, ubx = Ux / Ws, uby = Uy / Ws;
-  // a = Σm p̂·q̂, b = Σm p̂×q̂ with p̂ = p − p*, q̂ = q − q* = p̂ + (u − u*)  (the weighted Procrustes angle, eqs. 5–6).
-  vec4 a = vec4(0.0), b = vec4(0.0);
+  // Rigid MLS sums about o: W = Σm, P = Σm(p − o), U = Σm·u, S = Σm|p − o|², D = Σm(p − o)·u, C = Σm(p − o)×u,
+  // over the non-vertical handles (row 3); coincidences were taken in the first loop.
+  vec4 W = vec4(0.0), Px = vec4(0.0), Py = vec4(0.0), Ux = vec4(0.0), Uy = vec4(0.0);
+  vec4 S = vec4(0.0), D = vec4(0.0), C = vec4(0.0);
+  vec4 reached = vec4(0.0); // handles with m > 0: with fewer than two there is no rotation (reference.ts)
   for (int j = 0; j < uHorizontalCount; j++) {
     vec4 c = texelFetch(uControlPoints, ivec2(j, 3), 0);
     vec4 ex = c.x - vx, ey = c.y - vy;
     vec4 d2p = ex * ex + ey * ey;
     vec4 m = mix(weightM(d2p), vec4(0.0), lessThan(d2p, vec4(COINCIDENCE_EPS2)));
-    vec4 hx = ex - pbx, hy = ey - pby;
-    vec4 kx = hx + (c.z - ubx), ky = hy + (c.w - uby);
-    a += m * (hx * kx + hy * ky);
-    b += m * (hx * ky - hy * kx);
+    vec4 hx = c.x - ox, hy = c.y - oy;
+    W += m;
+    Px += m * hx;
+    Py += m * hy;
+    Ux += m * c.z;
+    Uy += m * c.w;
+    S += m * (hx * hx + hy * hy);
+    D += m * (hx * c.z + hy * c.w);
+    C += m * (hx * c.w - hy * c.z);
+    reached += mix(vec4(0.0), vec4(1.0), greaterThan(m, vec4(0.0)));
   }
-  vec4 n = sqrt(a * a + b * b);
+  // p* − o and u* = q* − p* (eq. 4)
+  bvec4 any = greaterThan(W, vec4(0.0));
+  vec4 Ws = mix(vec4(1.0), W, any);
+  vec4 pbx = Px / Ws, pby = Py / Ws, ubx = Ux / Ws, uby = Uy / Ws;
+  // a = Σm p̂·q̂, b = Σm p̂×q̂ with p̂ = p − p*, q̂ = q − q* = p̂ + (u − u*) (the weighted Procrustes angle, eqs. 5–6),
+  // expanded about o: a = S − |P|²/W + D − P·U/W, b = C − P×U/W.
+  vec4 a = (S - (Px * pbx + Py * pby)) + (D - (pbx * Ux + pby * Uy));
+  vec4 b = C - (pbx * Uy - pby * Ux);
+  // |(a, b)| without squaring tiny numbers (a² underflows float32 for a < 1e-19).
+  vec4 big = max(abs(a), abs(b));
+  vec4 bigs = mix(vec4(1.0), big, greaterThan(big, vec4(0.0)));
+  vec4 n = big * sqrt((a / bigs) * (a / bigs) + (b / bigs) * (b / bigs));
   bvec4 turns = greaterThan(n * step(1.5, reached), vec4(0.0));
   vec4 ns = mix(vec4(1.0), n, turns);
   // cos θ − 1 without cancellation for small angles; θ = 0 where a = b = 0, as in the reference.
@@ -190,8 +206,9 @@ void main() {
   vec4 sinT = mix(vec4(0.0), b / ns, turns);
   // f(v) − v = R(θ)(v − p*) + q* − v = (R(θ) − I)(v − p*) + u*, then blended with the counterweight.
   vec4 blend = W / (W + uMlsCounterweight);
-  vec4 mx = (cosm1 * -pbx - sinT * -pby + ubx) * blend;
-  vec4 my = (sinT * -pbx + cosm1 * -pby + uby) * blend;
+  vec4 rx0 = (vx - ox) - pbx, ry0 = (vy - oy) - pby; // v − p*
+  vec4 mx = (cosm1 * rx0 - sinT * ry0 + ubx) * blend;
+  vec4 my = (sinT * rx0 + cosm1 * ry0 + uby) * blend;
   dx = mix(vec4(0.0), mx, any);
   dy = mix(vec4(0.0), my, any);
 #else

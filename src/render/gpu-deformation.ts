@@ -126,8 +126,10 @@ export class GpuDeformation {
     u.uExponent.value = params.exponent;
     u.uMlsExponent.value = mlsExponent;
     u.uRadius.value = R ?? 1;
-    u.uCounterweight.value = implicitCounterweight(params.exponent, R);
-    u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R);
+    // The shader scales all weights by Rᵉ (see reach() there), so the counterweights too.
+    const scale = (e: number) => (R === null ? 1 : Math.pow(R, e));
+    u.uCounterweight.value = implicitCounterweight(params.exponent, R) * scale(params.exponent);
+    u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R) * scale(mlsExponent);
     this.draw(m, this.blocks);
     this.deformed = true;
     this.runSurface(true);
