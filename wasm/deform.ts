@@ -251,11 +251,10 @@ export function idw(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: us
   return flagCount;
 }
 
-// Metres / ε: with float32 (ε ≈ 6e-8, a few roundings per sum) this keeps the rotation's error under ~1e-4 m.
-const CONDITION_LIMIT: f32 = 400;
-let DMAX: f32 = 0; // largest horizontal drag |δ| of any handle
-
-export function setMaxDrag(d: f32): void { DMAX = d; }
+// Only lanes with real cancellation (κ = (Ea + Eb)/μ > CONDITION_KAPPA) whose predicted error κ·|g|·ε exceeds
+// CONDITION_LIMIT·ε (≈ 5e-4 m); the common case, κ of a few, is accurate to < 1e-3 m even with lever arms of 10 km.
+const CONDITION_KAPPA: f32 = 20;
+const CONDITION_LIMIT: f32 = 8000;
 
 // ---- rigid MLS in the plane (eqs. 2–6) + IDW for z ----------------------------------------------------------------
 // One pass over the handles gathers W = Σm, Σm c, Σm δ, Σm c·(c + δ) and Σm c×δ with c = p − o about the block
@@ -317,21 +316,27 @@ export function setMaxDrag(d: f32): void { DMAX = d; }
   const gx = v128.and(f32x4.add(f32x4.sub(f32x4.splat(OXR), offx), ecx), some);
   const gy = v128.and(f32x4.add(f32x4.splat(OYR), ecy), some);
   const blend = v128.and(f32x4.div(W, f32x4.add(W, f32x4.splat(hCw))), some);
-  const fx = f32x4.add(f32x4.sub(gx, f32x4.sub(f32x4.mul(cos, gx), f32x4.mul(sin, gy))), dcx);
-  const fy = f32x4.add(f32x4.sub(gy, f32x4.add(f32x4.mul(sin, gx), f32x4.mul(cos, gy))), dcy);
+  // g − R(θ)g = ((1 − cos)gx + sin·gy, (1 − cos)gy − sin·gx) with 1 − cos = b²/(μ(μ + a)) for a > 0: no difference
+  // of km-sized terms (|g| can be many km, and float32 would lose millimetres there).
+  const omc = v128.bitselect(f32x4.div(f32x4.mul(b, b), f32x4.mul(mu, f32x4.add(mu, a))), f32x4.sub(one, cos),
+    v128.and(f32x4.gt(a, zero), has));
+  const fx = f32x4.add(f32x4.add(f32x4.mul(omc, gx), f32x4.mul(sin, gy)), dcx);
+  const fy = f32x4.add(f32x4.sub(f32x4.mul(omc, gy), f32x4.mul(sin, gx)), dcy);
   RDX = f32x4.mul(fx, blend);
   RDY = f32x4.mul(fy, blend);
   if (nR > 0) radial(offx);
-  // Ill-conditioned lanes: the rotation's effect on v is θ·|g|, and float32 rounding of the sums gives θ an error
-  // of about ε·(|a|·Eb + |b|·Ea)/μ², with Ea, Eb the magnitudes that cancel in a and b (Eb bounds Σm|c||δ| by
-  // Dmax·√(W·|Sa|)). Lanes whose predicted error exceeds ~1e-4 m go to the reference too.
+  // Ill-conditioned lanes: the rotation acts on v through θ and the lever arm g; float32 rounding of the sums gives
+  // θ a relative error of about ε·(Ea + Eb)/μ, with Ea, Eb the magnitudes that cancel in a and b. That is large where
+  // one handle dominates the weights but the block origin o is another one. Lanes whose predicted error exceeds
+  // ~5e-4 m go to the reference.
   const ne = f32x4.add(f32x4.mul(ecx, ecx), f32x4.mul(ecy, ecy)), nd = f32x4.add(f32x4.mul(dcx, dcx), f32x4.mul(dcy, dcy));
   const ed = f32x4.mul(W, f32x4.sqrt(f32x4.mul(ne, nd)));
   const Ea = f32x4.add(f32x4.add(f32x4.abs(Sa), f32x4.mul(W, ne)), ed);
-  const Eb = f32x4.add(f32x4.mul(f32x4.splat(DMAX), f32x4.sqrt(f32x4.mul(W, f32x4.abs(Sa)))), ed);
+  const Eb = f32x4.add(f32x4.abs(Sb), ed);
   const gn = f32x4.sqrt(f32x4.add(f32x4.mul(gx, gx), f32x4.mul(gy, gy)));
-  const err = f32x4.mul(gn, f32x4.add(f32x4.mul(f32x4.abs(a), Eb), f32x4.mul(f32x4.abs(b), Ea)));
-  const illCond = f32x4.gt(err, f32x4.mul(f32x4.splat(CONDITION_LIMIT), f32x4.mul(mu, mu)));
+  const kappa = f32x4.add(Ea, Eb);
+  const illCond = v128.and(f32x4.gt(kappa, f32x4.mul(f32x4.splat(CONDITION_KAPPA), mu)),
+    f32x4.gt(f32x4.mul(gn, kappa), f32x4.mul(f32x4.splat(CONDITION_LIMIT), mu)));
   const cand = v128.or(candidate(W, f32x4.splat(hThr), vz), candidate(swz, f32x4.splat(zThr), vz));
   flagLanes(v128.or(cand, v128.and(illCond, f32x4.eq(vz, vz))), base, FL, lanes);
   const dz = f32x4.div(sz, f32x4.max(f32x4.add(swz, f32x4.splat(zCw)), f32x4.splat(1.1754944e-38)));

@@ -13,7 +13,6 @@ interface KernelExports {
   heapBase(): number;
   setLayout(...a: number[]): void;
   setWeights(...a: number[]): void;
-  setMaxDrag(d: number): void;
   idw(mode: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
   mls(hm: number, zm: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
@@ -149,7 +148,6 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
     const c = cps[ci];
     i32[RI / 4 + r] = pos; f32[RK / 4 + r] = c.strength; f32[RS / 4 + r] = 1 / (c.radius * c.radius);
   });
-  k.setMaxDrag(cps.reduce((m, c) => Math.max(m, Math.hypot(c.q[0] - c.p[0], c.q[1] - c.p[1])), 0));
   k.setLayout(HX, HY, ZH, ZL, DX, DY, DZ, SX, SY, SY2, CX, CY, CA, CB, RI, RK, RS, TMP, nH, nA, nR);
 
   const a = g.transform;

@@ -1,0 +1,162 @@
+/**
+ * The core benchmark (npm run bench → scripts/bench.mjs bundles and runs this): deformation throughput in
+ * grid-point × handle pairs per second on 1025² points of the Fuji DEM × 64 handles, one thread and all threads,
+ * and the end-to-end `berann export` of the Fuji sample to GLB with the 71 handles of bench/fuji-71.json.
+ * Writes bench/results/core.json and bench/results/core.md.
+ */
+import { readFileSync, writeFileSync, mkdirSync, existsSync, rmSync, mkdtempSync } from 'node:fs';
+import { join } from 'node:path';
+import { tmpdir, availableParallelism, loadavg, cpus } from 'node:os';
+import { spawnSync } from 'node:child_process';
+import { readDem } from '../src/core/readers';
+import type { Dem } from '../src/core/dem';
+import { modelSpaceFor } from '../src/core/model-space';
+import { gridPointsFor } from '../src/core/deformation/grid';
+import { deformGrid, kernelAvailable } from '../src/core/deformation/index';
+import { deformGridParallel } from '../src/core/deformation/parallel-node';
+import { kernelStats } from '../src/core/deformation/kernel';
+import type { DeformationParams } from '../src/core/deformation/params';
+import type { ControlPoint } from '../src/core/handle';
+import { makeFuji71 } from './fuji-71';
+
+const BARS = { idwPairsPerSecond: 1e9, mlsPairsPerSecond: 6e8, fujiExportSeconds: 3 };
+const SIZE = 1025, HANDLES = 64, RUNS = 5, EXPORT_RUNS = 3;
+
+const median = (a: number[]) => { const s = [...a].sort((x, y) => x - y); const m = s.length >> 1; return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2; };
+
+function crop(dem: Dem, c0: number, r0: number, w: number, h: number): Dem {
+  const el = new Float32Array(w * h);
+  for (let r = 0; r < h; r++) el.set(dem.elevations.subarray((r0 + r) * dem.width + c0, (r0 + r) * dem.width + c0 + w), r * w);
+  const t = dem.georef.transform;
+  return { ...dem, width: w, height: h, elevations: el, georef: { ...dem.georef, transform: [t[0] + c0 * t[1], t[1], t[2], t[3] + r0 * t[5], t[4], t[5]] } };
+}
+
+interface Timing { wallMs: number[]; cpuMs: number[]; medianWallMs: number; medianCpuMs: number; pairsPerSecond: number; pairsPerCpuSecond: number; fixedUp: number }
+
+async function time(fn: () => unknown | Promise<unknown>, pairs: number): Promise<Timing> {
+  await fn(); // warm-up: compiles the kernel, starts the worker pool
+  const wallMs: number[] = [], cpuMs: number[] = [];
+  kernelStats.flagged = 0;
+  for (let i = 0; i < RUNS; i++) {
+    const c0 = process.cpuUsage(), t0 = performance.now();
+    await fn();
+    wallMs.push(performance.now() - t0);
+    const c = process.cpuUsage(c0);
+    cpuMs.push((c.user + c.system) / 1000);
+  }
+  const medianWallMs = median(wallMs), medianCpuMs = median(cpuMs);
+  return { wallMs, cpuMs, medianWallMs, medianCpuMs, pairsPerSecond: pairs / (medianWallMs / 1000), pairsPerCpuSecond: pairs / (medianCpuMs / 1000), fixedUp: kernelStats.flagged / RUNS };
+}
+
+interface ExportResult { available: boolean; error?: string; wallMs?: number[]; medianSeconds?: number; maxRssMiB?: number | null; glbBytes?: number }
+
+function exportFuji(repo: string, tif: string, project: string): ExportResult {
+  const dir = mkdtempSync(join(tmpdir(), 'berann-bench-'));
+  const out = join(dir, 'fuji.glb');
+  const timeBin = existsSync('/usr/bin/time') ? '/usr/bin/time' : null;
+  const args = [join(repo, 'bin/berann.js'), 'export', tif, '--project', project, '--out', out, '--quiet'];
+  const wallMs: number[] = [], rss: number[] = [];
+  try {
+    // Build the CLI bundle first (bin/berann.js does it when sources changed), so that no run pays for it.
+    spawnSync(process.execPath, [join(repo, 'bin/berann.js'), '--version'], { cwd: repo, encoding: 'utf8' });
+    for (let i = 0; i < EXPORT_RUNS; i++) {
+      rmSync(out, { force: true });
+      const t0 = performance.now();
+      const r = timeBin
+        ? spawnSync(timeBin, ['-f', 'BERANN_MAXRSS_KB=%M', process.execPath, ...args], { cwd: repo, encoding: 'utf8', env: { ...process.env, BERANN_REPORT_RSS: '1' } })
+        : spawnSync(process.execPath, args, { cwd: repo, encoding: 'utf8', env: { ...process.env, BERANN_REPORT_RSS: '1' } });
+      const ms = performance.now() - t0;
+      if (r.status !== 0 || !existsSync(out)) {
+        const msg = (r.stderr || r.stdout || String(r.error ?? '')).replace(/BERANN_MAXRSS_KB=\d+/, '').trim().split('\n').slice(-6).join('\n');
+        return { available: false, error: `berann export exited with ${r.status}: ${msg || 'no output file'}` };
+      }
+      wallMs.push(ms);
+      const m = /BERANN_MAXRSS_KB=(\d+)/.exec(r.stderr) ?? /maxRSS[^\d]*(\d+)/i.exec(r.stderr);
+      if (m) rss.push(Number(m[1]));
+    }
+    return { available: true, wallMs, medianSeconds: median(wallMs) / 1000, maxRssMiB: rss.length ? Math.max(...rss) / 1024 : null, glbBytes: readFileSync(out).length };
+  } catch (e) {
+    return { available: false, error: e instanceof Error ? e.message : String(e) };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Promise<number> {
+  const tif = join(repo, '..', 'shared', 'data', 'samples', 'fuji_srtm1_cog.tif');
+  const project = join(repo, 'bench', 'fuji-71.json');
+  if (opts.makeFuji || !existsSync(project)) { await makeFuji71(tif, project); console.log(`wrote ${project}`); }
+
+  const full = await readDem(new Uint8Array(readFileSync(tif)), { name: 'fuji_srtm1_cog.tif' });
+  const dem = crop(full, 300, 200, SIZE, SIZE);
+  const grid = gridPointsFor(dem, modelSpaceFor(dem));
+  let s = 64;
+  const rnd = () => { s = (s * 16807) % 2147483647; return s / 2147483647; };
+  const a = grid.transform;
+  const cps: ControlPoint[] = [];
+  for (let i = 0; i < HANDLES; i++) {
+    const col = rnd() * (SIZE - 1), row = rnd() * (SIZE - 1);
+    const z = grid.elevations[Math.round(row) * SIZE + Math.round(col)];
+    const p: [number, number, number] = [a[0] + col * a[1], a[3] + row * a[5], z === z ? z : 0];
+    const moved = i % 4 !== 0;
+    const q: [number, number, number] = moved ? [p[0] + (rnd() - 0.5) * 2000, p[1] + (rnd() - 0.5) * 2000, p[2] + (rnd() - 0.5) * 500] : [...p];
+    cps.push({ kind: 'point', p, q, radius: 0, strength: 0 });
+  }
+  const pairs = SIZE * SIZE * HANDLES;
+  const threads = availableParallelism();
+  const idw: DeformationParams = { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null };
+  const mls: DeformationParams = { ...idw, method: 'mls' };
+  const load0 = loadavg()[0];
+  console.log(`throughput: ${SIZE}² points × ${HANDLES} handles, ${RUNS} runs each (kernel: ${kernelAvailable() ? 'WASM SIMD' : 'reference'})`);
+  const r = {
+    idw1: await time(() => deformGrid(grid, cps, idw), pairs),
+    mls1: await time(() => deformGrid(grid, cps, mls), pairs),
+    idwN: await time(() => deformGridParallel(grid, cps, idw, threads), pairs),
+    mlsN: await time(() => deformGridParallel(grid, cps, mls, threads), pairs),
+  };
+  for (const [k, v] of Object.entries(r)) console.log(`  ${k}: median ${v.medianWallMs.toFixed(1)} ms wall (${(v.pairsPerSecond / 1e9).toFixed(3)} G pairs/s), ${v.medianCpuMs.toFixed(1)} ms CPU`);
+  console.log('export: berann export fuji_srtm1_cog.tif --project bench/fuji-71.json → GLB');
+  const exp = exportFuji(repo, tif, project);
+  console.log(exp.available ? `  median ${exp.medianSeconds!.toFixed(2)} s, max RSS ${exp.maxRssMiB?.toFixed(0) ?? '?'} MiB` : `  not available: ${exp.error}`);
+  const load1 = loadavg()[0];
+
+  const bars = [
+    { bar: 'IDW ≥ 1e9 pairs/s, one thread', value: r.idw1.pairsPerSecond, pass: r.idw1.pairsPerSecond >= BARS.idwPairsPerSecond },
+    { bar: 'rigid MLS ≥ 6e8 pairs/s, one thread', value: r.mls1.pairsPerSecond, pass: r.mls1.pairsPerSecond >= BARS.mlsPairsPerSecond },
+    { bar: 'Fuji export to GLB < 3 s', value: exp.medianSeconds ?? null, pass: exp.available ? exp.medianSeconds! < BARS.fujiExportSeconds : null },
+  ];
+  const result = {
+    date: new Date().toISOString(), node: process.version, cpu: cpus()[0]?.model ?? 'unknown', cores: threads,
+    loadAverage: { before: load0, after: load1 },
+    grid: { width: SIZE, height: SIZE, handles: HANDLES, pairs }, kernel: kernelAvailable() ? 'wasm-simd' : 'reference',
+    throughput: r, fujiExport: exp, bars,
+  };
+  mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
+  writeFileSync(join(repo, 'bench', 'results', 'core.json'), JSON.stringify(result, null, 2) + '\n');
+  const g = (x: number) => (x / 1e9).toFixed(3);
+  const md = `# Core benchmark
+
+${result.date} · Node ${result.node} · ${result.cpu} · ${threads} threads · load average ${load0.toFixed(1)} → ${load1.toFixed(1)}
+
+Deformation of ${SIZE}² = ${(SIZE * SIZE).toLocaleString('en')} grid points of the Fuji DEM × ${HANDLES} point handles
+(48 moved, 16 counterweights), exponent 2 / α = 1, no influence radius; median of ${RUNS} runs after a warm-up.
+Pairs/s = grid points × handles / median wall time. CPU time is given because this machine is shared.
+
+| case | median wall | G pairs/s | median CPU | G pairs/CPU-s |
+|---|---|---|---|---|
+| IDW, 1 thread | ${r.idw1.medianWallMs.toFixed(1)} ms | ${g(r.idw1.pairsPerSecond)} | ${r.idw1.medianCpuMs.toFixed(1)} ms | ${g(r.idw1.pairsPerCpuSecond)} |
+| rigid MLS, 1 thread | ${r.mls1.medianWallMs.toFixed(1)} ms | ${g(r.mls1.pairsPerSecond)} | ${r.mls1.medianCpuMs.toFixed(1)} ms | ${g(r.mls1.pairsPerCpuSecond)} |
+| IDW, ${threads} threads | ${r.idwN.medianWallMs.toFixed(1)} ms | ${g(r.idwN.pairsPerSecond)} | — | — |
+| rigid MLS, ${threads} threads | ${r.mlsN.medianWallMs.toFixed(1)} ms | ${g(r.mlsN.pairsPerSecond)} | — | — |
+
+Fuji export (\`berann export fuji_srtm1_cog.tif --project bench/fuji-71.json --out x.glb\`, 1712 × 1425, 71 handles):
+${exp.available ? `median ${exp.medianSeconds!.toFixed(2)} s of ${EXPORT_RUNS} runs (${exp.wallMs!.map((m) => (m / 1000).toFixed(2)).join(', ')} s), peak memory ${exp.maxRssMiB != null ? `${exp.maxRssMiB.toFixed(0)} MiB (maxRSS)` : 'not reported'}, GLB ${(exp.glbBytes! / 2 ** 20).toFixed(1)} MiB.` : `not available — ${exp.error}`}
+
+| bar | measured | result |
+|---|---|---|
+${bars.map((b) => `| ${b.bar} | ${b.value === null ? 'n/a' : b.bar.startsWith('Fuji') ? `${b.value.toFixed(2)} s` : b.value.toExponential(2)} | ${b.pass === null ? 'not available' : b.pass ? 'pass' : 'FAIL'} |`).join('\n')}
+`;
+  writeFileSync(join(repo, 'bench', 'results', 'core.md'), md);
+  console.log(`wrote bench/results/core.json and core.md`);
+  return 0;
+}
