@@ -2,8 +2,8 @@
 // position texture (shaders/gather.frag.glsl) so that a frame costs no more than an undeformed one.
 //   xyz: unit normal in model space (z up, exaggeration 1; the terrain shader rescales z for the exaggeration),
 //        central differences of the displaced neighbours (one-sided at borders and next to nodata);
-//   w:   1 where the grid cell (col, row)–(col+1, row+1) is folded over: one of its two triangles has flipped its
-//        orientation in the plane, 0 otherwise.
+//   w:   1 where the grid cell (col, row)–(col+1, row+1) is folded over: one of its two triangles has flipped (or
+//        collapsed) its orientation in the plane, 0 otherwise — the definition of src/core/foldover.ts.
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -37,6 +37,6 @@ void main() {
   bool cell = c.x + 1 < uSize.x && c.y + 1 < uSize.y && o.w >= NODATA_LIMIT && d.w >= NODATA_LIMIT && east != o && next != o;
   float s1 = (east.x - o.x) * (next.y - o.y) - (east.y - o.y) * (next.x - o.x);
   float s2 = (d.x - east.x) * (next.y - east.y) - (d.y - east.y) * (next.x - east.x);
-  float fold = cell && (s1 * uOrientation < 0.0 || s2 * uOrientation < 0.0) ? 1.0 : 0.0;
+  float fold = cell && (s1 * uOrientation <= 0.0 || s2 * uOrientation <= 0.0) ? 1.0 : 0.0;
   outSurface = o.w >= NODATA_LIMIT ? vec4(n, fold) : vec4(0.0, 0.0, 1.0, 0.0);
 }

@@ -42,6 +42,20 @@ interface Terrain {
   readback: Float32Array | null;
   surface: DeformedSurface | null;
   folds: { area: number; fraction: number } | null;
+  /** Cells with four valid corners. */
+  validCells: number;
+}
+
+function countValidCells(g: GridPoints): number {
+  const { width: w, height: h, elevations: z } = g;
+  let n = 0;
+  for (let r = 0; r + 1 < h; r++) {
+    for (let c = 0; c + 1 < w; c++) {
+      const i = r * w + c;
+      if (z[i] + z[i + 1] + z[i + w] + z[i + w + 1] === z[i] + z[i + 1] + z[i + w] + z[i + w + 1]) n++;
+    }
+  }
+  return n;
 }
 
 function elevationTexture(dem: Dem): THREE.DataTexture {
@@ -102,7 +116,7 @@ export class ThreeTerrainView implements TerrainView {
     mesh.setShowFolds(this.overlays.foldOver);
     if (this.drape) mesh.setDrape(this.drape);
     this.scene.add(mesh.group);
-    this.terrain = { dem, grid, range, elevation, gpu, mesh, readback: null, surface: null, folds: null };
+    this.terrain = { dem, grid, range, elevation, gpu, mesh, readback: null, surface: null, folds: null, validCells: countValidCells(grid) };
     this.vectors.update(grid, null, 0);
     this.frameCameras();
     this.invalidate();
@@ -274,8 +288,8 @@ export class ThreeTerrainView implements TerrainView {
     if (!t.folds) {
       const n = t.gpu.countFolds();
       const a = t.grid.transform;
-      const cells = Math.max(1, (t.grid.width - 1) * (t.grid.height - 1));
-      t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: n / cells };
+      // As src/core/foldover.ts: the fraction of the cells with four valid corners.
+      t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: t.validCells > 0 ? n / t.validCells : 0 };
     }
     return { ...t.folds };
   }
