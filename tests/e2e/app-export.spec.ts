@@ -4,6 +4,7 @@
  */
 import { test, expect, type Page } from '@playwright/test';
 import { encode } from 'fast-png';
+import { writeArrayBuffer } from 'geotiff';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { diffFraction, openApp, shot, viewport, waitReady, type Pixels } from './app-helpers';
@@ -16,6 +17,12 @@ test.beforeAll(async ({ browser }) => {
   await openApp(page);
 });
 test.afterAll(async () => { await page.close(); });
+
+function magentaPng(): Buffer {
+  const w = 64, h = 64, data = new Uint8Array(w * h * 3);
+  for (let i = 0; i < w * h; i++) { data[i * 3] = 255; data[i * 3 + 1] = 0; data[i * 3 + 2] = 255; }
+  return Buffer.from(encode({ width: w, height: h, data, channels: 3, depth: 8 }));
+}
 
 /** Fraction of pixels that are strongly magenta (red and blue high, green low). */
 function magenta(p: Pixels): number {
@@ -31,9 +38,7 @@ function magenta(p: Pixels): number {
 test('a draped PNG colours the terrain; "Remove image" restores it', async () => {
   const before = await shot(viewport(page));
   expect(magenta(before)).toBeLessThan(0.02);
-  const w = 64, h = 64, data = new Uint8Array(w * h * 3);
-  for (let i = 0; i < w * h; i++) { data[i * 3] = 255; data[i * 3 + 1] = 0; data[i * 3 + 2] = 255; }
-  const png = Buffer.from(encode({ width: w, height: h, data, channels: 3, depth: 8 }));
+  const png = magentaPng();
   const chooser = page.waitForEvent('filechooser');
   await page.getByRole('button', { name: 'Drape image' }).click();
   await (await chooser).setFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: png });
@@ -48,6 +53,45 @@ test('a draped PNG colours the terrain; "Remove image" restores it', async () =>
   expect(diffFraction(before, removed)).toBeLessThan(0.01);
 });
 
+/** Fraction of pixels that are strongly green. */
+function green(p: Pixels): number {
+  let n = 0, m = 0;
+  for (let i = 0; i < p.width * p.height; i += 3) {
+    const j = i * p.channels;
+    n++;
+    if (p.data[j + 1] > 120 && p.data[j] < 0.5 * p.data[j + 1] && p.data[j + 2] < 0.5 * p.data[j + 1]) m++;
+  }
+  return m / n;
+}
+
+/** A solid green RGB GeoTIFF over the DEM's extent, shifted by `shift` degrees east. */
+async function greenGeoTiff(shift: number): Promise<Buffer> {
+  const g = await page.evaluate(() => { const d = window.berann.store.getState().dem!; return { t: d.georef.transform, w: d.width, h: d.height }; });
+  const w = 32, h = 32, data = new Uint8Array(w * h * 3);
+  for (let i = 0; i < w * h; i++) data[i * 3 + 1] = 230;
+  const x0 = g.t[0] + shift, y0 = g.t[3], x1 = g.t[0] + g.w * g.t[1] + shift, y1 = g.t[3] + g.h * g.t[5];
+  return Buffer.from(writeArrayBuffer(data, {
+    width: w, height: h, BitsPerSample: [8, 8, 8], PhotometricInterpretation: 2,
+    ModelTiepoint: [0, 0, 0, x0, y0, 0], ModelPixelScale: [(x1 - x0) / w, (y0 - y1) / h, 0],
+    // Without these the writer places the image over the whole globe.
+    GeographicTypeGeoKey: 4326, GTModelTypeGeoKey: 2, GTRasterTypeGeoKey: 1,
+  }));
+}
+
+test('an RGB GeoTIFF with the DEM\'s extent drapes; one elsewhere is refused', async () => {
+  const before = await shot(viewport(page));
+  expect(green(before)).toBeLessThan(0.02);
+  await page.locator('#drape-input').setInputFiles({ name: 'elsewhere.tif', mimeType: 'image/tiff', buffer: await greenGeoTiff(1) });
+  await expect(page.locator('[role=alert]')).toContainText('elsewhere.tif covers a different extent');
+  await page.locator('#drape-input').setInputFiles({ name: 'landcover.tif', mimeType: 'image/tiff', buffer: await greenGeoTiff(0) });
+  await expect(page.getByRole('status')).toContainText('Draped landcover.tif (32 × 32 pixels)');
+  await waitReady(page);
+  await expect(page.locator('[role=alert]')).toBeEmpty();
+  expect(green(await shot(viewport(page)))).toBeGreaterThan(0.15);
+  await page.getByRole('button', { name: 'Remove image' }).click();
+  await waitReady(page);
+});
+
 test('"Download glTF" exports the deformed terrain as a valid GLB', async () => {
   await page.evaluate(async () => {
     const b = window.berann;
@@ -55,6 +99,9 @@ test('"Download glTF" exports the deformed terrain as a valid GLB', async () => 
     const X = ms.origin[0], Y = ms.origin[1];
     await b.setHandles([{ id: 'h1', kind: 'point', from: [X, Y, 2000], to: [X + 0.02, Y, 2600] }]);
   });
+  // With a draped image, which the GLB embeds.
+  await page.locator('#drape-input').setInputFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: magentaPng() });
+  await expect(page.getByRole('status')).toContainText('Draped magenta.png');
   const download = page.waitForEvent('download');
   await page.getByRole('button', { name: 'Download glTF' }).click();
   const d = await download;
@@ -75,4 +122,6 @@ test('"Download glTF" exports the deformed terrain as a valid GLB', async () => 
   const total = positions.reduce((a: number, b: number) => a + b, 0);
   expect(total).toBeGreaterThan(0.9 * dem);
   expect(total).toBeLessThanOrEqual(dem * 1.1);
+  expect(gltf.images).toHaveLength(1);
+  expect(gltf.images[0].mimeType).toBe('image/png');
 });
