@@ -1,0 +1,196 @@
+// `npm run bench:app`: the app's rendering speed in headless Chromium on SwiftShader, on the Fuji sample at the pyramid
+// level whose mesh is closest to 1M vertices, with 71 handles. Writes bench/results/app.json and app.md.
+// Bars (the issue's): deformed frame ≤ 1.15 × undeformed frame; deformation update ≤ 0.3 × undeformed frame.
+import { spawn } from 'node:child_process';
+import { createServer } from 'node:net';
+import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { join } from 'node:path';
+import os from 'node:os';
+import { chromium } from 'playwright-core';
+import { CHROMIUM, ensureAppBuilt, ensureChromium, ensureNodeModules, root } from './ensure.mjs';
+
+const HANDLES = 71;
+const RUNS = Number(process.env.BERANN_BENCH_RUNS || 5);
+const TARGET_VERTICES = 1_000_000;
+const BARS = { frameRatio: 1.15, updateToFrame: 0.3 };
+
+/** The Chromium flags of playwright.config.ts (a TypeScript file, so read rather than imported). */
+function chromiumArgs() {
+  const src = readFileSync(join(root, 'playwright.config.ts'), 'utf8');
+  const m = /CHROMIUM_ARGS\s*=\s*\[([\s\S]*?)\]/.exec(src);
+  if (!m) throw new Error('playwright.config.ts has no CHROMIUM_ARGS array.');
+  return [...m[1].matchAll(/'([^']+)'/g)].map((x) => x[1]);
+}
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const s = createServer();
+    s.once('error', reject);
+    s.listen(0, '127.0.0.1', () => { const { port } = s.address(); s.close(() => resolve(port)); });
+  });
+}
+
+async function startPreview(port) {
+  const child = spawn(process.execPath, [join(root, 'node_modules', 'vite', 'bin', 'vite.js'), 'preview', '--host', '127.0.0.1',
+    '--port', String(port), '--strictPort', '--bypass-lock'], { cwd: root, stdio: ['ignore', 'pipe', 'pipe'] });
+  let log = '';
+  child.stdout.on('data', (d) => { log += d; });
+  child.stderr.on('data', (d) => { log += d; });
+  const url = `http://127.0.0.1:${port}/`;
+  for (let i = 0; i < 300; i++) {
+    try { if ((await fetch(url)).ok) return { child, url }; } catch { /* not up yet */ }
+    if (child.exitCode !== null) break;
+    await new Promise((r) => setTimeout(r, 200));
+  }
+  child.kill();
+  throw new Error(`vite preview did not start on port ${port}:\n${log}`);
+}
+
+const median = (a) => { const s = [...a].sort((x, y) => x - y); return s.length % 2 ? s[s.length >> 1] : (s[s.length / 2 - 1] + s[s.length / 2]) / 2; };
+const round = (x, d = 1) => Math.round(x * 10 ** d) / 10 ** d;
+
+async function waitReady(page) {
+  await page.waitForFunction(() => document.body.dataset.state === 'ready' && window.berann, null, { timeout: 300_000, polling: 100 });
+  await page.evaluate(() => window.berann.whenReady());
+}
+
+/** The pyramid level (halvings of the full DEM, as src/core/pyramid.ts) whose vertex count is closest to the target. */
+function closestLevel(width, height, count) {
+  let best = 0, bestD = Infinity, w = width, h = height;
+  for (let l = 0; l < count; l++) {
+    const d = Math.abs(w * h - TARGET_VERTICES);
+    if (d < bestD) { bestD = d; best = l; }
+    w = Math.floor(w / 2); h = Math.floor(h / 2);
+  }
+  return best;
+}
+
+async function measure(page, method) {
+  return page.evaluate(async ({ HANDLES, RUNS, method }) => {
+    const b = window.berann, view = b.view;
+    const dem = b.store.getState().dem, ms = b.modelSpace();
+    const t = dem.georef.transform;
+    // Deterministic handles of every kind, spread over the inner 90% of the DEM, on the terrain.
+    let seed = 12345;
+    const rnd = () => { seed = (seed * 16807) % 2147483647; return seed / 2147483647; };
+    const cell = Math.abs(t[1] * ms.scale[0]);
+    const cps = [];
+    while (cps.length < HANDLES) {
+      const c = Math.floor((0.05 + 0.9 * rnd()) * dem.width), r = Math.floor((0.05 + 0.9 * rnd()) * dem.height);
+      const z = dem.elevations[r * dem.width + c];
+      if (z !== z) continue;
+      const X = t[0] + (c + 0.37) * t[1] + (r + 0.61) * t[2], Y = t[3] + (c + 0.37) * t[4] + (r + 0.61) * t[5];
+      const p = [(X - ms.origin[0]) * ms.scale[0], (Y - ms.origin[1]) * ms.scale[1], z];
+      const i = cps.length;
+      const kind = i % 10 === 3 ? 'vertical' : i % 10 === 7 ? 'radial' : 'point';
+      const q = kind === 'vertical' ? [p[0], p[1], p[2] + 200 * rnd()]
+        : [p[0] + (rnd() - 0.5) * 20 * cell, p[1] + (rnd() - 0.5) * 20 * cell, p[2] + (rnd() - 0.5) * 200];
+      cps.push({ kind, p, q, radius: kind === 'radial' ? 40 * cell : 0, strength: kind === 'radial' ? 0.5 : 0 });
+    }
+    const params = { ...b.store.getState().params, method };
+    const now = () => performance.now();
+    const times = { undeformed: [], deformed: [], update: [], updatePick: [], updateFolds: [] };
+    const rect = document.getElementById('viewport').getBoundingClientRect();
+    const cx = rect.left + rect.width / 2, cy = rect.top + rect.height / 2;
+    // Warm up both shader variants.
+    await view.setDeformation(cps, params); await view.renderNow(); view.pick(cx, cy); view.foldOver();
+    for (let run = 0; run < RUNS; run++) {
+      // Undeformed and deformed frames alternate, so that a change in machine load hits both alike.
+      await view.setDeformation([], params);
+      let t0 = now(); await view.renderNow(); times.undeformed.push(now() - t0);
+      await view.setDeformation(cps, params);
+      t0 = now(); await view.renderNow(); times.deformed.push(now() - t0);
+      // A handle moved (as in a drag step) → displacement texture ready.
+      const h = cps[run % HANDLES];
+      h.q = [h.q[0] + cell, h.q[1], h.q[2]];
+      t0 = now(); await view.setDeformation(cps, params); times.update.push(now() - t0);
+      h.q = [h.q[0] - cell, h.q[1], h.q[2]];
+      t0 = now(); await view.setDeformation(cps, params); view.pick(cx, cy); times.updatePick.push(now() - t0);
+      t0 = now(); await view.setDeformation(cps, params); view.foldOver(); times.updateFolds.push(now() - t0);
+    }
+    await view.setDeformation([], params);
+    return { times, kinds: cps.reduce((m, c) => ({ ...m, [c.kind]: (m[c.kind] || 0) + 1 }), {}) };
+  }, { HANDLES, RUNS, method });
+}
+
+async function main() {
+  ensureNodeModules();
+  ensureChromium();
+  ensureAppBuilt();
+  const load0 = os.loadavg()[0];
+  const port = await freePort();
+  const { child, url } = await startPreview(port);
+  const browser = await chromium.launch({ executablePath: CHROMIUM, args: chromiumArgs() });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    page.on('pageerror', (e) => console.error('page error:', e.message));
+    const t0 = Date.now();
+    await page.goto(url);
+    await waitReady(page);
+    const loadToFirstFrame = Date.now() - t0;
+    const firstFrameSinceNavigation = await page.evaluate(() => performance.now());
+    const full = await page.evaluate(() => { const s = window.berann.store.getState(); return { width: s.fullDem.width, height: s.fullDem.height, levelCount: s.levelCount, level: s.level }; });
+    const level = closestLevel(full.width, full.height, full.levelCount);
+    if (level !== full.level) {
+      await page.selectOption('#p-level', String(level));
+      await page.waitForFunction((l) => window.berann.store.getState().level === l, level, { timeout: 120_000 });
+      await waitReady(page);
+    }
+    const shown = await page.evaluate(() => { const d = window.berann.store.getState().dem; return { width: d.width, height: d.height, name: d.name }; });
+    const results = {};
+    for (const method of ['idw', 'mls']) {
+      console.error(`berann: measuring ${method.toUpperCase()} …`);
+      const { times, kinds } = await measure(page, method);
+      const m = Object.fromEntries(Object.entries(times).map(([k, v]) => [k, round(median(v))]));
+      results[method] = {
+        medianMs: m, samplesMs: Object.fromEntries(Object.entries(times).map(([k, v]) => [k, v.map((x) => round(x))])), kinds,
+        frameRatio: round(m.deformed / m.undeformed, 3),
+        updateToFrame: round(m.update / m.undeformed, 3),
+        updatePickToFrame: round(m.updatePick / m.undeformed, 3),
+        pass: { frameRatio: m.deformed / m.undeformed <= BARS.frameRatio, updateToFrame: m.update / m.undeformed <= BARS.updateToFrame },
+      };
+    }
+    const report = {
+      date: new Date().toISOString(), machine: { cpus: os.cpus().length, loadAverageStart: round(load0, 2), loadAverageEnd: round(os.loadavg()[0], 2) },
+      browser: `Chromium ${browser.version()} (SwiftShader)`, viewport: '1280×800', runs: RUNS,
+      dem: { name: shown.name, full: `${full.width}×${full.height}`, level, width: shown.width, height: shown.height, vertices: shown.width * shown.height },
+      handles: HANDLES, bars: BARS, loadToFirstFrameMs: loadToFirstFrame, firstFrameSinceNavigationMs: round(firstFrameSinceNavigation), results,
+    };
+    mkdirSync(join(root, 'bench', 'results'), { recursive: true });
+    writeFileSync(join(root, 'bench', 'results', 'app.json'), JSON.stringify(report, null, 2) + '\n');
+    writeFileSync(join(root, 'bench', 'results', 'app.md'), markdown(report));
+    console.log(markdown(report));
+  } finally {
+    await browser.close();
+    child.kill();
+  }
+}
+
+function markdown(r) {
+  const ok = (b) => (b ? 'pass' : 'FAIL');
+  const rows = Object.entries(r.results).map(([method, x]) =>
+    `| ${method.toUpperCase()} | ${x.medianMs.undeformed} | ${x.medianMs.deformed} | ${x.frameRatio} (${ok(x.pass.frameRatio)}) | ` +
+    `${x.medianMs.update} | ${x.updateToFrame} (${ok(x.pass.updateToFrame)}) | ${x.medianMs.updatePick} | ${x.medianMs.updateFolds} |`);
+  return `# App benchmark (npm run bench:app)
+
+${r.date} · ${r.browser} · ${r.viewport} · ${r.machine.cpus} CPU cores, load average ${r.machine.loadAverageStart} → ${r.machine.loadAverageEnd}
+(SwiftShader shares the CPUs with everything else on the machine: compare ratios, not absolute times).
+
+DEM: ${r.dem.name} (${r.dem.full}) at pyramid level ${r.dem.level}: ${r.dem.width}×${r.dem.height} = ${r.dem.vertices.toLocaleString('en')} vertices (the level closest to 1M).
+${r.handles} handles (${Object.entries(r.results.idw.kinds).map(([k, n]) => `${n} ${k}`).join(', ')}). Medians of ${r.runs} runs, ms.
+Page load to first frame: ${r.loadToFirstFrameMs} ms (navigation start to the first rendered terrain: ${r.firstFrameSinceNavigationMs} ms), at the app's default level.
+
+Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation update ≤ ${r.bars.updateToFrame} × undeformed frame.
+
+| method | undeformed frame | deformed frame | ratio | update (GPU, texture ready) | update / frame | update + readback for picking | update + fold count |
+|---|---|---|---|---|---|---|---|
+${rows.join('\n')}
+
+A frame is a render plus a one-pixel readback (renderNow). "Update" is setDeformation after one handle moved: the
+deformation pass, the gather and surface passes, and a one-texel readback that waits for them. "+ readback for
+picking" adds the first pick after it (full RGBA32F readback and the block bounds of the CPU surface); "+ fold count"
+adds foldOver() (GPU block sums, a small readback), which the UI calls after each update.
+`;
+}
+
+main().catch((e) => { console.error(`berann: bench:app failed: ${e.message}`); process.exit(1); });
