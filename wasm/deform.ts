@@ -103,21 +103,32 @@ const LOG2_C9: f32 = 0.3205988979753252;
   }
 }
 
-@inline function recentreX(cx: f64): void {
-  for (let i = 0; i < nA; i++) store<f32>(SX + (<usize>i << 2), <f32>(load<f64>(HX + (<usize>i << 3)) - cx));
+// MLS: moments about the handle nearest the block. Where one handle dominates the weights (a grid point close to
+// it), the weighted centroid is next to it, and moments about it do not cancel in float32. With tables (the wrapper
+// precomputed c, c·(c + δ), c×δ for every origin handle: nH² entries), choosing o is a pointer change; otherwise
+// the moments are recomputed here.
+let CXT: usize = 0; let CYT: usize = 0; let CAT: usize = 0; let CBT: usize = 0; let TABLES: bool = false;
+
+export function setOriginTables(cx: usize, cy: usize, ca: usize, cb: usize, on: bool): void {
+  CXT = cx; CYT = cy; CAT = ca; CBT = cb; TABLES = on;
 }
 
-// MLS: moments about the handle nearest the block. Where one handle dominates the weights (a grid point close to
-// it), the weighted centroid is next to it, and moments about it do not cancel in float32.
 @inline function mlsOrigin(cx: f64, cy: f64): void {
   let best: f64 = Infinity, k = 0;
   for (let i = 0; i < nH; i++) {
-    const x = load<f64>(HX + (<usize>i << 3)) - cx, y = load<f64>(HY + (<usize>i << 3)) - cy;
-    const d2 = x * x + y * y;
+    const x = load<f64>(HX + (<usize>i << 3)) - cx;
+    store<f32>(SX + (<usize>i << 2), <f32>x);
+    const d2 = x * x + <f64>load<f32>(SY2 + (<usize>i << 2));
     if (d2 < best) { best = d2; k = i; }
   }
+  for (let i = nH; i < nA; i++) store<f32>(SX + (<usize>i << 2), <f32>(load<f64>(HX + (<usize>i << 3)) - cx));
   const ox = load<f64>(HX + (<usize>k << 3)), oy = load<f64>(HY + (<usize>k << 3));
   OXR = <f32>(ox - cx); OYR = <f32>(oy - cy);
+  if (TABLES) {
+    const off = (<usize>k * <usize>nH) << 2;
+    CX = CXT + off; CY = CYT + off; CA = CAT + off; CB = CBT + off;
+    return;
+  }
   for (let i = 0; i < nH; i++) {
     const o4 = <usize>i << 2;
     const x = load<f64>(HX + (<usize>i << 3)) - ox, y = load<f64>(HY + (<usize>i << 3)) - oy;
@@ -345,28 +356,27 @@ const CONDITION_LIMIT: f32 = 8000;
   storeVector(nanWhere(dz, vz), OZ + out, lanes);
 }
 
-// Blocks of 16 grid points (4 vectors, one at a time: 9 accumulators each), so that the per-block preparation
-// (x re-centring, the origin o and its moments) is shared widely.
+// Blocks of MLS_BLOCK grid points (vectors of 4 one at a time: 9 accumulators each), so that the per-block
+// preparation (x re-centring, the origin o and its moments) is shared widely.
+const MLS_BLOCK: i32 = 16;
 @inline function mlsRows(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize,
   width: i32, rows: i32, a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
-  const s = <f32>a1;
-  const offx0 = f32x4(-7.5 * s, -6.5 * s, -5.5 * s, -4.5 * s), offx1 = f32x4(-3.5 * s, -2.5 * s, -1.5 * s, -0.5 * s);
-  const offx2 = f32x4(0.5 * s, 1.5 * s, 2.5 * s, 3.5 * s), offx3 = f32x4(4.5 * s, 5.5 * s, 6.5 * s, 7.5 * s);
   for (let r = 0; r < rows; r++) {
     const cy = a3 + <f64>r * a5;
     recentreRow(cy);
-    for (let j = 0; j < width; j += 16) {
-      const lanes = min(16, width - j);
+    for (let j = 0; j < width; j += MLS_BLOCK) {
+      const lanes = min(MLS_BLOCK, width - j);
       const base = r * width + j;
       const zp = Z + (<usize>base << 2);
-      const cx = a0 + (<f64>j + 7.5) * a1 + <f64>r * a2;
-      recentreX(cx);
-      mlsOrigin(cx, cy);
+      const cx = a0 + (<f64>j + <f64>(MLS_BLOCK - 1) * 0.5) * a1 + <f64>r * a2;
+      mlsOrigin(cx, cy); // also re-centres x
       const ob = <usize>base << 2;
-      mlsVector(hm, zm, offx0, v128.load(zp), base, FL, lanes, ob, OX, OY, OZ);
-      if (lanes > 4) mlsVector(hm, zm, offx1, v128.load(zp, 16), base + 4, FL, lanes - 4, ob + 16, OX, OY, OZ);
-      if (lanes > 8) mlsVector(hm, zm, offx2, v128.load(zp, 32), base + 8, FL, lanes - 8, ob + 32, OX, OY, OZ);
-      if (lanes > 12) mlsVector(hm, zm, offx3, v128.load(zp, 48), base + 12, FL, lanes - 12, ob + 48, OX, OY, OZ);
+      for (let v = 0; v < lanes; v += 4) {
+        const k = <f32>v - <f32>(MLS_BLOCK - 1) * 0.5;
+        const s = <f32>a1;
+        const offx = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
+        mlsVector(hm, zm, offx, v128.load(zp + (<usize>v << 2)), base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ);
+      }
     }
   }
 }

@@ -13,6 +13,7 @@ interface KernelExports {
   heapBase(): number;
   setLayout(...a: number[]): void;
   setWeights(...a: number[]): void;
+  setOriginTables(cx: number, cy: number, ca: number, cb: number, on: boolean | number): void;
   idw(mode: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
   mls(hm: number, zm: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
@@ -22,6 +23,8 @@ interface KernelExports {
 /** Squared distance (m²) under which the float32 kernel hands a grid point to the float64 reference: safely above
  *  float32's error on d² at model-space magnitudes, far below any real grid spacing. */
 const CANDIDATE_EPS2 = 1e-6;
+/** Most horizontal handles for which MLS precomputes its per-origin moment tables (4 × 256² floats = 1 MiB). */
+const MAX_TABLE_HANDLES = 256;
 /** Rows per kernel call: bounds the WASM memory to a few MB whatever the grid size. */
 const CHUNK_POINTS = 1 << 18;
 /** Thresholds beyond this are clamped: the kernel clamps weights at 2^126, and anything above is a candidate. */
@@ -120,7 +123,7 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
 
   const W = g.width;
   const chunkRows = Math.max(1, Math.min(row1 - row0, Math.floor(CHUNK_POINTS / W)));
-  const chunkPts = chunkRows * W + 16;
+  const chunkPts = chunkRows * W + 32;
 
   // Layout, 16-byte aligned blocks.
   let p = (k.heapBase() + 15) & ~15;
@@ -130,6 +133,10 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
   const SX = take(4 * nA), SY = take(4 * nA), SY2 = take(4 * nA);
   const CX = take(4 * nA), CY = take(4 * nA), CA = take(4 * nA), CB = take(4 * nA);
   const RI = take(4 * nR), RK = take(4 * nR), RS = take(4 * nR), TMP = take(4 * 16);
+  // MLS moments about every possible origin handle, when that table is small (nH² entries per array).
+  const tables = params.method === 'mls' && nH <= MAX_TABLE_HANDLES;
+  const T = tables ? 4 * nH * nH : 0;
+  const CXT = take(T), CYT = take(T), CAT = take(T), CBT = take(T);
   const Z = take(4 * chunkPts), OX = take(4 * chunkPts), OY = take(4 * chunkPts), OZ = take(4 * chunkPts);
   const FL = take(4 * chunkPts);
   const need = p + 64;
@@ -144,6 +151,17 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
     f32[ZH / 4 + pos] = hi; f32[ZL / 4 + pos] = c.p[2] - hi;
     f32[DX / 4 + pos] = c.q[0] - c.p[0]; f32[DY / 4 + pos] = c.q[1] - c.p[1]; f32[DZ / 4 + pos] = c.q[2] - c.p[2];
   });
+  if (tables) {
+    const hx = f64.subarray(HX / 8, HX / 8 + nH), hy = f64.subarray(HY / 8, HY / 8 + nH);
+    for (let k2 = 0; k2 < nH; k2++) {
+      for (let i = 0; i < nH; i++) {
+        const x = hx[i] - hx[k2], y = hy[i] - hy[k2], dx = f32[DX / 4 + i], dy = f32[DY / 4 + i], e = k2 * nH + i;
+        f32[CXT / 4 + e] = x; f32[CYT / 4 + e] = y;
+        f32[CAT / 4 + e] = x * (x + dx) + y * (y + dy); f32[CBT / 4 + e] = x * dy - y * dx;
+      }
+    }
+  }
+  k.setOriginTables(CXT, CYT, CAT, CBT, tables ? 1 : 0);
   radials.forEach(([ci, pos], r) => {
     const c = cps[ci];
     i32[RI / 4 + r] = pos; f32[RK / 4 + r] = c.strength; f32[RS / 4 + r] = 1 / (c.radius * c.radius);
