@@ -36,10 +36,17 @@ const TYPE_NAMES: Record<string, string> = {
 
 const HANDLE_KEYS_RADIAL_ONLY = new Set(['radius', 'strength']);
 
+function ownWording(issue: z.core.$ZodIssue & { input?: unknown }): boolean {
+  if (issue.code === 'too_small' || issue.code === 'too_big' || issue.code === 'custom') return true;
+  return issue.code === 'invalid_type' && issue.expected === 'number' && issue.input !== undefined && typeof issue.input !== 'number';
+}
+
 /** One zod issue as a plain sentence that names the field. */
 export function describeIssue(issue: z.core.$ZodIssue & { input?: unknown }): string {
   const field = fieldPath(issue.path);
   const at = (msg: string) => (field ? `${field}: ${msg}` : msg);
+  // The bending schema words its own limits (in degrees, metres, factors); generic wording would lose the unit.
+  if (issue.path[0] === 'bending' && ownWording(issue)) return at(issue.message);
   switch (issue.code) {
     case 'invalid_type': {
       const expected = TYPE_NAMES[issue.expected] ?? issue.expected;
@@ -50,7 +57,7 @@ export function describeIssue(issue: z.core.$ZodIssue & { input?: unknown }): st
     case 'unrecognized_keys': {
       const keys = issue.keys.map((k) => `"${k}"`).join(', ');
       if (issue.path.length === 0) {
-        return `unknown top-level field${issue.keys.length > 1 ? 's' : ''} ${keys} (format version 1 knows format, version, name, dem, deformation, handles and the reserved sections ${RESERVED_SECTIONS.join(', ')})`;
+        return `unknown top-level field${issue.keys.length > 1 ? 's' : ''} ${keys} (format version 1 knows format, version, name, dem, deformation, handles, bending and the reserved sections ${RESERVED_SECTIONS.join(', ')})`;
       }
       const isHandle = issue.path.length === 2 && issue.path[0] === 'handles';
       if (isHandle && issue.keys.every((k) => HANDLE_KEYS_RADIAL_ONLY.has(k))) return at(`${keys} is allowed only on radial handles`);

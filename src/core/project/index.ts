@@ -4,6 +4,8 @@
  */
 import type { Handle } from '../handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../deformation/params';
+import { DEFAULT_BENDING } from '../bending/schema';
+import type { Bending } from '../bending/types';
 import { ProjectError, describeIssue } from './errors';
 import {
   PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema,
@@ -52,6 +54,16 @@ export function parseProject(json: unknown, sourceName?: string): Project {
   return fail(sourceName, problems[0] + more, problems);
 }
 
+/** A copy of a bending section in the written key order, for project files and GLB extras alike. */
+export function orderedBending(b: Bending): Bending {
+  return {
+    axis: { direction: b.axis.direction },
+    curve: b.curve.map((c) => ({ distance: c.distance, angle: c.angle })),
+    exaggeration: { foreground: b.exaggeration.foreground, background: b.exaggeration.background },
+    horizon: { radius: b.horizon.radius },
+  };
+}
+
 /** Key order of the output, so saved files diff cleanly whatever order the object was built in. */
 function ordered(p: Project): Record<string, unknown> {
   const out: Record<string, unknown> = { format: PROJECT_FORMAT, version: PROJECT_VERSION };
@@ -64,6 +76,7 @@ function ordered(p: Project): Record<string, unknown> {
     if (h.kind === 'radial') { o.radius = h.radius; o.strength = h.strength; }
     return o;
   });
+  if (p.bending !== undefined) out.bending = orderedBending(p.bending);
   for (const k of RESERVED_SECTIONS) if (p[k] !== undefined) out[k] = p[k];
   return out;
 }
@@ -90,6 +103,17 @@ export function handlesOf(p: Project): Handle[] {
 export function paramsOf(p: Project): DeformationParams {
   const d = p.deformation;
   return { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius };
+}
+
+/** The project's bending: its `bending` section, or DEFAULT_BENDING (unbent) when it has none. */
+export function bendingOf(p: Project): Bending {
+  return p.bending ?? DEFAULT_BENDING;
+}
+
+/** The bending back into a project; null removes the section (the project is then unbent). */
+export function withBending(p: Project, b: Bending | null): Project {
+  const { bending: _old, ...rest } = p;
+  return b === null ? rest : { ...rest, bending: b };
 }
 
 /** Handles back into a project, as the app does after an edit. */

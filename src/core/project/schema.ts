@@ -5,6 +5,7 @@
  */
 import { z } from 'zod';
 import { MAX_HANDLES, RADIAL_STRENGTH_LIMIT } from '../deformation/constants';
+import { bendingSchema } from '../bending/schema';
 
 export const PROJECT_FORMAT = 'berann-project';
 export const PROJECT_VERSION = 1;
@@ -15,8 +16,10 @@ export const MAX_DEM_NAME_LENGTH = 255;
 export const MAX_ID_LENGTH = 64;
 export const MAX_SOURCE_LENGTH = 2048;
 
-/** Optional top-level sections later format revisions fill in; v1 accepts them as opaque objects and keeps them. */
-export const RESERVED_SECTIONS = ['view', 'bending', 'exaggeration', 'texture', 'history'] as const;
+/** Optional top-level sections later format revisions fill in; v1 accepts them as opaque objects and keeps them.
+ *  `bending` was one of them and is now a real section (docs/bending.md). `exaggeration` stays reserved: the
+ *  exported model's vertical exaggeration is `bending.exaggeration`, so this section changes no export. */
+export const RESERVED_SECTIONS = ['view', 'exaggeration', 'texture', 'history'] as const;
 
 const SAMPLE_SOURCE = /^sample:[a-z0-9-]{1,64}$/;
 // A URL without whitespace or control characters; the refinement below also requires it to parse.
@@ -82,8 +85,8 @@ export const projectSchema = z
     dem: demRef,
     deformation,
     handles: z.array(handleSchema).max(MAX_HANDLES),
+    bending: bendingSchema.optional().describe('Progressive bending, fg/bg exaggeration and horizon curvature (docs/bending.md); absent = unbent'),
     view: opaqueSection.optional(),
-    bending: opaqueSection.optional(),
     exaggeration: opaqueSection.optional(),
     texture: opaqueSection.optional(),
     history: opaqueSection.optional(),
