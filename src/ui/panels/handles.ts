@@ -50,6 +50,8 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
       grid.append(h('span', { text: which }));
       AXES.forEach((a, k) => {
         const i = numberCell(`${id} ${which} ${a}`, editVec(which, k));
+        // A vertical handle only moves up and down: its target stays above its origin.
+        if (hd.kind === 'vertical' && which === 'to' && k < 2) { i.disabled = true; i.title = 'A vertical handle moves only up and down.'; }
         inputs.set(`${which}${k}`, i);
         grid.append(i);
       });
