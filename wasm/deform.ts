@@ -271,13 +271,16 @@ const CONDITION_LIMIT: f32 = 8000;
 // One pass over the handles gathers W = Σm, Σm c, Σm δ, Σm c·(c + δ) and Σm c×δ with c = p − o about the block
 // origin o; the centred sums a = Σm p̂·q̂ and b = Σm p̂×q̂ follow without a second pass (docs/deformation.md).
 @inline function mlsVector(hm: i32, zm: i32, offx: v128, vz: v128, base: i32, FL: usize, lanes: i32, out: usize,
-  OX: usize, OY: usize, OZ: usize): void {
+  OX: usize, OY: usize, OZ: usize, pre: bool): void {
   const hinvR = f32x4.splat(hInvR), he = f32x4.splat(hE), hlogL2 = f32x4.splat(hLogL2), hl = f32x4.splat(hL);
   const hLinvR = f32x4.splat(hLInvR);
   const zinvR = f32x4.splat(zInvR), ze = f32x4.splat(zE), zlogL2 = f32x4.splat(zLogL2), zl = f32x4.splat(zL);
   const zLinvR = f32x4.splat(zLInvR);
   const zero = f32x4.splat(0), one = f32x4.splat(1);
   let W = zero, Scx = zero, Scy = zero, Sdx = zero, Sdy = zero, Sa = zero, Sb = zero, swz = zero, sz = zero;
+  if (pre) {
+    W = PW; Scx = PScx; Scy = PScy; Sdx = PSdx; Sdy = PSdy; Sa = PSa; Sb = PSb; swz = Pswz; sz = Psz;
+  } else {
   for (let i = 0; i < nH; i++) {
     const o = <usize>i << 2;
     const ex = f32x4.sub(v128.load32_splat(SX + o), offx);
@@ -311,6 +314,7 @@ const CONDITION_LIMIT: f32 = 8000;
     const wz = weight(zm, d2, zinvR, ze, zlogL2, zl, zLinvR);
     swz = f32x4.add(swz, wz);
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(DZ + o)));
+  }
   }
   const some = f32x4.gt(W, zero);
   const invW = v128.and(f32x4.div(one, W), some);
@@ -356,6 +360,52 @@ const CONDITION_LIMIT: f32 = 8000;
   storeVector(nanWhere(dz, vz), OZ + out, lanes);
 }
 
+
+// Sums of a vector accumulated by mlsPair, handed to mlsVector (pre = true).
+let PW: v128 = i32x4(0, 0, 0, 0); let PScx: v128 = i32x4(0, 0, 0, 0); let PScy: v128 = i32x4(0, 0, 0, 0);
+let PSdx: v128 = i32x4(0, 0, 0, 0); let PSdy: v128 = i32x4(0, 0, 0, 0); let PSa: v128 = i32x4(0, 0, 0, 0);
+let PSb: v128 = i32x4(0, 0, 0, 0); let Pswz: v128 = i32x4(0, 0, 0, 0); let Psz: v128 = i32x4(0, 0, 0, 0);
+let QW: v128 = i32x4(0, 0, 0, 0); let QScx: v128 = i32x4(0, 0, 0, 0); let QScy: v128 = i32x4(0, 0, 0, 0);
+let QSdx: v128 = i32x4(0, 0, 0, 0); let QSdy: v128 = i32x4(0, 0, 0, 0); let QSa: v128 = i32x4(0, 0, 0, 0);
+let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: v128 = i32x4(0, 0, 0, 0);
+
+// The common case (α = 1, t = 2, no radius, no vertical handles): two vectors per pass, sharing the handle loads.
+@inline function mlsPair(offx0: v128, offx1: v128, vz0: v128, vz1: v128): void {
+  const zero = f32x4.splat(0), one = f32x4.splat(1);
+  let W0 = zero, Scx0 = zero, Scy0 = zero, Sdx0 = zero, Sdy0 = zero, Sa0 = zero, Sb0 = zero, swz0 = zero, sz0 = zero;
+  let W1 = zero, Scx1 = zero, Scy1 = zero, Sdx1 = zero, Sdy1 = zero, Sa1 = zero, Sb1 = zero, swz1 = zero, sz1 = zero;
+  for (let i = 0; i < nH; i++) {
+    const o = <usize>i << 2;
+    const sx = v128.load32_splat(SX + o), zh = v128.load32_splat(ZH + o), zl = v128.load32_splat(ZL + o);
+    const sy2 = v128.load32_splat(SY2 + o);
+    const ex0 = f32x4.sub(sx, offx0), ex1 = f32x4.sub(sx, offx1);
+    const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
+    const d2h0 = f32x4.add(f32x4.mul(ex0, ex0), sy2), d2h1 = f32x4.add(f32x4.mul(ex1, ex1), sy2);
+    const d230 = f32x4.add(d2h0, f32x4.mul(ez0, ez0)), d231 = f32x4.add(d2h1, f32x4.mul(ez1, ez1));
+    const rr0 = f32x4.div(one, f32x4.mul(d2h0, d230)), rr1 = f32x4.div(one, f32x4.mul(d2h1, d231));
+    const m0 = f32x4.mul(d230, rr0), wz0 = f32x4.mul(d2h0, rr0);
+    const m1 = f32x4.mul(d231, rr1), wz1 = f32x4.mul(d2h1, rr1);
+    W0 = f32x4.add(W0, m0); W1 = f32x4.add(W1, m1);
+    let c = v128.load32_splat(CX + o);
+    Scx0 = f32x4.add(Scx0, f32x4.mul(m0, c)); Scx1 = f32x4.add(Scx1, f32x4.mul(m1, c));
+    c = v128.load32_splat(CY + o);
+    Scy0 = f32x4.add(Scy0, f32x4.mul(m0, c)); Scy1 = f32x4.add(Scy1, f32x4.mul(m1, c));
+    c = v128.load32_splat(DX + o);
+    Sdx0 = f32x4.add(Sdx0, f32x4.mul(m0, c)); Sdx1 = f32x4.add(Sdx1, f32x4.mul(m1, c));
+    c = v128.load32_splat(DY + o);
+    Sdy0 = f32x4.add(Sdy0, f32x4.mul(m0, c)); Sdy1 = f32x4.add(Sdy1, f32x4.mul(m1, c));
+    c = v128.load32_splat(CA + o);
+    Sa0 = f32x4.add(Sa0, f32x4.mul(m0, c)); Sa1 = f32x4.add(Sa1, f32x4.mul(m1, c));
+    c = v128.load32_splat(CB + o);
+    Sb0 = f32x4.add(Sb0, f32x4.mul(m0, c)); Sb1 = f32x4.add(Sb1, f32x4.mul(m1, c));
+    c = v128.load32_splat(DZ + o);
+    swz0 = f32x4.add(swz0, wz0); swz1 = f32x4.add(swz1, wz1);
+    sz0 = f32x4.add(sz0, f32x4.mul(wz0, c)); sz1 = f32x4.add(sz1, f32x4.mul(wz1, c));
+  }
+  PW = W0; PScx = Scx0; PScy = Scy0; PSdx = Sdx0; PSdy = Sdy0; PSa = Sa0; PSb = Sb0; Pswz = swz0; Psz = sz0;
+  QW = W1; QScx = Scx1; QScy = Scy1; QSdx = Sdx1; QSdy = Sdy1; QSa = Sa1; QSb = Sb1; Qswz = swz1; Qsz = sz1;
+}
+
 // Blocks of MLS_BLOCK grid points (vectors of 4 one at a time: 9 accumulators each), so that the per-block
 // preparation (x re-centring, the origin o and its moments) is shared widely.
 const MLS_BLOCK: i32 = 16;
@@ -371,11 +421,19 @@ const MLS_BLOCK: i32 = 16;
       const cx = a0 + (<f64>j + <f64>(MLS_BLOCK - 1) * 0.5) * a1 + <f64>r * a2;
       mlsOrigin(cx, cy); // also re-centres x
       const ob = <usize>base << 2;
-      for (let v = 0; v < lanes; v += 4) {
+      const s = <f32>a1;
+      for (let v = 0; v < lanes; v += 8) {
         const k = <f32>v - <f32>(MLS_BLOCK - 1) * 0.5;
-        const s = <f32>a1;
-        const offx = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
-        mlsVector(hm, zm, offx, v128.load(zp + (<usize>v << 2)), base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ);
+        const offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
+        const offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        const vz0 = v128.load(zp + (<usize>v << 2)), vz1 = v128.load(zp + (<usize>v << 2), 16);
+        const paired = hm == 0 && zm == 0 && nA == nH;
+        if (paired) mlsPair(offx0, offx1, vz0, vz1);
+        mlsVector(hm, zm, offx0, vz0, base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ, paired);
+        if (lanes - v > 4) {
+          PW = QW; PScx = QScx; PScy = QScy; PSdx = QSdx; PSdy = QSdy; PSa = QSa; PSb = QSb; Pswz = Qswz; Psz = Qsz;
+          mlsVector(hm, zm, offx1, vz1, base + v + 4, FL, lanes - v - 4, ob + (<usize>v << 2) + 16, OX, OY, OZ, paired);
+        }
       }
     }
   }
