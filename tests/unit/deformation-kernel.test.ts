@@ -78,14 +78,18 @@ describe('deformGrid (fast path) against the reference on a real DEM crop', () =
     expect(kernelAvailable()).toBe(true);
   });
 
-  const cases: [string, DeformationParams][] = [];
+  const ALL: HandleKind[] = ['point', 'point', 'vertical', 'radial', 'point'];
+  const cases: [string, DeformationParams, HandleKind[]][] = [];
   for (const method of ['idw', 'mls'] as const) {
     for (const [exponent, alpha] of [[2, 1], [1.5, 0.75], [3, 1.5]]) {
-      for (const influenceRadius of [null, 2500]) cases.push([`${method} t=${exponent} α=${alpha} R=${influenceRadius}`, { method, exponent, alpha, influenceRadius }]);
+      for (const influenceRadius of [null, 2500]) cases.push([`${method} t=${exponent} α=${alpha} R=${influenceRadius}`, { method, exponent, alpha, influenceRadius }, ALL]);
     }
   }
-  it.each(cases)('%s: max |fast − reference| ≤ 1e-3 m and ≤ 1e-3 × max displacement', (_name, params) => {
-    const cps = randomHandles(grid, 40, 7 + params.exponent * 10 + (params.influenceRadius ? 1 : 0), ['point', 'point', 'vertical', 'radial', 'point']);
+  // Without vertical handles the kernel takes its paired two-vector MLS path.
+  cases.push(['mls t=2 α=1 R=null, point and radial handles only', { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null }, ['point', 'radial', 'point']]);
+  cases.push(['idw t=2 R=null, point handles only', { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null }, ['point']]);
+  it.each(cases)('%s: max |fast − reference| ≤ 1e-3 m and ≤ 1e-3 × max displacement', (_name, params, kinds) => {
+    const cps = randomHandles(grid, 40, 7 + params.exponent * 10 + (params.influenceRadius ? 1 : 0) + kinds.length, kinds);
     const ref = deformGridReference(grid, cps, params);
     const fast = deformGrid(grid, cps, params);
     const { maxDiff, maxDisp, nanMismatch } = compare(fast, ref);
