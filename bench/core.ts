@@ -120,10 +120,14 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
   console.log(exp.available ? `  median ${exp.medianSeconds!.toFixed(2)} s, max RSS ${exp.maxRssMiB?.toFixed(0) ?? '?'} MiB` : `  not available: ${exp.error}`);
   const load1 = loadavg()[0];
 
+  // The bars are judged on wall time; on a shared machine the CPU-time figure (this thread's own time) is given too.
   const bars = [
-    { bar: 'IDW ≥ 1e9 pairs/s, one thread', value: r.idw1.pairsPerSecond, pass: r.idw1.pairsPerSecond >= BARS.idwPairsPerSecond },
-    { bar: 'rigid MLS ≥ 6e8 pairs/s, one thread', value: r.mls1.pairsPerSecond, pass: r.mls1.pairsPerSecond >= BARS.mlsPairsPerSecond },
-    { bar: 'Fuji export to GLB < 3 s', value: exp.medianSeconds ?? null, pass: exp.available ? exp.medianSeconds! < BARS.fujiExportSeconds : null },
+    { bar: 'IDW ≥ 1e9 pairs/s, one thread', value: r.idw1.pairsPerSecond, pass: r.idw1.pairsPerSecond >= BARS.idwPairsPerSecond,
+      cpuValue: r.idw1.pairsPerCpuSecond, cpuPass: r.idw1.pairsPerCpuSecond >= BARS.idwPairsPerSecond },
+    { bar: 'rigid MLS ≥ 6e8 pairs/s, one thread', value: r.mls1.pairsPerSecond, pass: r.mls1.pairsPerSecond >= BARS.mlsPairsPerSecond,
+      cpuValue: r.mls1.pairsPerCpuSecond, cpuPass: r.mls1.pairsPerCpuSecond >= BARS.mlsPairsPerSecond },
+    { bar: 'Fuji export to GLB < 3 s', value: exp.medianSeconds ?? null, pass: exp.available ? exp.medianSeconds! < BARS.fujiExportSeconds : null,
+      cpuValue: null, cpuPass: null },
   ];
   const result = {
     date: new Date().toISOString(), node: process.version, cpu: cpus()[0]?.model ?? 'unknown', cores: threads,
@@ -152,10 +156,11 @@ Pairs/s = grid points × handles / median wall time. CPU time is given because t
 Fuji export (\`berann export fuji_srtm1_cog.tif --project bench/fuji-71.json --out x.glb\`, 1712 × 1425, 71 handles):
 ${exp.available ? `median ${exp.medianSeconds!.toFixed(2)} s of ${EXPORT_RUNS} runs (${exp.wallMs!.map((m) => (m / 1000).toFixed(2)).join(', ')} s), peak memory ${exp.maxRssMiB != null ? `${exp.maxRssMiB.toFixed(0)} MiB (maxRSS)` : 'not reported'}, GLB ${(exp.glbBytes! / 2 ** 20).toFixed(1)} MiB.` : `not available — ${exp.error}`}
 
-| bar | measured | result |
-|---|---|---|
-${bars.map((b) => `| ${b.bar} | ${b.value === null ? 'n/a' : b.bar.startsWith('Fuji') ? `${b.value.toFixed(2)} s` : b.value.toExponential(2)} | ${b.pass === null ? 'not available' : b.pass ? 'pass' : 'FAIL'} |`).join('\n')}
-`;
+| bar | measured (wall) | result | per CPU-second of this thread | result |
+|---|---|---|---|---|
+${bars.map((b) => `| ${b.bar} | ${b.value === null ? 'n/a' : b.bar.startsWith('Fuji') ? `${b.value.toFixed(2)} s` : b.value.toExponential(2)} | ${b.pass === null ? 'not available' : b.pass ? 'pass' : 'FAIL'} | ${b.cpuValue === null ? '—' : b.cpuValue.toExponential(2)} | ${b.cpuPass === null ? '—' : b.cpuPass ? 'pass' : 'FAIL'} |`).join('\n')}
+
+${load0 > threads ? `The load average (${load0.toFixed(1)}) exceeded the ${threads} cores: other processes shared them, so wall times are inflated; the CPU-time column is the better guide to the kernel's speed.\n` : ''}`;
   writeFileSync(join(repo, 'bench', 'results', 'core.md'), md);
   console.log(`wrote bench/results/core.json and core.md`);
   return 0;
