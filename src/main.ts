@@ -2,9 +2,12 @@
 import './ui/style.css';
 import { startApp, type BerannApi } from './ui/app';
 import { createTerrainView } from './render/index';
+import { startProjects } from './ui/projects/index';
+import { startDownloads } from './ui/downloads/index';
 
 declare global {
   interface Window { berann: BerannApi }
 }
 
 window.berann = startApp(createTerrainView);
+startDownloads(window.berann, startProjects(window.berann));

@@ -1,0 +1,158 @@
+/**
+ * Undo/redo for the cartographer's edits (handles and deformation parameters), on top of core's History. The store
+ * stays the one source of truth: this module watches its actions, records a snapshot after each edit, and on undo
+ * dispatches the snapshot back. A pointer gesture on the terrain (a drag, a box move) is one step: it begins at
+ * pointerdown and is committed at pointerup; a burst of parameter changes (a slider) is one step too.
+ */
+import { History, HistoryError, type HistoryJSON } from '../../core/history';
+import { handleSchema } from '../../core/project';
+import type { Handle } from '../../core/handle';
+import type { DeformationParams } from '../../core/deformation/params';
+import type { Action, AppState, Store } from '../store';
+
+export interface EditState {
+  handles: Handle[];
+  params: DeformationParams;
+}
+
+/** Quiet time after which a burst of parameter changes becomes one step. */
+const PARAM_BURST_MS = 600;
+
+const LABELS: Partial<Record<Action['type'], string>> = {
+  addHandle: 'Add handle',
+  moveHandles: 'Move handles',
+  editHandle: 'Edit handle',
+  deleteHandles: 'Delete handles',
+  resetHandles: 'Reset handles',
+  setHandles: 'Replace handles',
+  setParams: 'Change parameters',
+};
+
+export function editStateOf(s: AppState): EditState {
+  return { handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })), params: { ...s.params } };
+}
+
+/** Validates one saved state (untrusted: it comes from storage or a project file). */
+export function parseEditState(v: unknown): EditState {
+  if (typeof v !== 'object' || v === null) throw new Error('expected an object');
+  const o = v as Record<string, unknown>;
+  if (!Array.isArray(o.handles)) throw new Error('"handles" must be an array');
+  const handles = o.handles.map((h) => handleSchema.parse(h) as Handle);
+  const p = o.params as Record<string, unknown> | undefined;
+  if (!p || (p.method !== 'idw' && p.method !== 'mls') || typeof p.exponent !== 'number' || typeof p.alpha !== 'number'
+    || !(p.influenceRadius === null || typeof p.influenceRadius === 'number')) throw new Error('"params" is not a set of deformation parameters');
+  return { handles, params: { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null } };
+}
+
+export interface EditHistory {
+  readonly history: History<EditState>;
+  undo(): void;
+  redo(): void;
+  /** Starts over from the store's present state (another project or DEM was opened). */
+  reset(): void;
+  /** Restores a saved history; falls back to a fresh one (and returns the reason) when it is unusable or does not
+   *  end at the store's present state. */
+  restore(json: unknown): string | null;
+  toJSON(): HistoryJSON<EditState>;
+  /** Runs `f` without recording what it dispatches (restoring a project). */
+  quietly<T>(f: () => T): T;
+  /** Called after every change of the undo/redo availability. */
+  onChange(listener: () => void): void;
+}
+
+export function connectEditHistory(store: Store, viewport: HTMLElement): EditHistory {
+  let history = new History<EditState>(editStateOf(store.getState()));
+  let quiet = 0;
+  let pointerGesture = false;
+  let paramTimer: ReturnType<typeof setTimeout> | null = null;
+  const listeners: Array<() => void> = [];
+  const changed = () => { for (const l of listeners) l(); };
+
+  const apply = (s: EditState | null) => {
+    if (!s) return;
+    quiet++;
+    try {
+      store.dispatch({ type: 'setParams', params: { ...s.params } });
+      store.dispatch({ type: 'setHandles', handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })) });
+    } finally {
+      quiet--;
+    }
+    changed();
+  };
+  const endParamBurst = () => {
+    if (paramTimer === null) return;
+    clearTimeout(paramTimer);
+    paramTimer = null;
+    history.commit();
+  };
+
+  store.subscribe((s, prev, a) => {
+    if (a.type === 'demLoaded') { endParamBurst(); history.reset(editStateOf(s)); changed(); return; }
+    if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params)) return;
+    const label = LABELS[a.type] ?? 'Edit';
+    if (pointerGesture) {
+      if (!history.inGesture) history.begin(label);
+      history.update(editStateOf(s));
+    } else if (a.type === 'setParams') {
+      if (paramTimer === null) history.begin(label);
+      else clearTimeout(paramTimer);
+      history.update(editStateOf(s));
+      paramTimer = setTimeout(() => { paramTimer = null; history.commit(); changed(); }, PARAM_BURST_MS);
+    } else {
+      endParamBurst();
+      history.push(editStateOf(s), label);
+    }
+    changed();
+  });
+
+  // Capture phase: the interaction module sees the same events; the gesture must be open before its first move.
+  viewport.addEventListener('pointerdown', () => { endParamBurst(); pointerGesture = true; }, { capture: true });
+  const endGesture = () => {
+    if (!pointerGesture) return;
+    pointerGesture = false;
+    history.commit();
+    changed();
+  };
+  // Bubble phase on window: runs after the interaction module's own pointerup (which may dispatch the last move).
+  window.addEventListener('pointerup', endGesture);
+  window.addEventListener('pointercancel', endGesture);
+
+  return {
+    get history() { return history; },
+    undo: () => { endParamBurst(); apply(history.undo()); },
+    redo: () => { endParamBurst(); apply(history.redo()); },
+    reset: () => { endParamBurst(); history.reset(editStateOf(store.getState())); changed(); },
+    restore(json) {
+      endParamBurst();
+      const present = editStateOf(store.getState());
+      let reason: string | null = null;
+      try {
+        const h = History.fromJSON(json, parseEditState);
+        if (!sameState(h.present, present)) throw new HistoryError('The saved undo history does not end at the saved project; it is not restored.');
+        history = h;
+      } catch (e) {
+        reason = e instanceof Error ? e.message : String(e);
+        history = new History<EditState>(present);
+      }
+      changed();
+      return reason;
+    },
+    toJSON: () => history.toJSON(),
+    quietly(f) {
+      quiet++;
+      try { return f(); } finally { quiet--; }
+    },
+    onChange: (l) => { listeners.push(l); },
+  };
+}
+
+function sameState(a: EditState, b: EditState): boolean {
+  return JSON.stringify(normal(a)) === JSON.stringify(normal(b));
+}
+
+function normal(s: EditState): unknown {
+  return {
+    params: [s.params.method, s.params.exponent, s.params.alpha, s.params.influenceRadius],
+    handles: s.handles.map((h) => [h.id, h.kind, h.from, h.to, h.radius ?? null, h.strength ?? null]),
+  };
+}

@@ -1,0 +1,142 @@
+/**
+ * Projects in the browser: autosave and reopening (session.ts), the "Projects" dialog (dialog.ts), undo/redo
+ * (edit-history.ts) and "Copy link" (share.ts). Everything is added to the page here, beside the app's own controls,
+ * so the app's modules need not know about storage.
+ */
+import './projects.css';
+import type { BerannApi } from '../app';
+import { openStorage, type ProjectStorage } from '../persistence/storage';
+import { chooseStartup } from '../persistence/startup';
+import { connectEditHistory, type EditHistory } from './edit-history';
+import { ProjectSession } from './session';
+import { button, el, isTyping, toolbarGroup } from './dom';
+import { buildProjectsDialog } from './dialog';
+import { buildShare } from './share';
+import { askForLinkedFile } from './link-file';
+import type { Project } from '../../core/project';
+
+export interface ProjectsApi {
+  storage: ProjectStorage;
+  session: ProjectSession;
+  edits: EditHistory;
+  /** Opens a project (an imported file, a link); resolves when it is shown. */
+  openProject(project: Project, demBytes?: ArrayBuffer): Promise<void>;
+  /** Resolves once every change so far is stored. */
+  flush(): Promise<void>;
+  /** Resolves once start-up (reopening the last or linked project) is done. */
+  started: Promise<void>;
+  /** Shows a sentence in the warning line (role="alert"). */
+  alert(message: string): void;
+}
+
+/** A warning line under the toolbar (role="alert"), for storage failures and refused links. */
+function alertBanner(): { show(text: string): void } {
+  const box = el('div', { class: 'projects-alert', role: 'alert', id: 'projects-alert' });
+  box.hidden = true;
+  const text = el('span');
+  const close = button('Dismiss', 'Hide this message');
+  close.addEventListener('click', () => { box.hidden = true; });
+  box.append(text, close);
+  document.querySelector('header.toolbar')?.after(box);
+  return {
+    show(t) {
+      text.textContent = text.textContent && !box.hidden && !text.textContent.includes(t) ? `${text.textContent} ${t}` : t;
+      box.hidden = false;
+    },
+  };
+}
+
+declare global {
+  interface Window { berannProjects?: ProjectsApi }
+}
+
+/** Adds projects, undo/redo and links to the app; also sets window.berannProjects (for tests). */
+export function startProjects(api: BerannApi): ProjectsApi {
+  const banner = alertBanner();
+  const edits = connectEditHistory(api.store, document.getElementById('viewport')!);
+
+  const undoBtn = button('Undo', 'Undo the last edit (Ctrl+Z)');
+  const redoBtn = button('Redo', 'Redo the edit undone last (Ctrl+Shift+Z or Ctrl+Y)');
+  const projectsBtn = button('Projects', 'Saved projects: open, rename, duplicate, delete');
+  const group = toolbarGroup('Projects', projectsBtn, undoBtn, redoBtn);
+  const renderUndo = () => {
+    const h = edits.history;
+    undoBtn.disabled = !h.canUndo;
+    redoBtn.disabled = !h.canRedo;
+    undoBtn.title = h.undoLabel ? `Undo: ${h.undoLabel} (Ctrl+Z)` : 'Nothing to undo';
+    redoBtn.title = h.redoLabel ? `Redo: ${h.redoLabel} (Ctrl+Shift+Z or Ctrl+Y)` : 'Nothing to redo';
+  };
+  edits.onChange(renderUndo);
+  renderUndo();
+  undoBtn.addEventListener('click', () => edits.undo());
+  redoBtn.addEventListener('click', () => edits.redo());
+  document.addEventListener('keydown', (e) => {
+    if (!(e.ctrlKey || e.metaKey) || e.altKey || isTyping(e.target)) return;
+    const k = e.key.toLowerCase();
+    if (k === 'z' && !e.shiftKey) { edits.undo(); e.preventDefault(); }
+    else if ((k === 'z' && e.shiftKey) || k === 'y') { edits.redo(); e.preventDefault(); }
+  });
+
+  let resolveStarted!: () => void;
+  const started = new Promise<void>((r) => { resolveStarted = r; });
+  const ctl: Partial<ProjectsApi> = { edits, started, alert: banner.show };
+
+  void (async () => {
+    const storage = await openStorage({ onWarning: (m) => banner.show(m) });
+    if (storage.warning) banner.show(storage.warning);
+    const session = new ProjectSession(api, storage, edits);
+    session.restoring = true;
+    ctl.storage = storage;
+    ctl.session = session;
+    ctl.flush = () => session.saver.flush();
+    ctl.openProject = async (project, demBytes) => {
+      const note = await session.open(project, { id: null, demBytes });
+      if (note) banner.show(note);
+      session.schedule();
+      await session.saver.flush();
+    };
+    buildShare(group, session, banner.show);
+    buildProjectsDialog(projectsBtn, session, banner.show);
+    try {
+      const start = await chooseStartup(storage, location.hash);
+      if (start.message) banner.show(start.message);
+      const c = start.choice;
+      await session.settled();
+      if (c.kind === 'link') {
+        history.replaceState(null, '', location.pathname + location.search);
+        let bytes: ArrayBuffer | undefined;
+        if (c.dem.kind === 'file') {
+          if (c.storedDem) bytes = c.storedDem.bytes instanceof Blob ? await c.storedDem.bytes.arrayBuffer() : c.storedDem.bytes;
+          else bytes = (await askForLinkedFile(c.dem.name, c.dem.sha256)) ?? undefined;
+          if (bytes) await storage.putDem(c.dem.name, bytes);
+        }
+        if (c.dem.kind !== 'file' || bytes) {
+          const note = await session.open(c.project, { id: null, demBytes: bytes });
+          if (note) banner.show(note);
+          session.schedule();
+        } else {
+          session.restoring = false;
+          await session.adoptShownDem();
+        }
+      } else if (c.kind === 'last') {
+        const bytes = c.dem ? (c.dem.bytes instanceof Blob ? await c.dem.bytes.arrayBuffer() : c.dem.bytes) : undefined;
+        const note = await session.open(c.stored.project, { id: c.stored.id, demBytes: bytes, history: c.stored.project.history ?? c.stored.history });
+        if (note) banner.show(note);
+      } else {
+        session.restoring = false;
+        await session.adoptShownDem();
+      }
+    } catch (e) {
+      banner.show(e instanceof Error ? e.message : String(e));
+      session.restoring = false;
+      if (!session.meta) await session.adoptShownDem();
+    } finally {
+      session.restoring = false;
+      renderUndo();
+      document.body.dataset.projects = 'ready';
+      resolveStarted();
+    }
+  })();
+  window.berannProjects = ctl as ProjectsApi;
+  return ctl as ProjectsApi;
+}

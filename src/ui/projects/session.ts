@@ -1,0 +1,280 @@
+/**
+ * The open project: which DEM it is on, where that DEM came from, its id in browser storage. Every edit, parameter,
+ * camera move or drape is autosaved (within a second, docs/storage.md); at start the linked or last project is
+ * reopened exactly (handles, parameters, view, texture, undo history).
+ */
+import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project } from '../../core/project';
+import { sha256Hex } from '../../core/sha256';
+import type { CameraState, ViewMode } from '../../render/contract';
+import type { BerannApi } from '../app';
+import { changeLevel, loadDem, urlRequest, SAMPLE_NAME, SAMPLE_URL } from '../loading';
+import { encodedDrape } from '../drape';
+import type { AppState } from '../store';
+import { Autosaver, flushOnHide } from '../persistence/autosave';
+import type { ProjectStorage } from '../persistence/storage';
+import type { EditHistory } from './edit-history';
+
+export const SAMPLE_SOURCE = 'sample:fuji';
+const THUMB_EVERY_MS = 4000;
+const CAMERA_POLL_MS = 500;
+
+export interface TextureRef { name: string; sha256: string; mimeType: 'image/png' | 'image/jpeg' }
+
+/** What is known about the open project besides the store's state. */
+export interface ProjectMeta {
+  /** Storage id; null until first saved. */
+  id: string | null;
+  name?: string;
+  dem: DemReference;
+  texture?: TextureRef;
+}
+
+export interface ViewSection {
+  camera?: CameraState;
+  exaggeration?: number;
+  fov?: number;
+  viewMode?: ViewMode;
+  level?: number;
+}
+
+/** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API). */
+interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer> }
+
+export class ProjectSession {
+  meta: ProjectMeta | null = null;
+  /** Set while a project is being put on screen: its own actions are not edits and not a new DEM. */
+  restoring = false;
+  readonly saver: Autosaver<{ meta: ProjectMeta; project: Project }>;
+  private origin: DemOrigin | null = null;
+  private sampleSha: Promise<string> | null = null;
+  private lastCamera = '';
+  private thumbAt = 0;
+  private readonly savedListeners: Array<() => void> = [];
+  private readonly rawLoadBytes: BerannApi['loadDemBytes'];
+
+  constructor(readonly api: BerannApi, readonly storage: ProjectStorage, readonly edits: EditHistory) {
+    this.rawLoadBytes = api.loadDemBytes;
+    api.loadDemBytes = (bytes, name, prj) => {
+      const copy = bytes instanceof Uint8Array ? bytes.slice().buffer : bytes.slice(0);
+      this.origin = { name, source: 'file', bytes: Promise.resolve(copy) };
+      return this.rawLoadBytes(bytes, name, prj);
+    };
+    this.saver = new Autosaver((snap) => this.write(snap.meta, snap.project), {
+      onError: (e) => storage.warn(`Saving the project failed (${e instanceof Error ? e.message : String(e)}).`, false),
+    });
+    flushOnHide(this.saver);
+    this.watchOrigins();
+    api.store.subscribe((s, prev, a) => {
+      if (a.type === 'demLoaded') { this.shownSha = null; if (!this.restoring) void this.adoptShownDem(s); return; }
+      if (this.restoring || !this.meta) return;
+      if (a.type === 'setDrape') void this.drapeChanged(s);
+      if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
+        || s.viewMode !== prev.viewMode || s.level !== prev.level) this.schedule();
+    });
+    // The view reports no camera events; a cheap poll notices orbit, pan and zoom.
+    setInterval(() => {
+      if (this.restoring || !this.meta) return;
+      const c = JSON.stringify(api.view.getCamera());
+      if (c !== this.lastCamera) { this.lastCamera = c; this.schedule(); }
+    }, CAMERA_POLL_MS);
+    edits.onChange(() => { if (!this.restoring && this.meta) this.schedule(); });
+  }
+
+  onSaved(l: () => void): void { this.savedListeners.push(l); }
+
+  /** The open project as a project file would hold it (view, texture and undo history included). */
+  buildProject(meta: ProjectMeta = this.meta!): Project {
+    const s = this.api.store.getState();
+    const base = newProject(meta.dem, meta.name);
+    const p: Project = withHandles({ ...base, deformation: { ...s.params } }, s.handles);
+    const view: ViewSection = { camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level };
+    p.view = JSON.parse(JSON.stringify(view)) as Record<string, unknown>;
+    if (meta.texture) p.texture = { ...meta.texture };
+    p.history = this.edits.toJSON() as unknown as Record<string, unknown>;
+    return p;
+  }
+
+  schedule(): void {
+    if (!this.meta) return;
+    this.saver.schedule({ meta: this.meta, project: this.buildProject() });
+  }
+
+  private async write(meta: ProjectMeta, project: Project): Promise<void> {
+    let thumbnail: string | undefined;
+    if (Date.now() - this.thumbAt > THUMB_EVERY_MS || meta.id === null) {
+      thumbnail = await this.thumbnail();
+      this.thumbAt = Date.now();
+    }
+    const first = meta.id === null;
+    const summary = await this.storage.saveProject({ id: meta.id ?? undefined, project, history: null, thumbnail });
+    meta.id = summary.id;
+    if (first && this.meta === meta) await this.storage.setLastProjectId(summary.id);
+    for (const l of this.savedListeners) l();
+  }
+
+  /** A small snapshot of the terrain view, as a JPEG data URL. */
+  async thumbnail(): Promise<string | undefined> {
+    const canvas = document.querySelector<HTMLCanvasElement>('#viewport canvas');
+    if (!canvas || !canvas.width) return undefined;
+    try {
+      await this.api.view.renderNow();
+      const w = 160, h = Math.max(1, Math.round((160 * canvas.height) / canvas.width));
+      const c = document.createElement('canvas');
+      c.width = w; c.height = h;
+      c.getContext('2d')!.drawImage(canvas, 0, 0, w, h);
+      return c.toDataURL('image/jpeg', 0.7);
+    } catch {
+      return undefined;
+    }
+  }
+
+  private watchOrigins(): void {
+    const fromFiles = (files: readonly File[]) => {
+      const dem = files.find((f) => !/\.prj$/i.test(f.name));
+      if (dem) this.origin = { name: dem.name, source: 'file', bytes: dem.arrayBuffer() };
+    };
+    // Capture phase: the app empties the file input in its own listener.
+    document.addEventListener('change', (e) => {
+      const t = e.target as HTMLInputElement;
+      if (t.id === 'open-dem-input' && t.files) fromFiles([...t.files]);
+    }, { capture: true });
+    window.addEventListener('drop', (e) => { if (e.dataTransfer?.files.length) fromFiles([...e.dataTransfer.files]); }, { capture: true });
+    document.addEventListener('submit', (e) => {
+      const t = e.target as HTMLFormElement;
+      if (t.id !== 'url-form') return;
+      const input = document.getElementById('url-input') as HTMLInputElement | null;
+      try {
+        const req = urlRequest(input?.value.trim() ?? '');
+        if (req.kind === 'url') {
+          const source = req.url.startsWith('https://') ? req.url : 'file';
+          this.origin = { name: req.name, source, bytes: fetch(req.url).then((r) => r.arrayBuffer()) };
+        }
+      } catch { /* the app reports a bad address */ }
+    }, { capture: true });
+  }
+
+  sampleSha256(): Promise<string> {
+    this.sampleSha ??= fetch(SAMPLE_URL).then((r) => r.arrayBuffer()).then((b) => sha256Hex(b));
+    return this.sampleSha;
+  }
+
+  /** A DEM the user opened: a new project on it. Local files are stored (once, by SHA-256) so it can reopen. */
+  async adoptShownDem(s: AppState = this.api.store.getState()): Promise<void> {
+    if (!s.fullDem) return;
+    await this.saver.flush();
+    const name = s.fullDem!.name;
+    const origin = this.origin && this.origin.name === name ? this.origin : null;
+    this.origin = null;
+    this.meta = null;
+    let dem: DemReference;
+    if (!origin && name === SAMPLE_NAME) {
+      dem = { name, sha256: await this.sampleSha256(), source: SAMPLE_SOURCE };
+    } else if (origin?.bytes) {
+      const bytes = await origin.bytes;
+      const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
+      dem = { name, sha256, source: origin.source };
+    } else {
+      return; // A DEM of unknown origin cannot be reopened; leave it unsaved.
+    }
+    if (this.api.store.getState().fullDem !== s.fullDem) return;
+    this.shownSha = dem.sha256;
+    this.meta = { id: null, dem };
+    this.edits.reset();
+    this.schedule();
+  }
+
+  private async drapeChanged(s: AppState): Promise<void> {
+    const meta = this.meta;
+    if (!meta) return;
+    if (!s.drape) { meta.texture = undefined; this.schedule(); return; }
+    try {
+      const enc = await encodedDrape(s.drape);
+      const sha256 = await this.storage.putDem(`texture ${s.drape.name}`, enc.bytes.slice().buffer);
+      meta.texture = { name: s.drape.name, sha256, mimeType: enc.mimeType };
+      this.schedule();
+    } catch { /* the drape stays shown; it is just not saved */ }
+  }
+
+  /** Waits until nothing loads or deforms and a terrain (or an error) is shown. */
+  async settled(): Promise<void> {
+    for (;;) {
+      const st = this.api.store.getState();
+      if (st.pending === 0 && (st.dem || st.error)) break;
+      await new Promise((r) => setTimeout(r, 50));
+    }
+    if (this.api.store.getState().dem) await this.api.whenReady();
+  }
+
+  /**
+   * Shows a project: loads its DEM when another one is shown (`demBytes` for a local file), then its parameters,
+   * handles, view, texture and history. Returns a sentence about anything that could not be restored, or null.
+   */
+  async open(project: Project, opts: { id: string | null; demBytes?: ArrayBuffer; history?: unknown }): Promise<string | null> {
+    await this.saver.flush();
+    const notes: string[] = [];
+    this.restoring = true;
+    this.meta = null;
+    try {
+      await this.settled();
+      const st = this.api.store.getState();
+      const src = project.dem.source;
+      if (this.shownSha !== project.dem.sha256 || !st.fullDem) {
+        if (opts.demBytes) await this.rawLoadBytes(opts.demBytes, project.dem.name);
+        else if (src.startsWith('sample:')) {
+          const bytes = await fetch(SAMPLE_URL).then((r) => r.arrayBuffer());
+          if ((await sha256Hex(bytes)) !== project.dem.sha256) notes.push(`The built-in sample differs from the one this project was made on; handles may be misplaced.`);
+          await this.rawLoadBytes(bytes, SAMPLE_NAME);
+        } else if (src.startsWith('https://')) {
+          await loadDem(this.api.store, urlRequest(src));
+        } else {
+          throw new Error(`${project.dem.name} is not stored in this browser; open it with "Open DEM" first.`);
+        }
+        await this.settled();
+      }
+      this.shownSha = project.dem.sha256;
+      const view = (project.view ?? {}) as ViewSection;
+      const store = this.api.store;
+      this.edits.quietly(() => {
+        store.dispatch({ type: 'setParams', params: paramsOf(project) });
+        store.dispatch({ type: 'setHandles', handles: handlesOf(project) });
+        store.dispatch({ type: 'select', ids: [] });
+        if (typeof view.exaggeration === 'number') store.dispatch({ type: 'setExaggeration', value: view.exaggeration });
+        if (typeof view.fov === 'number') store.dispatch({ type: 'setFov', value: view.fov });
+        if (view.viewMode === 'perspective' || view.viewMode === 'map' || view.viewMode === 'split') store.dispatch({ type: 'setViewMode', mode: view.viewMode });
+        if (typeof view.level === 'number') changeLevel(store, view.level);
+      });
+      await this.settled();
+      if (view.camera && typeof view.camera === 'object') this.api.view.setCamera(view.camera);
+      const texture = await this.restoreTexture(project);
+      if (texture) notes.push(texture);
+      const reason = this.edits.restore(opts.history ?? project.history ?? null);
+      if (reason && (opts.history ?? project.history)) notes.push(reason);
+      await this.api.whenReady();
+      this.lastCamera = JSON.stringify(this.api.view.getCamera());
+      const tex = project.texture as TextureRef | undefined;
+      this.meta = { id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined };
+    } finally {
+      this.restoring = false;
+    }
+    return notes.length ? notes.join(' ') : null;
+  }
+
+  /** The SHA-256 of the DEM shown, when known (so reopening a project on the same DEM does not read it again). */
+  private shownSha: string | null = null;
+  private textureShown = false;
+
+  private async restoreTexture(project: Project): Promise<string | null> {
+    this.textureShown = false;
+    const t = project.texture as Partial<TextureRef> | undefined;
+    const store = this.api.store;
+    if (!t || typeof t.sha256 !== 'string') { this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: null })); return null; }
+    const stored = await this.storage.getDem(t.sha256);
+    if (!stored) { this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: null })); return `The draped image ${t.name ?? ''} is not stored in this browser; drape it again.`; }
+    const bytes = new Uint8Array(stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes);
+    const mimeType = t.mimeType === 'image/jpeg' ? 'image/jpeg' : 'image/png';
+    const image = await createImageBitmap(new Blob([bytes], { type: mimeType }));
+    this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: { name: String(t.name ?? 'image'), image, encoded: { bytes, mimeType } } }));
+    this.textureShown = true;
+    return null;
+  }
+}

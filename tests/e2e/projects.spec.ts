@@ -1,0 +1,88 @@
+/**
+ * Autosave and the projects dialog, in a real persistent Chromium profile: an edit survives a reload and closing the
+ * browser; the dialog lists the project and renames, duplicates and deletes (with undo) it; a browser that refuses
+ * IndexedDB shows a warning and the work goes on in memory.
+ */
+import { test, expect } from '@playwright/test';
+import { centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
+
+test('an edit survives a reload and a browser restart; the projects dialog manages it', async () => {
+  const dir = newProfileDir();
+  let ctx = await launchProfile(dir);
+  let page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  await page.evaluate(async (hs) => {
+    window.berann.store.dispatch({ type: 'setParams', params: { exponent: 2.5 } });
+    window.berann.store.dispatch({ type: 'setExaggeration', value: 2 });
+    await window.berann.setHandles(hs);
+  }, await centreHandles(page, 800));
+  await moveCamera(page);
+  const before = await shown(page);
+  // Autosave writes within a second without being asked.
+  await page.waitForTimeout(1500);
+
+  await page.reload();
+  await openProjectsApp(page);
+  expectSameState(await shown(page), before);
+
+  await ctx.close();
+  ctx = await launchProfile(dir);
+  page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  expectSameState(await shown(page), before);
+
+  // The dialog: one project with a thumbnail, its DEM and the storage used.
+  await page.getByRole('button', { name: 'Projects' }).click();
+  const dialog = page.getByRole('dialog', { name: 'Projects' });
+  await expect(dialog.getByRole('listitem')).toHaveCount(1);
+  await expect(dialog.getByRole('img')).toHaveAttribute('src', /^data:image\/jpeg/);
+  await expect(dialog.getByRole('listitem')).toContainText('fuji.tif');
+  await expect(dialog).toContainText(/Storage used: [\d.]+ (B|kB|MB)/);
+
+  await dialog.getByRole('button', { name: 'Rename' }).click();
+  await dialog.getByRole('textbox', { name: 'Project name' }).fill('Fuji lifted');
+  await dialog.getByRole('button', { name: 'Save name' }).click();
+  await expect(dialog.getByRole('listitem', { name: 'Fuji lifted' })).toHaveCount(1);
+  await dialog.getByRole('button', { name: 'Duplicate' }).click();
+  await expect(dialog.getByRole('listitem')).toHaveCount(2);
+  await expect(dialog.getByRole('listitem', { name: 'Fuji lifted (copy)' })).toHaveCount(1);
+
+  const copy = dialog.getByRole('listitem', { name: 'Fuji lifted (copy)' });
+  await copy.getByRole('button', { name: 'Delete' }).click();
+  // Asks first, inside the page.
+  await expect(dialog.getByRole('listitem')).toHaveCount(2);
+  await copy.getByRole('button', { name: 'Delete project' }).click();
+  await expect(dialog.getByRole('listitem')).toHaveCount(1);
+  await page.getByRole('button', { name: 'Undo delete' }).click();
+  await expect(dialog.getByRole('listitem')).toHaveCount(2);
+
+  // Opening the copy after changing the open project shows the copy's state again.
+  await dialog.getByRole('button', { name: 'Close' }).click();
+  await page.evaluate(() => window.berann.setHandles([]));
+  await flush(page);
+  await page.getByRole('button', { name: 'Projects' }).click();
+  await dialog.getByRole('listitem', { name: 'Fuji lifted (copy)' }).getByRole('button', { name: 'Open' }).click();
+  await expect(dialog).toBeHidden();
+  await expect.poll(() => page.evaluate(() => window.berann.getHandles().length)).toBe(2);
+  await page.evaluate(() => window.berann.whenReady());
+  expect((await shown(page)).handles).toEqual(before.handles);
+  await ctx.close();
+});
+
+test('a browser that refuses storage shows a warning and keeps the work in memory', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  await ctx.addInitScript(() => {
+    IDBFactory.prototype.open = function () { throw new DOMException('refused for the test', 'SecurityError'); };
+  });
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  await expect(page.getByRole('alert').filter({ hasText: 'Your browser refused storage' })).toBeVisible();
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 500));
+  await flush(page);
+  expect((await shown(page)).handles).toHaveLength(2);
+  await page.getByRole('button', { name: 'Projects' }).click();
+  const dialog = page.getByRole('dialog', { name: 'Projects' });
+  await expect(dialog.getByRole('listitem')).toHaveCount(1);
+  await expect(dialog).toContainText('in memory only');
+  await ctx.close();
+});
