@@ -2,6 +2,12 @@
  * From a DEM and a project to export bytes. The CLI and the browser's export worker both call these functions, so the
  * same project gives byte-identical output in both; only the deformation routine (parallel in Node) is injected.
  * Pure core: no Node APIs, no DOM.
+ *
+ * Order (docs/bending.md): the local deformation first, on the flat model; then the project's bending (progressive
+ * bending, fg/bg exaggeration, horizon curvature) on the deformed points. The GLB and the deformed DEM show the bent
+ * model; the displacement GeoTIFF stays the LOCAL deformation only, because it is defined as the handles'
+ * displacement of the flat model in model space (docs/geotiff-exports.md) and bending is a separate, global map
+ * that the project's `bending` section reproduces exactly.
  */
 import type { Dem } from './dem';
 import { DemError } from './dem';
@@ -11,7 +17,8 @@ import { gridPointsFor } from './deformation/grid';
 import type { Displacement, GridPoints } from './deformation/reference';
 import { deformGrid, preloadKernel } from './deformation';
 import type { DeformationParams } from './deformation/params';
-import { handlesOf, paramsOf, type Project } from './project';
+import { bendingOf, handlesOf, orderedBending, paramsOf, type Project } from './project';
+import { applyBendingRowsInto, bendingFrame, compileBending, isFlatBending, type Bending, type BendingTable } from './bending';
 import { fillVoids } from './voids';
 import { levelCount, pyramidLevel } from './pyramid';
 import { exportGlb, type GlbInput } from './export/glb';
@@ -27,6 +34,8 @@ export interface PrepareOptions {
   level?: number;
   /** Fill nodata cells (on a copy) before deforming. */
   fillVoids?: boolean;
+  /** Apply the project's bending section (default true); false exports the unbent model (`--no-bending`). */
+  bending?: boolean;
 }
 
 export interface PreparedDeformation {
@@ -40,9 +49,13 @@ export interface PreparedDeformation {
   filledVoids: number;
   /** Things the user should know (handles outside the DEM, …); one sentence each. */
   warnings: string[];
+  /** The bending the GLB and deformed-DEM exports apply, compiled from the finest level's frame; null when the
+   *  project has no bending section, its bending is flat, or `bending: false` was asked for. */
+  bending: BendingTable | null;
 }
 
 export interface DeformedProject extends PreparedDeformation {
+  /** The local deformation alone (what the displacement GeoTIFF writes); see displacementFor for the bent one. */
   displacement: Displacement;
 }
 
@@ -63,7 +76,46 @@ export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOpti
   const handles = handlesOf(project);
   const controlPoints = toControlPoints(handles, modelSpace);
   const warnings = handlesOutside(d, handles.map((h) => [h.id, h.from[0], h.from[1]] as const));
-  return { dem: d, modelSpace, controlPoints, params: paramsOf(project), grid: gridPointsFor(d, modelSpace), filledVoids, warnings };
+  const bending = opts.bending === false ? null : exportBending(dem, bendingOf(project), modelSpace);
+  return { dem: d, modelSpace, controlPoints, params: paramsOf(project), grid: gridPointsFor(d, modelSpace), filledVoids, warnings, bending };
+}
+
+/**
+ * The compiled bending for exports of `finest` (the full-resolution DEM, level 0, as read: voids not filled) and
+ * any of its pyramid levels, or null when `b` is flat. The frame (extent along the axis, base elevation) comes from
+ * the finest level so that every level and tile bends alike; the app's export must call this with the same DEM.
+ */
+export function exportBending(finest: Dem, b: Bending, modelSpace: ModelSpace = modelSpaceFor(finest)): BendingTable | null {
+  if (isFlatBending(b)) return null;
+  return compileBending(bendingFrame(gridPointsFor(finest, modelSpace), b), b);
+}
+
+/** Rows bent per progress report: a few per cent of a large grid, a few milliseconds each. */
+const BEND_ROWS_PER_STEP = 64;
+
+/**
+ * The TOTAL displacement bend(v + d) − v of every grid point (NaN stays NaN), a new Displacement; `local` itself
+ * when `table` is null, so an unbent export is exactly the local one.
+ */
+export function bendDisplacement(grid: GridPoints, local: Displacement, table: BendingTable | null, onProgress?: (fraction: number) => void): Displacement {
+  if (table === null) return local;
+  const n = grid.width * grid.height;
+  const out: Displacement = { width: grid.width, height: grid.height, dx: new Float32Array(n), dy: new Float32Array(n), dz: new Float32Array(n) };
+  for (let row = 0; row < grid.height; row += BEND_ROWS_PER_STEP) {
+    const end = Math.min(row + BEND_ROWS_PER_STEP, grid.height);
+    applyBendingRowsInto(grid, local, table, out, row, end);
+    onProgress?.(end / grid.height);
+  }
+  return out;
+}
+
+/**
+ * The displacement a format writes: for `glb` and `dem` the bent total (bendDisplacement), for `displacement` the
+ * local deformation alone (see the module comment). Both the CLI and the app's export call this before exportBytes.
+ */
+export function displacementFor(format: ExportFormat, deformed: DeformedProject, onProgress?: (fraction: number) => void): Displacement {
+  if (format === 'displacement') return deformed.displacement;
+  return bendDisplacement(deformed.grid, deformed.displacement, deformed.bending, onProgress);
 }
 
 /** The DEM at the project's level with the project's deformation applied. */
@@ -103,9 +155,11 @@ export function demHashWarning(project: Project, actualSha256: string, fileName:
   return `${fileName} does not match the project's DEM (${project.dem.name}, sha256 ${project.dem.sha256.slice(0, 12)}…, this file ${actualSha256.slice(0, 12)}…); handles may be misplaced.`;
 }
 
-/** What a GLB records about where it came from (asset.extras), the same from the app and the CLI. */
-export function projectExtras(project: Project, opts: { level: number; generator: string }): Record<string, unknown> {
-  return {
+/** What a GLB records about where it came from (asset.extras), the same from the app and the CLI. `bending` is the
+ *  project's bending section, present only when the model is bent (not flat, not switched off with
+ *  `bending: false`), so an unbent export's bytes do not depend on whether the project has a flat section. */
+export function projectExtras(project: Project, opts: { level: number; generator: string; bending?: boolean }): Record<string, unknown> {
+  const extras: Record<string, unknown> = {
     generator: opts.generator,
     project: project.name ?? null,
     dem: project.dem.name,
@@ -113,6 +167,9 @@ export function projectExtras(project: Project, opts: { level: number; generator
     level: opts.level,
     handles: project.handles.length,
   };
+  const b = bendingOf(project);
+  if (opts.bending !== false && !isFlatBending(b)) extras.bending = orderedBending(b);
+  return extras;
 }
 
 export type ExportFormat = 'glb' | 'displacement' | 'dem';
