@@ -3,6 +3,16 @@
 import { ensureNodeModules, ensureChromium, ensureAppBuilt, ensureCliBuilt, run, root } from './ensure.mjs';
 import { join } from 'node:path';
 import { readFileSync, existsSync, mkdirSync } from 'node:fs';
+import { createServer } from 'node:net';
+
+/** A free loopback port for the app server of the browser tests, so a running `npm start` doesn't collide. */
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const srv = createServer();
+    srv.once('error', reject);
+    srv.listen(0, '127.0.0.1', () => { const { port } = srv.address(); srv.close(() => resolve(port)); });
+  });
+}
 
 ensureNodeModules();
 ensureChromium();
@@ -16,7 +26,7 @@ const e2eJson = join(root, 'test-results', 'playwright.json');
 
 const unit = run(process.execPath, [join(root, 'node_modules/vitest/vitest.mjs'), 'run', '--reporter=default', '--reporter=json', `--outputFile.json=${unitJson}`, ...extra]);
 const e2e = run(process.execPath, [join(root, 'node_modules/@playwright/test/cli.js'), 'test', ...extra], {
-  env: { ...process.env, PLAYWRIGHT_JSON_OUTPUT_NAME: e2eJson },
+  env: { ...process.env, PLAYWRIGHT_JSON_OUTPUT_NAME: e2eJson, BERANN_TEST_PORT: process.env.BERANN_TEST_PORT || String(await freePort()) },
 });
 
 let passed = 0, failed = 0, skipped = 0;
