@@ -42,6 +42,8 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   const fill = progressBar.firstElementChild as HTMLElement;
   const statusEl = $('status'), errorEl = $('error');
   const ready = (s: AppState) => s.dem !== null && s.pending === 0;
+  errorEl.title = 'Click to dismiss';
+  errorEl.addEventListener('click', () => store.dispatch({ type: 'error', message: null }));
   store.subscribe((s, prev) => {
     document.body.dataset.state = ready(s) ? 'ready' : 'busy';
     if (s.status !== prev.status) statusEl.textContent = s.status;

@@ -42,7 +42,7 @@ test('a draped PNG colours the terrain; "Remove image" restores it', async () =>
   const chooser = page.waitForEvent('filechooser');
   await page.getByRole('button', { name: 'Drape image' }).click();
   await (await chooser).setFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: png });
-  await expect(page.getByRole('status')).toContainText('Draped magenta.png');
+  await expect(page.locator('#status[role=status]')).toContainText('Draped magenta.png');
   await waitReady(page);
   const draped = await shot(viewport(page));
   expect(magenta(draped)).toBeGreaterThan(0.15);
@@ -82,11 +82,11 @@ test('an RGB GeoTIFF with the DEM\'s extent drapes; one elsewhere is refused', a
   const before = await shot(viewport(page));
   expect(green(before)).toBeLessThan(0.02);
   await page.locator('#drape-input').setInputFiles({ name: 'elsewhere.tif', mimeType: 'image/tiff', buffer: await greenGeoTiff(1) });
-  await expect(page.locator('[role=alert]')).toContainText('elsewhere.tif covers a different extent');
+  await expect(page.locator('#error[role=alert]')).toContainText('elsewhere.tif covers a different extent');
   await page.locator('#drape-input').setInputFiles({ name: 'landcover.tif', mimeType: 'image/tiff', buffer: await greenGeoTiff(0) });
-  await expect(page.getByRole('status')).toContainText('Draped landcover.tif (32 × 32 pixels)');
+  await expect(page.locator('#status[role=status]')).toContainText('Draped landcover.tif (32 × 32 pixels)');
   await waitReady(page);
-  await expect(page.locator('[role=alert]')).toBeEmpty();
+  await expect(page.locator('#error[role=alert]')).toBeEmpty();
   expect(green(await shot(viewport(page)))).toBeGreaterThan(0.15);
   await page.getByRole('button', { name: 'Remove image' }).click();
   await waitReady(page);
@@ -101,14 +101,14 @@ test('"Download glTF" exports the deformed terrain as a valid GLB', async () => 
   });
   // With a draped image, which the GLB embeds.
   await page.locator('#drape-input').setInputFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: magentaPng() });
-  await expect(page.getByRole('status')).toContainText('Draped magenta.png');
+  await expect(page.locator('#status[role=status]')).toContainText('Draped magenta.png');
   const download = page.waitForEvent('download');
   await page.getByRole('button', { name: 'Download glTF' }).click();
   const d = await download;
   expect(d.suggestedFilename()).toBe('fuji.glb');
   const file = await d.path();
   await waitReady(page);
-  await expect(page.getByRole('status')).toContainText('Exported fuji.glb');
+  await expect(page.locator('#status[role=status]')).toContainText('Exported fuji.glb');
   const bytes = new Uint8Array(readFileSync(file));
   expect(new TextDecoder().decode(bytes.subarray(0, 4))).toBe('glTF');
   const validator = createRequire(import.meta.url)('gltf-validator') as { validateBytes(b: Uint8Array, o?: object): Promise<{ issues: { numErrors: number; messages: unknown[] } }> };

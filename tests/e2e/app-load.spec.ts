@@ -17,7 +17,7 @@ test.afterAll(async () => { await page.close(); });
 test('the page opens on the Fuji sample at an interactive pyramid level', async () => {
   await openApp(page);
   await expect(page).toHaveTitle(/Berann/);
-  await expect(page.getByRole('status')).toContainText('fuji.tif: 1712 × 1425 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('fuji.tif: 1712 × 1425 cells');
   const s = await page.evaluate(() => {
     const st = window.berann.store.getState();
     return { w: st.dem!.width, h: st.dem!.height, level: st.level };
@@ -44,9 +44,9 @@ for (const f of FORMATS) {
     const chooser = page.waitForEvent('filechooser');
     await page.getByRole('button', { name: 'Open DEM' }).click();
     await (await chooser).setFiles(f.files.map(testData));
-    await expect(page.getByRole('status')).toContainText(`${f.files[0]}: ${f.size}`, { timeout: 120_000 });
+    await expect(page.locator('#status[role=status]')).toContainText(`${f.files[0]}: ${f.size}`, { timeout: 120_000 });
     await waitReady(page);
-    await expect(page.locator('[role=alert]')).toBeEmpty();
+    await expect(page.locator('#error[role=alert]')).toBeEmpty();
     const after = await shot(viewport(page));
     expect(lumaVariance(after)).toBeGreaterThan(20);
     expect(diffFraction(before, after)).toBeGreaterThan(0.05);
@@ -62,22 +62,26 @@ test('a file that is no DEM shows a plain error and keeps the terrain', async ()
   const name = await page.evaluate(() => window.berann.store.getState().fullDem!.name);
   const before = await shot(viewport(page));
   await page.locator('#open-dem-input').setInputFiles({ name: 'holiday.tif', mimeType: 'image/tiff', buffer: Buffer.from('this is not a GeoTIFF at all') });
-  const alert = page.locator('[role=alert]');
+  const alert = page.locator('#error[role=alert]');
   await expect(alert).toContainText('holiday.tif');
   await expect(alert).not.toContainText(/at .*\.ts:\d+|Error:/);
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.store.getState().fullDem!.name)).toBe(name);
-  await expect(page.getByRole('status')).toContainText(name);
+  await expect(page.locator('#status[role=status]')).toContainText(name);
   expect(diffFraction(before, await shot(viewport(page)))).toBeLessThan(0.01);
-  // The next good file clears the error.
+  // A click dismisses the error; so does the next good file.
+  await alert.click();
+  await expect(alert).toBeEmpty();
+  await page.locator('#open-dem-input').setInputFiles({ name: 'empty.hgt', mimeType: 'application/octet-stream', buffer: Buffer.alloc(0) });
+  await expect(alert).toContainText('empty.hgt is empty');
   await page.locator('#open-dem-input').setInputFiles(testData('landlab_pre_runout_DEM.asc'));
-  await expect(page.getByRole('status')).toContainText('landlab_pre_runout_DEM.asc: 80 × 122 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('landlab_pre_runout_DEM.asc: 80 × 122 cells');
   await expect(alert).toBeEmpty();
 });
 
 test('a big DEM gets the "Pyramid level" control; changing the level changes the mesh', async () => {
   await page.locator('#open-dem-input').setInputFiles(testData('srtm3_N00E010_utm32n.tif'));
-  await expect(page.getByRole('status')).toContainText('srtm3_N00E010_utm32n.tif: 1205 × 1197 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('srtm3_N00E010_utm32n.tif: 1205 × 1197 cells');
   await waitReady(page);
   const level = page.getByLabel('Pyramid level');
   await expect(level).toHaveValue('1');
@@ -89,14 +93,14 @@ test('a big DEM gets the "Pyramid level" control; changing the level changes the
   for (let k = 0; k < 3; k++) expect(after.position[k]).toBeCloseTo(camera.position[k], 0);
   const dims = await page.evaluate(() => { const d = window.berann.store.getState().dem!; return [d.width, d.height]; });
   expect(dims[0]).toBeLessThan(400);
-  await expect(page.getByRole('status')).toContainText('pyramid level 2');
+  await expect(page.locator('#status[role=status]')).toContainText('pyramid level 2');
 });
 
 test('window.berann.loadDemBytes opens a DEM from bytes', async () => {
   const bytes = Array.from(readFileSync(testData('eudem_subset_N2000000E4000000_epsg3035.tif')));
   await page.evaluate((b) => window.berann.loadDemBytes(new Uint8Array(b), 'eudem.tif'), bytes);
   await waitReady(page);
-  await expect(page.getByRole('status')).toContainText('eudem.tif: 42 × 42 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('eudem.tif: 42 × 42 cells');
 });
 
 test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progress bar meanwhile', async () => {
@@ -115,7 +119,7 @@ test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progr
   await page.getByRole('button', { name: 'Open URL' }).click();
   await page.getByLabel('DEM URL').fill(url);
   await page.getByRole('button', { name: 'Load URL' }).click();
-  await expect(page.getByRole('status')).toContainText('fuji.tif: 1712 × 1425 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('fuji.tif: 1712 × 1425 cells');
   await waitReady(page);
   expect(ranges.length).toBeGreaterThan(0);
   expect(await page.evaluate(() => (window as unknown as { sawProgress: string | null }).sawProgress)).toContain('Reading fuji.tif');
@@ -123,7 +127,7 @@ test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progr
   await page.getByRole('button', { name: 'Open URL' }).click();
   await page.getByLabel('DEM URL').fill('ftp://example.org/dem.tif');
   await page.getByRole('button', { name: 'Load URL' }).click();
-  await expect(page.locator('[role=alert]')).toContainText('not an http(s) address');
+  await expect(page.locator('#error[role=alert]')).toContainText('not an http(s) address');
 });
 
 test('a DEM dropped onto the page opens', async () => {
@@ -136,7 +140,7 @@ test('a DEM dropped onto the page opens', async () => {
     target.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
     target.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
   }, bytes);
-  await expect(page.getByRole('status')).toContainText('dropped.asc: 80 × 122 cells');
+  await expect(page.locator('#status[role=status]')).toContainText('dropped.asc: 80 × 122 cells');
   await waitReady(page);
   await expect(page.locator('#drop-hint')).toBeHidden();
 });
