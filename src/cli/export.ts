@@ -2,7 +2,7 @@
 import { basename, extname } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { parseProject } from '../core/project';
-import { demHashWarning, deformForProject, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
+import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
 import { AtomicOutput, CliError, readInput, readText, sha256Hex } from './files';
 import { EXPORT_HELP } from './help';
@@ -15,7 +15,7 @@ import { MAX_TILE_VERTICES } from '../core/export/glb';
 const SPEC = {
   project: { value: true }, out: { value: true }, format: { value: true }, level: { value: true },
   texture: { value: true }, 'fill-voids': { value: false }, 'tile-vertices': { value: true },
-  threads: { value: true }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
+  threads: { value: true }, 'no-bending': { value: false }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
 } as const;
 
 /** The format an output name implies when --format is not given. */
@@ -77,7 +77,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const mismatch = demHashWarning(project, sha256Hex(bytes), basename(demPath));
     if (mismatch) { progress.done(); warn(mismatch); }
 
-    const opts = { level, fillVoids: a.flags.has('fill-voids') };
+    const bending = !a.flags.has('no-bending');
+    const opts = { level, fillVoids: a.flags.has('fill-voids'), bending };
     const prepared = prepareDeformation(dem, project, opts);
     progress.done();
     for (const w of prepared.warnings) warn(w);
@@ -89,14 +90,18 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
 
     await checkpoint();
+    // The displacement GeoTIFF is the local deformation alone (docs/cli.md), so only the other formats bend.
+    if (deformed.bending !== null && format !== 'displacement') progress.stage(`bending ${count(points)} points…`);
+    const displacement = displacementFor(format, deformed, (x) => progress.fraction(x));
+    await checkpoint();
     progress.stage(`writing ${basename(out)} (${format})…`);
     const result = exportBytes(format, {
       dem: deformed.dem,
-      displacement: deformed.displacement,
+      displacement,
       modelSpace: deformed.modelSpace,
       ...(texture ? { texture } : {}),
       ...(tileVertices !== undefined ? { tileVertices } : {}),
-      extras: projectExtras(project, { level, generator: `berann ${version}` }),
+      extras: projectExtras(project, { level, generator: `berann ${version}`, bending }),
       onProgress: (x) => progress.fraction(x),
     });
     await checkpoint();

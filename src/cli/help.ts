@@ -30,7 +30,9 @@ options:
 
 export const EXPORT_HELP = `usage: berann export <dem> --project <file.json> --out <file> [options]
 
-Deforms the DEM with the project's handles (docs/project-format.md) and writes the result.
+Deforms the DEM with the project's handles (docs/project-format.md), bends it as the project's bending section
+says (docs/bending.md; glb and dem only, the displacement GeoTIFF is the local deformation alone) and writes the
+result.
 
 options:
   --project <file>     the project file (required)
@@ -44,6 +46,7 @@ options:
   --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
   --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
   --threads <n>        deform on n threads (default: all cores); the result does not depend on it
+  --no-bending         ignore the project's bending section: export the unbent model
   --quiet              no progress on stderr
   -h, --help           this help
 `;

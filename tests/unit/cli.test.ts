@@ -175,7 +175,7 @@ describe('berann --help, --version, usage', () => {
     expect(ih.code).toBe(0);
     expect(ih.stdout).toMatch(/--json/);
     expect(eh.code).toBe(0);
-    for (const opt of ['--project', '--out', '--format', '--level', '--texture', '--fill-voids', '--tile-vertices', '--threads', '--quiet']) expect(eh.stdout).toContain(opt);
+    for (const opt of ['--project', '--out', '--format', '--level', '--texture', '--fill-voids', '--tile-vertices', '--threads', '--no-bending', '--quiet']) expect(eh.stdout).toContain(opt);
   });
 
   it('usage errors exit 2 with one line', async () => {
@@ -190,6 +190,7 @@ describe('berann --help, --version, usage', () => {
       [['export', FRONTRANGE, '--project', 'x.json', '--out', out, '--level', '-1'], /--level must be a whole number/],
       [['export', FRONTRANGE, '--project', 'x.json', '--out', out, '--tile-vertices', '70000'], /--tile-vertices must be a whole number from 4 to 65535/],
       [['export', FRONTRANGE, '--project', 'x.json', '--out', out, '--wat'], /export: unknown option --wat/],
+      [['export', FRONTRANGE, '--project', 'x.json', '--out', out, '--no-bending=yes'], /export: --no-bending takes no value/],
       [['export', FRONTRANGE, '--project', 'x.json', '--out', join(dir, 'u.tif'), '--texture', 'a.png'], /--texture and --tile-vertices apply to --format glb only/],
     ];
     const results = await inPairs(cases, ([args]) => berann(args));
@@ -351,6 +352,49 @@ describe('berann export', () => {
       expect(readFileSync(out).equals(Buffer.from(exportBytes(format, { ...input, ...extras })))).toBe(true);
     }
   });
+
+  it('honours the project\'s bending: byte for byte the in-process pipeline, "bending …" on stderr; --no-bending unbends', async () => {
+    const { readDem } = await import('../../src/core/readers');
+    const { deformForProject, displacementFor, exportBytes, projectExtras } = await import('../../src/core/pipeline');
+    const { parseProject } = await import('../../src/core/project');
+    const { BENDING_PRESETS, bendingFrame } = await import('../../src/core/bending');
+    const { gridPointsFor } = await import('../../src/core/deformation/grid');
+    const version = JSON.parse(readFileSync(join(repo, 'package.json'), 'utf8')).version;
+    const dem = await readDem(new Uint8Array(readFileSync(FRONTRANGE)), { name: basename(FRONTRANGE) });
+    const bending = BENDING_PRESETS.berann(bendingFrame(gridPointsFor(dem), { axis: { direction: 30 } }));
+    const plainPath = await projectFile(FRONTRANGE);
+    const bentPath = writeProject('fr-bent.json', { ...projectFor(FRONTRANGE, await info(FRONTRANGE)), bending });
+    const project = parseProject(readFileSync(bentPath, 'utf8'));
+    const r = await deformForProject(dem, project, { level: 1 });
+    expect(r.bending).not.toBeNull();
+    for (const format of ['glb', 'dem', 'displacement'] as const) {
+      const out = join(dir, `bent.${format}`);
+      const cli = await berann(['export', FRONTRANGE, '--project', bentPath, '--out', out, '--format', format, '--level', '1']);
+      expect(cli.code, cli.stderr).toBe(0);
+      // The displacement GeoTIFF is the local deformation alone, so nothing is bent for it.
+      if (format === 'displacement') expect(cli.stderr).not.toMatch(/bending/);
+      else expect(cli.stderr).toMatch(/\nbending 143,641 points…/);
+      const extras = format === 'glb' ? { extras: projectExtras(project, { level: 1, generator: `berann ${version}` }) } : {};
+      const expected = exportBytes(format, { dem: r.dem, displacement: displacementFor(format, r), modelSpace: r.modelSpace, ...extras });
+      expect(readFileSync(out).equals(Buffer.from(expected)), format).toBe(true);
+    }
+    const gltf = await validGlb(join(dir, 'bent.glb'));
+    expect(gltf.asset.extras.bending).toEqual(bending);
+    // --no-bending: the bytes of the same project without its bending section.
+    const off = join(dir, 'bent-off.glb'), plain = join(dir, 'plain.glb');
+    const [a, b] = await Promise.all([
+      berann(['export', FRONTRANGE, '--project', bentPath, '--out', off, '--level', '1', '--no-bending']),
+      berann(['export', FRONTRANGE, '--project', plainPath, '--out', plain, '--level', '1', '--quiet']),
+    ]);
+    expect([a.code, b.code], a.stderr + b.stderr).toEqual([0, 0]);
+    expect(a.stderr).not.toMatch(/bending/);
+    expect(readFileSync(off).equals(readFileSync(plain))).toBe(true);
+    expect(readFileSync(off).equals(readFileSync(join(dir, 'bent.glb')))).toBe(false);
+    // A bad bending section fails with one line naming the field, before the DEM is read.
+    const bad = writeProject('fr-bad-bend.json', { ...projectFor(FRONTRANGE, await info(FRONTRANGE)), bending: { ...bending, curve: [{ distance: 0, angle: 0 }, { distance: 10, angle: 120 }] } });
+    expectOneLineFailure(await berann(['export', FRONTRANGE, '--project', bad, '--out', join(dir, 'bad-bend.glb')]), 1, /fr-bad-bend\.json: bending\.curve\[1\]\.angle: must be an angle from −89° to 89°/);
+    expectNoOutput(join(dir, 'bad-bend.glb'));
+  }, 120_000);
 
   it('--threads does not change a byte of the output', async () => {
     const project = await projectFile(FRONTRANGE);
