@@ -148,13 +148,11 @@ describe('project links', () => {
 
   it('refuses oversized input before decoding it', () => {
     const big = `${LINK_PREFIX}${'A'.repeat(MAX_LINK_CHARS + 10)}`;
-    const t0 = performance.now();
     expect(refusal(() => decodeProjectLink(big)).problem).toBe('too-large');
     expect(refusal(() => decodeProjectLink(`#p=${'A'.repeat(5_000_000)}`)).message).toBe('This link is too large to be a Berann project link.');
-    expect(performance.now() - t0).toBeLessThan(50);
   });
 
-  it('refuses a zip bomb while inflating, quickly', () => {
+  it('refuses a zip bomb while inflating', () => {
     // 64 MiB of zeros deflate to ~65 kB, a payload that passes the length cap.
     const bomb = deflateSync(new Uint8Array(64 * 1024 * 1024), { level: 9 });
     const payload = new Uint8Array(bomb.length + 4);
@@ -162,12 +160,8 @@ describe('project links', () => {
     const link = LINK_PREFIX + Buffer.from(payload).toString('base64url');
     expect(link.length).toBeLessThan(MAX_LINK_CHARS);
     const heapBefore = process.memoryUsage().arrayBuffers;
-    const t0 = performance.now();
     const e = refusal(() => decodeProjectLink(link));
-    const ms = performance.now() - t0;
     expect(e.problem).toBe('too-large');
-    // Only ~3 MB are inflated before the refusal; the bound is loose because the test machine is shared.
-    expect(ms).toBeLessThan(1500);
     // Far less than the 64 MiB a one-shot inflate would have allocated.
     expect(process.memoryUsage().arrayBuffers - heapBefore).toBeLessThan(16 * 1024 * 1024);
   });

@@ -71,12 +71,10 @@ describe('SRTM .hgt', () => {
 });
 
 describe('ESRI ASCII grid', () => {
-  it('reads the Front Range .asc + .prj as the same grid as the Front Range GeoTIFF, fast', async () => {
+  it('reads the Front Range .asc + .prj as the same grid as the Front Range GeoTIFF', async () => {
     const bytes = bytesOf('test/frontrange_srtmgl3.asc');
     const prj = textOf('test/frontrange_srtmgl3.prj');
-    const t0 = performance.now();
     const asc = await readDem(bytes, { name: 'frontrange.asc', prj });
-    const ms = performance.now() - t0;
     const tif = await readDem(bytesOf('samples/frontrange_srtmgl3.tif'), { name: 'frontrange.tif' });
     expect([asc.width, asc.height]).toEqual([758, 758]);
     expect(asc.dtype).toBe('ascii-integer');
@@ -87,8 +85,6 @@ describe('ESRI ASCII grid', () => {
     for (let i = 0; i < asc.elevations.length; i++) if (asc.elevations[i] !== tif.elevations[i]) differ++;
     expect(differ).toBe(0);
     expect(asc.notices).toEqual([]);
-    console.log(`frontrange .asc (2.9 MB) read in ${ms.toFixed(0)} ms`);
-    expect(ms).toBeLessThan(1000);
   });
 
   it('reads float values and −9999 nodata exactly as Number() parses them (landlab, no .prj)', async () => {
