@@ -113,9 +113,11 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
     history.commit();
     changed();
   };
-  // Bubble phase on window: runs after the interaction module's own pointerup (which may dispatch the last move).
-  window.addEventListener('pointerup', endGesture);
-  window.addEventListener('pointercancel', endGesture);
+  // The interaction module stops pointerup at the viewport after dispatching the drag's last move, so listen in the
+  // capture phase on window (before it) and commit once the event's dispatch is over.
+  const endSoon = () => { setTimeout(endGesture, 0); };
+  window.addEventListener('pointerup', endSoon, { capture: true });
+  window.addEventListener('pointercancel', endSoon, { capture: true });
 
   return {
     get history() { return history; },
