@@ -89,7 +89,7 @@ async function measure(page, method) {
     }
     const params = { ...b.store.getState().params, method };
     const now = () => performance.now();
-    const times = { undeformed: [], deformed: [], update: [], updatePick: [], updateFolds: [] };
+    const times = { undeformed: [], deformed: [], update: [], updatePick: [], updateFolds: [], fullUpdate: [] };
     const rect = document.getElementById('viewport').getBoundingClientRect();
     const cx = rect.left + rect.width / 2, cy = rect.top + rect.height / 2;
     // Warm up both shader variants.
@@ -100,13 +100,15 @@ async function measure(page, method) {
       let t0 = now(); await view.renderNow(); times.undeformed.push(now() - t0);
       await view.setDeformation(cps, params);
       t0 = now(); await view.renderNow(); times.deformed.push(now() - t0);
-      // A handle moved (as in a drag step) → displacement texture ready.
+      // A handle moved (as in a drag step) → displacement texture ready; each timed step moves it once more.
       const h = cps[run % HANDLES];
-      h.q = [h.q[0] + cell, h.q[1], h.q[2]];
-      t0 = now(); await view.setDeformation(cps, params); times.update.push(now() - t0);
-      h.q = [h.q[0] - cell, h.q[1], h.q[2]];
-      t0 = now(); await view.setDeformation(cps, params); view.pick(cx, cy); times.updatePick.push(now() - t0);
-      t0 = now(); await view.setDeformation(cps, params); view.foldOver(); times.updateFolds.push(now() - t0);
+      const step = () => { h.q = [h.q[0] + cell, h.q[1] - cell, h.q[2]]; };
+      step(); t0 = now(); await view.setDeformation(cps, params); times.update.push(now() - t0);
+      step(); t0 = now(); await view.setDeformation(cps, params); view.pick(cx, cy); times.updatePick.push(now() - t0);
+      step(); t0 = now(); await view.setDeformation(cps, params); view.foldOver(); times.updateFolds.push(now() - t0);
+      // A handle added (not a drag): the deformation evaluated afresh.
+      const extra = { ...cps[0], p: [cps[0].p[0] + cell / 3, cps[0].p[1], cps[0].p[2]], q: [...cps[0].q] };
+      t0 = now(); await view.setDeformation([...cps, extra], params); times.fullUpdate.push(now() - t0);
     }
     await view.setDeformation([], params);
     return { times, kinds: cps.reduce((m, c) => ({ ...m, [c.kind]: (m[c.kind] || 0) + 1 }), {}) };
@@ -147,6 +149,7 @@ async function main() {
         frameRatio: round(m.deformed / m.undeformed, 3),
         updateToFrame: round(m.update / m.undeformed, 3),
         updatePickToFrame: round(m.updatePick / m.undeformed, 3),
+        fullUpdateToFrame: round(m.fullUpdate / m.undeformed, 3),
         pass: { frameRatio: m.deformed / m.undeformed <= BARS.frameRatio, updateToFrame: m.update / m.undeformed <= BARS.updateToFrame },
       };
     }
@@ -170,7 +173,8 @@ function markdown(r) {
   const ok = (b) => (b ? 'pass' : 'FAIL');
   const rows = Object.entries(r.results).map(([method, x]) =>
     `| ${method.toUpperCase()} | ${x.medianMs.undeformed} | ${x.medianMs.deformed} | ${x.frameRatio} (${ok(x.pass.frameRatio)}) | ` +
-    `${x.medianMs.update} | ${x.updateToFrame} (${ok(x.pass.updateToFrame)}) | ${x.medianMs.updatePick} | ${x.medianMs.updateFolds} |`);
+    `${x.medianMs.update} | ${x.updateToFrame} (${ok(x.pass.updateToFrame)}) | ${x.medianMs.updatePick} | ${x.medianMs.updateFolds} | ` +
+    `${x.medianMs.fullUpdate} (${x.fullUpdateToFrame}) |`);
   return `# App benchmark (npm run bench:app)
 
 ${r.date} · ${r.browser} · ${r.viewport} · ${r.machine.cpus} CPU cores, load average ${r.machine.loadAverageStart} → ${r.machine.loadAverageEnd}
@@ -182,12 +186,14 @@ Page load to first frame: ${r.loadToFirstFrameMs} ms (navigation start to the fi
 
 Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation update ≤ ${r.bars.updateToFrame} × undeformed frame.
 
-| method | undeformed frame | deformed frame | ratio | update (GPU, texture ready) | update / frame | update + readback for picking | update + fold count |
-|---|---|---|---|---|---|---|---|
+| method | undeformed frame | deformed frame | ratio | update (handle moved, texture ready) | update / frame | update + readback for picking | update + fold count | full evaluation (handle added; / frame) |
+|---|---|---|---|---|---|---|---|---|
 ${rows.join('\n')}
 
-A frame is a render plus a one-pixel readback (renderNow). "Update" is setDeformation after one handle moved: the
-deformation pass, the gather and surface passes, and a one-texel readback that waits for them. "+ readback for
+A frame is a render plus a one-pixel readback (renderNow). "Update" is setDeformation after one handle's target
+moved (a drag step), until a one-texel readback has waited for the GPU: for IDW an increment (only the moved handle
+is evaluated, see docs/rendering.md) and the surface pass; for MLS the whole deformation pass, gather and surface.
+"Full evaluation" is setDeformation after a handle was added: the whole deformation, for either method. "+ readback for
 picking" adds the first pick after it (full RGBA32F readback and the block bounds of the CPU surface); "+ fold count"
 adds foldOver() (GPU block sums, a small readback), which the UI calls after each update.
 `;

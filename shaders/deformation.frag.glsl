@@ -11,7 +11,7 @@
 // Straight code: coincidences and masks are selects, not branches. Constants arrive as #defines from
 // src/core/deformation/constants.ts (see src/render/glsl.ts).
 //
-// Defines: COINCIDENCE_EPS2, KIND_VERTICAL, NODATA_LIMIT, METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
+// Defines: COINCIDENCE_EPS2, KIND_VERTICAL, NODATA_LIMIT, WRITE_STATE (0/1), METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
 //          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1).
 precision highp float;
 precision highp int;
@@ -39,54 +39,16 @@ layout(location = 0) out vec4 out0;
 layout(location = 1) out vec4 out1;
 layout(location = 2) out vec4 out2;
 layout(location = 3) out vec4 out3;
-
-// (R − d)₊ / d: the localised Shepard base (Franke & Nielson) before the exponent, times R. The reference's base is
-// (R − d)₊ / (R·d); scaling every weight and the counterweight by Rᵉ leaves all ratios unchanged and keeps the sums
-// of the MLS pass far from float32's underflow (weights of 1e-30 occur near the radius).
-vec4 reach(vec4 d2) {
-  vec4 d = sqrt(d2);
-  return max(uRadius - d, 0.0) / d;
-}
-
-vec4 powPositive(vec4 s, float e) {
-  return mix(vec4(0.0), pow(max(s, 1e-30), vec4(e)), greaterThan(s, vec4(0.0)));
-}
-
-// reference.ts weight(d2, t, R); infinite at d2 = 0, where the callers select the coincidence instead.
-vec4 weightT(vec4 d2) {
-#if HAS_INFLUENCE_RADIUS
-  vec4 s = reach(d2);
-  #if EXPONENT_IS_TWO
-  return s * s;
-  #else
-  return powPositive(s, uExponent);
-  #endif
-#else
-  #if EXPONENT_IS_TWO
-  return 1.0 / d2;
-  #else
-  return pow(d2, vec4(-0.5 * uExponent));
-  #endif
+#if WRITE_STATE
+// What an increment needs (shaders/increment.frag.glsl), IDW only: the weight sums of dx, dy and of dz (with the
+// counterweight) and the index of the coincident handle for each (−1: none).
+layout(location = 4) out vec4 state0;
+layout(location = 5) out vec4 state1;
+layout(location = 6) out vec4 state2;
+layout(location = 7) out vec4 state3;
 #endif
-}
 
-// reference.ts weight(d2, 2α, R): the MLS weights mᵢ (eq. 3)
-vec4 weightM(vec4 d2) {
-#if HAS_INFLUENCE_RADIUS
-  vec4 s = reach(d2);
-  #if MLS_EXPONENT_IS_TWO
-  return s * s;
-  #else
-  return powPositive(s, uMlsExponent);
-  #endif
-#else
-  #if MLS_EXPONENT_IS_TWO
-  return 1.0 / d2;
-  #else
-  return pow(d2, vec4(-0.5 * uMlsExponent));
-  #endif
-#endif
-}
+#include <berann_weights>
 
 void main() {
   int row = int(gl_FragCoord.y);
@@ -104,9 +66,9 @@ void main() {
 
   // dz: IDW over all handles (3D distances). A coincident handle decides alone: the first one, as in the reference
   // (hit* are 0/1 flags, c* the coincident handle's displacement).
-  vec4 wz = vec4(uCounterweight), sz = vec4(0.0), hitZ = vec4(0.0), cz = vec4(0.0);
+  vec4 wz = vec4(uCounterweight), sz = vec4(0.0), hitZ = vec4(0.0), cz = vec4(0.0), iz = vec4(-1.0);
   // dx, dy: over the non-vertical handles only.
-  vec4 hitH = vec4(0.0), chx = vec4(0.0), chy = vec4(0.0);
+  vec4 hitH = vec4(0.0), chx = vec4(0.0), chy = vec4(0.0), ih = vec4(-1.0);
 #if METHOD_MLS
   // The position of the handle with the largest weight: the MLS sums are taken about it (second loop), which keeps
   // them well conditioned in float32 when one handle dominates.
@@ -126,6 +88,7 @@ void main() {
     vec4 co = mix(vec4(0.0), vec4(1.0), coincident);
     vec4 w = mix(weightT(d2), vec4(0.0), coincident);
     cz = mix(cz, vec4(ur.z), co * (1.0 - hitZ));
+    iz = mix(iz, vec4(float(i)), co * (1.0 - hitZ));
     hitZ = max(hitZ, co);
     wz += w;
     sz += w * ur.z;
@@ -139,6 +102,7 @@ void main() {
 #endif
     chx = mix(chx, vec4(ur.x), take * (1.0 - hitH));
     chy = mix(chy, vec4(ur.y), take * (1.0 - hitH));
+    ih = mix(ih, vec4(float(i)), take * (1.0 - hitH));
     hitH = max(hitH, take);
 #if METHOD_MLS
     bvec4 larger = greaterThan(m, mMax);
@@ -226,4 +190,13 @@ void main() {
   out1 = vec4(dx.y, dy.y, dz.y, 1.0) * ok.y;
   out2 = vec4(dx.z, dy.z, dz.z, 1.0) * ok.z;
   out3 = vec4(dx.w, dy.w, dz.w, 1.0) * ok.w;
+#if WRITE_STATE
+  #if METHOD_MLS
+  vec4 wh = vec4(0.0); // no increments for MLS
+  #endif
+  state0 = vec4(wh.x, wz.x, ih.x, iz.x);
+  state1 = vec4(wh.y, wz.y, ih.y, iz.y);
+  state2 = vec4(wh.z, wz.z, ih.z, iz.z);
+  state3 = vec4(wh.w, wz.w, ih.w, iz.w);
+#endif
 }

@@ -1,6 +1,6 @@
 // Interleaves the four block textures of the deformation pass (vertex 4b + k of a row is texel b of target k) into
 // the displacement texture, and writes the deformed positions that the surface pass and the terrain shader read.
-// Defines: NODATA_LIMIT, DEFORMED (0: no deformation; the block textures are not read).
+// Defines: NODATA_LIMIT, DEFORMED (0: no deformation; the block textures are not read), WITH_STATE (0/1).
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -9,6 +9,10 @@ uniform sampler2D uBlock0;
 uniform sampler2D uBlock1;
 uniform sampler2D uBlock2;
 uniform sampler2D uBlock3;
+uniform sampler2D uState0;
+uniform sampler2D uState1;
+uniform sampler2D uState2;
+uniform sampler2D uState3;
 uniform sampler2D uElevation;
 uniform vec2 uGridOrigin;
 uniform vec2 uGridColAxis;
@@ -19,11 +23,14 @@ layout(location = 0) out vec4 outDisplacement;
 // deformed model position x, y, z, and the original elevation (below NODATA_LIMIT where the DEM has no data;
 // the position is then the undeformed grid point at height 0)
 layout(location = 1) out vec4 outPosition;
+// IDW weight sums and coincident handles (see deformation.frag.glsl), for increments
+layout(location = 2) out vec4 outState;
 
 void main() {
   ivec2 c = ivec2(gl_FragCoord.xy);
   float z = texelFetch(uElevation, c, 0).r;
   vec4 d = vec4(0.0);
+  vec4 st = vec4(0.0, 0.0, -1.0, -1.0);
 #if DEFORMED
   ivec2 b = ivec2(c.x / 4, c.y);
   int k = c.x - b.x * 4;
@@ -31,9 +38,16 @@ void main() {
   else if (k == 1) d = texelFetch(uBlock1, b, 0);
   else if (k == 2) d = texelFetch(uBlock2, b, 0);
   else d = texelFetch(uBlock3, b, 0);
+  #if WITH_STATE
+  if (k == 0) st = texelFetch(uState0, b, 0);
+  else if (k == 1) st = texelFetch(uState1, b, 0);
+  else if (k == 2) st = texelFetch(uState2, b, 0);
+  else st = texelFetch(uState3, b, 0);
+  #endif
 #endif
   bool valid = z >= NODATA_LIMIT;
   outDisplacement = valid ? vec4(d.xyz, 1.0) : vec4(0.0);
   vec2 xy = uGridOrigin + float(c.x) * uGridColAxis + float(c.y) * uGridRowAxis;
   outPosition = valid ? vec4(vec3(xy, z) + d.xyz, z) : vec4(xy, 0.0, z);
+  outState = st;
 }

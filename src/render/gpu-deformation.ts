@@ -9,12 +9,23 @@ import type { DeformationParams } from '../core/deformation/params';
 import { implicitCounterweight } from '../core/deformation/reference';
 import type { GridTransform } from '../core/model-space';
 import { CONTROL_POINT_ROWS, type PackedControlPoints, packControlPoints } from './control-points';
+import { KIND_CODE } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
 import fullscreenVert from '../../shaders/fullscreen.vert.glsl?raw';
 import deformationFrag from '../../shaders/deformation.frag.glsl?raw';
 import surfaceFrag from '../../shaders/surface.frag.glsl?raw';
 import foldCountFrag from '../../shaders/foldcount.frag.glsl?raw';
 import gatherFrag from '../../shaders/gather.frag.glsl?raw';
+import incrementFrag from '../../shaders/increment.frag.glsl?raw';
+import weightsGlsl from '../../shaders/weights.glsl?raw';
+
+// The weight functions shared by the deformation and increment passes (#include <berann_weights>).
+(THREE.ShaderChunk as Record<string, string>).berann_weights = weightsGlsl;
+
+/** Most moved handles one increment takes; more, and the deformation is evaluated afresh. */
+const MAX_MOVED = 16;
+/** Increments in a row before a full evaluation bounds their float32 rounding. */
+const MAX_INCREMENTS = 64;
 
 /** Grid vertices per fragment of the deformation pass (one per render target; WebGL2 guarantees 4). */
 const BLOCK_COLUMNS = 4;
@@ -44,9 +55,18 @@ export interface GridInfo {
 }
 
 export class GpuDeformation {
-  /** Two targets: the displacement texture (dx, dy, dz, valid) and the position texture (deformed x, y, z; original
-   *  elevation), one texel per grid vertex. */
-  private readonly vertices: THREE.WebGLRenderTarget;
+  /** Two alternating sets (increments read one and write the other) of three textures, one texel per grid vertex:
+   *  the displacement (dx, dy, dz, valid), the position (deformed x, y, z; original elevation) and the IDW state
+   *  (weight sums and coincident handles, for increments). */
+  private readonly sets: [THREE.WebGLRenderTarget, THREE.WebGLRenderTarget];
+  private current = 0;
+  private readonly incrementMaterial: THREE.RawShaderMaterial;
+  private deltas: THREE.DataTexture | null = null;
+  /** What the textures show, to recognise an edit that only moved targets q. */
+  private shown: { cps: ControlPoint[]; params: DeformationParams; stateful: boolean } | null = null;
+  private increments = 0;
+  /** Whether the deformation pass can also write the IDW state (it needs 8 render targets). */
+  private readonly withState: boolean;
   /** The deformation pass's output: BLOCK_COLUMNS targets, texel b of target k = grid vertex (BLOCK_COLUMNS·b + k). */
   private readonly blocks: THREE.WebGLRenderTarget;
   private readonly gatherMaterial: THREE.RawShaderMaterial;
@@ -69,8 +89,10 @@ export class GpuDeformation {
     if (width > max || height > max) {
       throw new Error(`This DEM level is ${width}×${height}; the graphics card takes at most ${max} per side. Choose a coarser level.`);
     }
-    this.vertices = floatTarget(width, height, 2);
-    this.blocks = floatTarget(Math.ceil(width / BLOCK_COLUMNS), height, BLOCK_COLUMNS);
+    const gl = renderer.getContext() as WebGL2RenderingContext;
+    this.withState = gl.getParameter(gl.MAX_DRAW_BUFFERS) >= 2 * BLOCK_COLUMNS && gl.getParameter(gl.MAX_COLOR_ATTACHMENTS) >= 2 * BLOCK_COLUMNS;
+    this.sets = [floatTarget(width, height, 3), floatTarget(width, height, 3)];
+    this.blocks = floatTarget(Math.ceil(width / BLOCK_COLUMNS), height, (this.withState ? 2 : 1) * BLOCK_COLUMNS);
     this.surface = floatTarget(width, height);
     this.foldCounts = floatTarget(Math.ceil(width / FOLD_BLOCK), Math.ceil(height / FOLD_BLOCK));
     const geometry = new THREE.BufferGeometry();
@@ -81,44 +103,133 @@ export class GpuDeformation {
       uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uExponent: { value: 2 }, uMlsExponent: { value: 2 },
       uRadius: { value: 1 }, uCounterweight: { value: 0 }, uMlsCounterweight: { value: 0 },
+    }, { WRITE_STATE: flag(this.withState) });
+    this.incrementMaterial = passMaterial(incrementFrag, {
+      uDisplacement: { value: null }, uPosition: { value: null }, uState: { value: null }, uDeltas: { value: null },
+      uDeltaCount: { value: 0 }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
+      uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
+      uExponent: { value: 2 }, uMlsExponent: { value: 2 }, uRadius: { value: 1 },
     }, {});
     this.surfaceMaterial = passMaterial(surfaceFrag, {
       uPosition: { value: this.position }, uSize: { value: new THREE.Vector2(width, height) },
       uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
     }, {});
     this.gatherMaterial = passMaterial(gatherFrag, {
-      ...Object.fromEntries(this.blocks.textures.map((t, k) => [`uBlock${k}`, { value: t }])),
+      ...Object.fromEntries(this.blocks.textures.slice(0, BLOCK_COLUMNS).map((t, k) => [`uBlock${k}`, { value: t }])),
+      ...Object.fromEntries(this.blocks.textures.slice(BLOCK_COLUMNS).map((t, k) => [`uState${k}`, { value: t }])),
       uElevation: { value: elevation }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
       uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
-    }, { DEFORMED: '0' });
+    }, { DEFORMED: '0', WITH_STATE: flag(this.withState) });
     this.foldMaterial = passMaterial(foldCountFrag, {
       uSurface: { value: this.surface.texture }, uSize: { value: new THREE.Vector2(width, height) },
     }, { BLOCK: String(FOLD_BLOCK) });
     this.quad = new THREE.Mesh(geometry, this.deformationMaterial);
     this.quad.frustumCulled = false;
     this.scene.add(this.quad);
-    this.runSurface(false);
+    this.gather(false);
+    this.runSurface();
   }
 
   /** Evaluates the deformation and the surface; returns once both textures are complete on the GPU. */
   run(cps: readonly ControlPoint[], params: DeformationParams): void {
     if (cps.length === 0) {
       this.deformed = false;
-      this.runSurface(false);
+      this.shown = null;
+      this.gather(false);
+      this.runSurface();
       return;
     }
-    const packed = this.uploadControlPoints(cps);
-    const m = this.deformationMaterial;
-    const R = params.influenceRadius;
-    const mlsExponent = 2 * params.alpha;
+    if (this.shows(cps, params)) return;
+    const moved = this.movedTargets(cps, params);
+    if (moved) this.increment(cps, moved, params);
+    else this.evaluate(cps, params);
+    this.shown = { cps: cps.map((c) => ({ ...c, p: [...c.p], q: [...c.q] })), params: { ...params }, stateful: this.withState && params.method === 'idw' };
+    this.deformed = true;
+    this.runSurface();
+  }
+
+  /** Whether the textures already show exactly this deformation. */
+  private shows(cps: readonly ControlPoint[], params: DeformationParams): boolean {
+    const s = this.shown;
+    if (!s || cps.length !== s.cps.length) return false;
+    const p0 = s.params;
+    if (p0.method !== params.method || p0.exponent !== params.exponent || p0.alpha !== params.alpha || p0.influenceRadius !== params.influenceRadius) return false;
+    return cps.every((a, i) => {
+      const b = s.cps[i];
+      return a.kind === b.kind && a.radius === b.radius && a.strength === b.strength && a.p.every((x, k) => x === b.p[k]) && a.q.every((x, k) => x === b.q[k]);
+    });
+  }
+
+  /** The indices of the handles whose target alone moved since the textures were made, if that is all that changed
+   *  and an increment can follow it (IDW, with state, not too many). */
+  private movedTargets(cps: readonly ControlPoint[], params: DeformationParams): number[] | null {
+    const s = this.shown;
+    if (!s || !s.stateful || this.increments >= MAX_INCREMENTS || cps.length !== s.cps.length) return null;
+    const p0 = s.params;
+    if (params.method !== 'idw' || p0.method !== params.method || p0.exponent !== params.exponent || p0.alpha !== params.alpha
+      || p0.influenceRadius !== params.influenceRadius) return null;
+    const moved: number[] = [];
+    for (let i = 0; i < cps.length; i++) {
+      const a = cps[i], b = s.cps[i];
+      if (a.kind !== b.kind || a.radius !== b.radius || a.strength !== b.strength || a.p.some((x, k) => x !== b.p[k])) return null;
+      if (a.q.some((x, k) => x !== b.q[k])) moved.push(i);
+    }
+    return moved.length > 0 && moved.length <= MAX_MOVED ? moved : null;
+  }
+
+  /** d += Σ wⱼΔuⱼ/Σw for the moved handles (shaders/increment.frag.glsl), into the other texture set. */
+  private increment(cps: readonly ControlPoint[], moved: number[], params: DeformationParams): void {
+    const prev = this.shown!.cps;
+    const data = new Float32Array(MAX_MOVED * 2 * 4);
+    moved.forEach((i, j) => {
+      const c = cps[i], r0 = j * 4, r1 = (MAX_MOVED + j) * 4;
+      data[r0] = c.p[0]; data[r0 + 1] = c.p[1]; data[r0 + 2] = c.p[2]; data[r0 + 3] = KIND_CODE[c.kind];
+      // Δu = Δq, in float64 before rounding.
+      for (let k = 0; k < 3; k++) data[r1 + k] = c.q[k] - prev[i].q[k];
+      data[r1 + 3] = i;
+    });
+    if (!this.deltas) {
+      this.deltas = new THREE.DataTexture(data, MAX_MOVED, 2, THREE.RGBAFormat, THREE.FloatType);
+      this.deltas.minFilter = this.deltas.magFilter = THREE.NearestFilter;
+    } else {
+      (this.deltas.image.data as Float32Array).set(data);
+    }
+    this.deltas.needsUpdate = true;
+    const m = this.incrementMaterial;
+    this.setWeightDefines(m, params);
+    const from = this.sets[this.current];
+    const u = m.uniforms;
+    u.uDisplacement.value = from.textures[0];
+    u.uPosition.value = from.textures[1];
+    u.uState.value = from.textures[2];
+    u.uDeltas.value = this.deltas;
+    u.uDeltaCount.value = moved.length;
+    u.uExponent.value = params.exponent;
+    u.uMlsExponent.value = 2 * params.alpha;
+    u.uRadius.value = params.influenceRadius ?? 1;
+    this.current = 1 - this.current;
+    this.draw(m, this.sets[this.current]);
+    this.increments++;
+  }
+
+  private setWeightDefines(m: THREE.RawShaderMaterial, params: DeformationParams): void {
     const defines = {
-      METHOD_MLS: flag(params.method === 'mls'), HAS_INFLUENCE_RADIUS: flag(R !== null),
-      EXPONENT_IS_TWO: flag(params.exponent === 2), MLS_EXPONENT_IS_TWO: flag(mlsExponent === 2),
+      METHOD_MLS: flag(params.method === 'mls'), HAS_INFLUENCE_RADIUS: flag(params.influenceRadius !== null),
+      EXPONENT_IS_TWO: flag(params.exponent === 2), MLS_EXPONENT_IS_TWO: flag(2 * params.alpha === 2),
     };
     if (Object.entries(defines).some(([k, v]) => m.defines[k] !== v)) {
       Object.assign(m.defines, defines);
       m.needsUpdate = true;
     }
+  }
+
+  /** The whole deformation afresh: deformation pass into the blocks, gathered into the current texture set. */
+  private evaluate(cps: readonly ControlPoint[], params: DeformationParams): void {
+    const packed = this.uploadControlPoints(cps);
+    const m = this.deformationMaterial;
+    const R = params.influenceRadius;
+    const mlsExponent = 2 * params.alpha;
+    this.setWeightDefines(m, params);
     const u = m.uniforms;
     u.uCount.value = packed.count;
     u.uRadialCount.value = packed.radialCount;
@@ -131,15 +242,15 @@ export class GpuDeformation {
     u.uCounterweight.value = implicitCounterweight(params.exponent, R) * scale(params.exponent);
     u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R) * scale(mlsExponent);
     this.draw(m, this.blocks);
-    this.deformed = true;
-    this.runSurface(true);
+    this.gather(true);
+    this.increments = 0;
   }
 
   /** The whole displacement texture, RGBA per grid vertex, row-major (row 0 first). */
   readDisplacement(): Float32Array {
     const { width, height } = this.grid;
     const out = new Float32Array(width * height * 4);
-    if (this.deformed) this.renderer.readRenderTargetPixels(this.vertices, 0, 0, width, height, out, undefined, 0);
+    if (this.deformed) this.renderer.readRenderTargetPixels(this.sets[this.current], 0, 0, width, height, out, undefined, 0);
     return out;
   }
 
@@ -156,7 +267,9 @@ export class GpuDeformation {
   }
 
   dispose(): void {
-    this.vertices.dispose();
+    for (const t of this.sets) t.dispose();
+    this.deltas?.dispose();
+    this.incrementMaterial.dispose();
     this.blocks.dispose();
     this.gatherMaterial.dispose();
     this.surface.dispose();
@@ -169,16 +282,21 @@ export class GpuDeformation {
   }
 
   /** The displacement texture: dx, dy, dz, 1 per grid vertex (0, 0, 0, 0 where the DEM has no data). */
-  get displacement(): THREE.Texture { return this.vertices.textures[0]; }
+  get displacement(): THREE.Texture { return this.sets[this.current].textures[0]; }
   /** The deformed positions: x, y, z in model space and the original elevation (below NODATA_LIMIT: no data). */
-  get position(): THREE.Texture { return this.vertices.textures[1]; }
+  get position(): THREE.Texture { return this.sets[this.current].textures[1]; }
 
-  /** Interleaves the deformation (or zeros) into the displacement and position textures, then the surface. */
-  private runSurface(deformed: boolean): void {
+  /** Interleaves the deformation pass's blocks (or zeros) into the current texture set. */
+  private gather(deformed: boolean): void {
     const g = this.gatherMaterial;
     const d = flag(deformed);
     if (g.defines.DEFORMED !== d) { g.defines.DEFORMED = d; g.needsUpdate = true; }
-    this.draw(g, this.vertices);
+    this.draw(g, this.sets[this.current]);
+  }
+
+  /** Normals and fold flags of the current positions; waits for all passes. */
+  private runSurface(): void {
+    this.surfaceMaterial.uniforms.uPosition.value = this.position;
     this.draw(this.surfaceMaterial, this.surface);
     // Reading one texel waits for the passes to finish (gl.finish does not, on SwiftShader).
     this.renderer.readRenderTargetPixels(this.surface, 0, 0, 1, 1, this.pixel);

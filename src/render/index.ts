@@ -126,6 +126,7 @@ export class ThreeTerrainView implements TerrainView {
     const t = this.terrain;
     if (!t) return;
     t.gpu.run(cps, params);
+    t.mesh.setPosition(t.gpu.position);
     t.readback = null;
     t.surface = null;
     t.folds = null;

@@ -90,6 +90,8 @@ export class TerrainMesh {
     this.vertexCount = o.width * o.height;
   }
 
+  /** The position texture changes between the two sets the increments alternate. */
+  setPosition(t: THREE.Texture): void { this.material.uniforms.uPosition.value = t; }
   setShowFolds(show: boolean): void { this.setDefine('SHOW_FOLDS', show); }
   setExaggeration(e: number): void { this.material.uniforms.uExaggeration.value = e; }
 

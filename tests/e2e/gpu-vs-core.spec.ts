@@ -91,11 +91,15 @@ function onReachBoundary(g: GridPoints, i: number, cps: readonly ControlPoint[],
   return cps.some((h) => h.kind !== 'vertical' && Math.abs(Math.hypot(h.p[0] - x, h.p[1] - y) - p.influenceRadius!) < band);
 }
 
-async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d): Promise<void> {
+async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
+  sets: (g: GridPoints) => Array<[string, DeformationParams]> = paramSets,
+  drag: (cps: ControlPoint[], step: number) => ControlPoint[] = (cps) => cps, steps = 1): Promise<void> {
   const dem = edit(await shownDem(page));
   const grid = gridPointsFor(dem);
-  const { cps, onVertexIndex: i } = handlesFor(grid);
-  for (const [label, params] of paramSets(grid)) {
+  const { cps: cps0, onVertexIndex: i } = handlesFor(grid);
+  for (const [label0, params] of sets(grid)) for (let step = 0; step < steps; step++) {
+    const cps = drag(cps0, step);
+    const label = steps > 1 ? `${label0}, step ${step}` : label0;
     const gpu = await page.evaluate(async ([c, p]) => {
       const view = window.berann.view;
       await view.setDeformation(c, p);
@@ -160,4 +164,20 @@ test('GPU displacement equals the reference on a DEM with nodata cells', async (
     }
     return { ...d, elevations: e };
   });
+});
+
+test('drag steps (targets moved, evaluated as increments) equal the reference', async ({ page }) => {
+  await page.goto('/');
+  await ready(page);
+  const idw = (g: GridPoints) => paramSets(g).filter(([, p]) => p.method === 'idw');
+  // Each step moves the targets of the coincident handle, a free one and the vertical one a little further, as a drag.
+  const drag = (cps: ControlPoint[], step: number): ControlPoint[] => cps.map((c, k) => {
+    if (k > 2) return c;
+    const s = 35 * step;
+    return { ...c, q: [c.q[0] + (k === 2 ? 0 : s), c.q[1] - (k === 2 ? 0 : s / 2), c.q[2] + (k === 1 ? -s : s)] };
+  });
+  await compareAll(page, (d) => d, idw, drag, 4);
+  // The steps after the first were increments, not fresh evaluations (an internal of the view, read for this check).
+  const increments = await page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { increments: number } } }).terrain.gpu.increments);
+  expect(increments).toBe(3);
 });
