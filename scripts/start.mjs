@@ -7,6 +7,12 @@ ensureNodeModules();
 ensureAppBuilt();
 const port = Number(process.env.PORT || 4173);
 const { preview } = await import(pathToFileURL(join(root, 'node_modules/vite/dist/node/index.js')).href);
-const server = await preview({ root, preview: { host: '127.0.0.1', port, strictPort: true }, logLevel: 'warn' });
+let server;
+try {
+  server = await preview({ root, preview: { host: '127.0.0.1', port, strictPort: true }, logLevel: 'warn' });
+} catch (e) {
+  console.error(`berann: cannot serve on port ${port}: ${e.message}. Start with another port, e.g. PORT=4174 npm start.`);
+  process.exit(1);
+}
 console.log(`Berann is running at http://127.0.0.1:${port}/`);
 server.httpServer.on('close', () => process.exit(0));
