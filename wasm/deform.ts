@@ -289,9 +289,7 @@ const CONDITION_LIMIT: f32 = 8000;
     const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
     let m: v128, wz: v128;
     if (hm == 0 && zm == 0) {
-      // Both weights plain inverse squares: one division for the two.
-      const rr = f32x4.div(one, f32x4.mul(d2h, d23));
-      m = f32x4.mul(d23, rr); wz = f32x4.mul(d2h, rr);
+      m = f32x4.div(one, d2h); wz = f32x4.div(one, d23);
     } else {
       m = weight(hm, d2h, hinvR, he, hlogL2, hl, hLinvR);
       wz = weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
@@ -382,9 +380,8 @@ let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: 
     const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
     const d2h0 = f32x4.add(f32x4.mul(ex0, ex0), sy2), d2h1 = f32x4.add(f32x4.mul(ex1, ex1), sy2);
     const d230 = f32x4.add(d2h0, f32x4.mul(ez0, ez0)), d231 = f32x4.add(d2h1, f32x4.mul(ez1, ez1));
-    const rr0 = f32x4.div(one, f32x4.mul(d2h0, d230)), rr1 = f32x4.div(one, f32x4.mul(d2h1, d231));
-    const m0 = f32x4.mul(d230, rr0), wz0 = f32x4.mul(d2h0, rr0);
-    const m1 = f32x4.mul(d231, rr1), wz1 = f32x4.mul(d2h1, rr1);
+    const m0 = f32x4.div(one, d2h0), wz0 = f32x4.div(one, d230);
+    const m1 = f32x4.div(one, d2h1), wz1 = f32x4.div(one, d231);
     W0 = f32x4.add(W0, m0); W1 = f32x4.add(W1, m1);
     let c = v128.load32_splat(CX + o);
     Scx0 = f32x4.add(Scx0, f32x4.mul(m0, c)); Scx1 = f32x4.add(Scx1, f32x4.mul(m1, c));
