@@ -151,3 +151,34 @@ test('picking hits the deformed surface and returns the pre-image', async ({ pag
     expect(Math.hypot(hit!.preimage[0] - p[0], hit!.preimage[1] - p[1]), `${vp}: pre-image`).toBeLessThan(1.5 * cell);
   }
 });
+
+test('a draped image replaces the tint and follows the deformation', async ({ page }) => {
+  await ready(page);
+  // Left half magenta, right half cyan: after a deformation that pushes the middle east, magenta covers more.
+  await page.evaluate(() => {
+    const c = document.createElement('canvas');
+    c.width = 64; c.height = 64;
+    const g = c.getContext('2d')!;
+    g.fillStyle = '#ff00ff'; g.fillRect(0, 0, 32, 64);
+    g.fillStyle = '#00ffff'; g.fillRect(32, 0, 32, 64);
+    const v = window.berann.view;
+    v.setViewMode('map');
+    v.setTexture(c);
+  });
+  const magenta = (r: number, g: number, b: number) => r > 120 && b > 120 && g < 60;
+  const cyan = (r: number, g: number, b: number) => g > 120 && b > 120 && r < 60;
+  const draped = await shot(page);
+  const m0 = count(draped, 0, 1, magenta), c0 = count(draped, 0, 1, cyan);
+  expect(m0).toBeGreaterThan(0.1 * draped.width * draped.height);
+  expect(c0).toBeGreaterThan(0.1 * draped.width * draped.height);
+  const { p, cell } = await centreVertex(page);
+  // A local push east (influence radius) at the centre, where magenta meets cyan.
+  const cps: ControlPoint[] = [{ kind: 'point', p, q: [p[0] + 60 * cell, p[1], p[2]], radius: 0, strength: 0 }];
+  const local: DeformationParams = { ...IDW, influenceRadius: 150 * cell };
+  await page.evaluate(([c, params]) => window.berann.view.setDeformation(c, params), [cps, local] as const);
+  const moved = await shot(page);
+  expect(count(moved, 0, 1, magenta)).toBeGreaterThan(m0 * 1.05);
+  // Removing the image brings the hypsometric tint back.
+  await page.evaluate(() => window.berann.view.setTexture(null));
+  expect(count(await shot(page), 0, 1, magenta)).toBe(0);
+});
