@@ -96,10 +96,13 @@ async function measure(page, method) {
     await view.setDeformation(cps, params); await view.renderNow(); view.pick(cx, cy); view.foldOver();
     for (let run = 0; run < RUNS; run++) {
       // Undeformed and deformed frames alternate, so that a change in machine load hits both alike.
-      await view.setDeformation([], params);
-      let t0 = now(); await view.renderNow(); times.undeformed.push(now() - t0);
-      await view.setDeformation(cps, params);
-      t0 = now(); await view.renderNow(); times.deformed.push(now() - t0);
+      let t0 = 0;
+      for (let k = 0; k < 2; k++) {
+        await view.setDeformation([], params);
+        t0 = now(); await view.renderNow(); times.undeformed.push(now() - t0);
+        await view.setDeformation(cps, params);
+        t0 = now(); await view.renderNow(); times.deformed.push(now() - t0);
+      }
       // A handle moved (as in a drag step) → displacement texture ready; each timed step moves it once more.
       const h = cps[run % HANDLES];
       const step = () => { h.q = [h.q[0] + cell, h.q[1] - cell, h.q[2]]; };
@@ -181,7 +184,7 @@ ${r.date} · ${r.browser} · ${r.viewport} · ${r.machine.cpus} CPU cores, load 
 (SwiftShader shares the CPUs with everything else on the machine: compare ratios, not absolute times).
 
 DEM: ${r.dem.name} (${r.dem.full}) at pyramid level ${r.dem.level}: ${r.dem.width}×${r.dem.height} = ${r.dem.vertices.toLocaleString('en')} vertices (the level closest to 1M).
-${r.handles} handles (${Object.entries(r.results.idw.kinds).map(([k, n]) => `${n} ${k}`).join(', ')}). Medians of ${r.runs} runs, ms.
+${r.handles} handles (${Object.entries(r.results.idw.kinds).map(([k, n]) => `${n} ${k}`).join(', ')}). Medians of ${r.runs} runs (frames: ${2 * r.runs} each), ms.
 Page load to first frame: ${r.loadToFirstFrameMs} ms (navigation start to the first rendered terrain: ${r.firstFrameSinceNavigationMs} ms), at the app's default level.
 
 Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation update ≤ ${r.bars.updateToFrame} × undeformed frame.
