@@ -1,7 +1,8 @@
 /// <reference lib="webworker" />
 /** Exports in the background with the CLI's own pipeline (deformForProject + exportBytes), so the files are the
  *  same as `berann export` writes for the same DEM, project and level. The page terminates it to cancel. */
-import { DemError } from '../../core/dem';
+import { DemError, type Dem } from '../../core/dem';
+import { readDem } from '../../core/readers/index';
 import { deformForProject, exportBytes, projectExtras } from '../../core/pipeline';
 import type { WorkerReply } from '../workers/protocol';
 import type { DownloadRequest } from './protocol';
@@ -9,10 +10,15 @@ import type { DownloadRequest } from './protocol';
 const post = (m: WorkerReply<Uint8Array>, transfer: Transferable[] = []) => (self as unknown as DedicatedWorkerGlobalScope).postMessage(m, transfer);
 
 self.onmessage = async (ev: MessageEvent<DownloadRequest>) => {
-  const { format, dem, project, level, texture, generator } = ev.data;
+  const { format, source, project, level, texture, generator } = ev.data;
+  const name = 'dem' in source ? source.dem.name : source.name;
   try {
-    post({ type: 'progress', fraction: 0.05, label: 'Deforming the terrain' });
-    const d = await deformForProject(dem, project, { level });
+    post({ type: 'progress', fraction: 0.02, label: 'Reading the DEM' });
+    // The app shows the DEM with voids filled at full resolution; the CLI fills them at the exported level, so read
+    // the file again and fill as it does.
+    const dem: Dem = 'dem' in source ? source.dem : await readDem(new Uint8Array(source.bytes), { name });
+    post({ type: 'progress', fraction: 0.1, label: 'Deforming the terrain' });
+    const d = await deformForProject(dem, project, { level, fillVoids: true });
     post({ type: 'progress', fraction: 0.6, label: 'Writing the file' });
     const bytes = exportBytes(format, {
       dem: d.dem, displacement: d.displacement, modelSpace: d.modelSpace, texture,
@@ -21,6 +27,6 @@ self.onmessage = async (ev: MessageEvent<DownloadRequest>) => {
     post({ type: 'done', result: bytes }, [bytes.buffer as ArrayBuffer]);
   } catch (e) {
     const userError = e instanceof DemError;
-    post({ type: 'error', message: userError ? e.message : `The export of ${dem.name} failed: ${(e as Error)?.message ?? e}`, userError });
+    post({ type: 'error', message: userError ? e.message : `The export of ${name} failed: ${(e as Error)?.message ?? e}`, userError });
   }
 };

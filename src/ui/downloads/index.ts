@@ -67,9 +67,10 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     const project = session.buildProject();
     const f = FORMATS[format];
     const fileName = baseName(s.fullDem.name) + f.suffix;
+    const bytes = await session.demFileBytes();
     const req: DownloadRequest = {
       format, level, project, generator: 'Berann',
-      dem: { ...s.fullDem, elevations: s.fullDem.elevations.slice() },
+      source: bytes ? { bytes, name: s.fullDem.name } : { dem: { ...s.fullDem, elevations: s.fullDem.elevations.slice() } },
       texture: format === 'glb' && s.drape ? await encodedDrape(s.drape) : undefined,
     };
     const worker = new Worker(new URL('./export-worker.ts', import.meta.url), { type: 'module' });
@@ -80,7 +81,7 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
       const bytes = await new Promise<Uint8Array | null>((resolve, reject) => {
         running = { worker, cancel: () => { worker.terminate(); resolve(null); } };
         setDisabled();
-        runWorker<Uint8Array>(worker, req, [req.dem.elevations.buffer as ArrayBuffer], (fraction, l) => {
+        runWorker<Uint8Array>(worker, req, 'dem' in req.source ? [req.source.dem.elevations.buffer as ArrayBuffer] : [req.source.bytes], (fraction, l) => {
           bar.value = fraction;
           if (l) label.textContent = `Exporting ${fileName}: ${l.toLowerCase()}`;
         }).then(resolve, reject);
@@ -101,6 +102,14 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
       setDisabled();
     }
   };
+  // "Download glTF" is the app's button; route it through this worker too, so its GLB is the CLI's and it gets the
+  // progress bar and "Cancel". Capture phase on the document runs before the button's own listener.
+  document.addEventListener('click', (e) => {
+    if ((e.target as HTMLElement | null)?.closest?.('#download-gltf')) {
+      e.stopPropagation();
+      void exportFile('glb');
+    }
+  }, { capture: true });
   const cancel = () => running?.cancel();
   cancelBtn.addEventListener('click', cancel);
   dispBtn.addEventListener('click', () => void exportFile('displacement'));

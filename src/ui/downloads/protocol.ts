@@ -5,8 +5,9 @@ import type { ExportFormat } from '../../core/pipeline';
 
 export interface DownloadRequest {
   format: ExportFormat;
-  /** The DEM at full resolution; the worker takes the pyramid level itself, as the CLI does. */
-  dem: Dem;
+  /** The DEM file's own bytes when the page has them (sample, local file): the worker reads them as the CLI does,
+   *  voids unfilled, so the export equals `berann export --fill-voids` exactly. Otherwise the DEM as shown. */
+  source: { bytes: ArrayBuffer; name: string } | { dem: Dem };
   project: Project;
   level: number;
   texture?: { bytes: Uint8Array; mimeType: 'image/png' | 'image/jpeg' };

@@ -153,6 +153,20 @@ export class ProjectSession {
     }, { capture: true });
   }
 
+  /** A copy of the open project's DEM file, when the page can get it (the sample, a stored local file), else null. */
+  async demFileBytes(): Promise<ArrayBuffer | null> {
+    const dem = this.meta?.dem;
+    if (!dem) return null;
+    try {
+      if (dem.source.startsWith('sample:')) return await fetch(SAMPLE_URL).then((r) => r.arrayBuffer());
+      const stored = await this.storage.getDem(dem.sha256);
+      if (!stored) return null;
+      return stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes.slice(0);
+    } catch {
+      return null;
+    }
+  }
+
   sampleSha256(): Promise<string> {
     this.sampleSha ??= fetch(SAMPLE_URL).then((r) => r.arrayBuffer()).then((b) => sha256Hex(b));
     return this.sampleSha;
