@@ -17,6 +17,9 @@ uniform vec2 uGridSize;
 uniform float uExaggeration;
 uniform float uElevationFloor;   // where nodata vertices are parked (their triangles are discarded)
 
+// Progressive bending after the local deformation (src/render/bending.ts); the identity while uBendEnabled is 0.
+#include <berann_bending>
+
 out vec3 vNormal;      // model space, exaggerated
 out float vValid;      // 1 on data, < 1 on any triangle that touches a nodata vertex
 out float vElevation;  // original elevation: the tint follows the terrain as it moves, like the drape
@@ -29,6 +32,7 @@ void main() {
   bool valid = m.w >= NODATA_LIMIT;
   m.z = valid ? m.z : uElevationFloor;
   vec3 n = texelFetch(uSurface, c, 0).xyz;
+  if (valid) { vec3 unbent = m.xyz; m.xyz = bend(unbent); n = bendNormal(unbent, m.xyz, n); }
   vNormal = vec3(n.xy, n.z / uExaggeration);
   vValid = valid ? 1.0 : 0.0;
   vElevation = valid ? m.w : uElevationFloor;

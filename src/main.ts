@@ -4,6 +4,7 @@ import { startApp, type BerannApi } from './ui/app';
 import { createTerrainView } from './render/index';
 import { startProjects } from './ui/projects/index';
 import { startDownloads } from './ui/downloads/index';
+import { startBending } from './ui/bending/index';
 
 declare global {
   interface Window { berann: BerannApi }
@@ -11,3 +12,4 @@ declare global {
 
 window.berann = startApp(createTerrainView);
 startDownloads(window.berann, startProjects(window.berann));
+startBending(window.berann);

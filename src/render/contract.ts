@@ -6,6 +6,7 @@
 import type { Dem } from '../core/dem';
 import type { ControlPoint, HandleKind, Vec3 } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
+import type { Bending, BendingFrame } from '../core/bending';
 
 export type ViewMode = 'perspective' | 'map' | 'split';
 export type ViewportId = 'perspective' | 'map';
@@ -53,6 +54,15 @@ export interface TerrainView {
   setFov(degrees: number): void;
   setExaggeration(factor: number): void;
   setOverlays(o: { vectors: boolean; foldOver: boolean }): void;
+  /**
+   * Progressive bending after the local deformation (docs/app-bending.md); null or a flat bending: none. `frame`
+   * comes from the FINEST level (bendingFrame), so every level bends alike. While bent, every model-space point the
+   * view takes or returns (glyph q, pick point, project, rayToHorizontalPlane) stays in the flat deformed frame the
+   * handles live in; the view bends and unbends them itself.
+   */
+  setBending(b: Bending | null, frame: BendingFrame | null): void;
+  /** Reads back the bent positions the GPU draws, xyz per grid vertex (NaN: no data); null without terrain (tests). */
+  readBentPositions(): { width: number; height: number; data: Float32Array } | null;
   /** Drapes an image over the terrain (null: hypsometric tint + hillshade). */
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void;
   getCamera(): CameraState;

@@ -20,6 +20,8 @@ import { GLYPH_PIXELS, HandleGlyphs } from './glyphs';
 import { VectorOverlay } from './vector-overlay';
 import { type Viewport, Viewports } from './viewports';
 import { NODATA_ELEVATION } from './glsl';
+import { TerrainBending } from './bending';
+import type { Bending, BendingFrame } from '../core/bending';
 
 /** Height of the map camera above the model origin (three.js units); far above any terrain. */
 const MAP_CAMERA_ALTITUDE = 200_000;
@@ -76,6 +78,9 @@ export class ThreeTerrainView implements TerrainView {
   private readonly viewports: Viewports;
   private readonly glyphs = new HandleGlyphs();
   private readonly vectors = new VectorOverlay();
+  /** Progressive bending (./bending.ts); the handles' glyphs as the UI gave them, in the flat frame. */
+  private readonly bending = new TerrainBending();
+  private flatGlyphs: readonly HandleGlyph[] = [];
   private readonly resizeObserver: ResizeObserver;
   private terrain: Terrain | null = null;
   private drape: THREE.Texture | null = null;
@@ -112,6 +117,7 @@ export class ThreeTerrainView implements TerrainView {
       width: grid.width, height: grid.height, transform: grid.transform,
       position: gpu.position, surface: gpu.surface.texture, elevationRange: range,
     });
+    Object.assign(mesh.material.uniforms, this.bending.uniforms);
     mesh.setExaggeration(this.exaggeration);
     mesh.setShowFolds(this.overlays.foldOver);
     if (this.drape) mesh.setDrape(this.drape);
@@ -135,7 +141,8 @@ export class ThreeTerrainView implements TerrainView {
   }
 
   setHandles(glyphs: readonly HandleGlyph[]): void {
-    this.glyphs.set(glyphs, this.exaggeration);
+    this.flatGlyphs = glyphs;
+    this.glyphs.set(this.bending.active ? glyphs.map((g) => ({ ...g, q: this.bending.bend(g.q) })) : glyphs, this.exaggeration);
     this.invalidate();
   }
 
@@ -174,6 +181,20 @@ export class ThreeTerrainView implements TerrainView {
     this.vectors.lines.visible = o.vectors;
     if (o.vectors) this.updateVectors();
     this.invalidate();
+  }
+
+  setBending(b: Bending | null, frame: BendingFrame | null): void {
+    this.bending.set(b, frame);
+    if (this.terrain) this.terrain.surface = null;
+    this.setHandles(this.flatGlyphs);
+    this.invalidate();
+  }
+
+  readBentPositions(): { width: number; height: number; data: Float32Array } | null {
+    const t = this.terrain;
+    if (!t) return null;
+    const { width, height } = t.grid;
+    return { width, height, data: this.bending.readBentPositions(this.renderer, t.gpu.position, width, height) };
   }
 
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void {
@@ -228,14 +249,15 @@ export class ThreeTerrainView implements TerrainView {
     const d: Vec3 = [ray.direction.x, -ray.direction.z, ray.direction.y / e];
     const hit = this.surface(t).raycast(o, d);
     if (!hit) return null;
-    return { viewport: at.viewport.id, point: hit.point, preimage: hit.preimage, grid: hit.grid };
+    // The surface is the bent one; the contract's points are flat (the pre-image comes from grid coordinates).
+    return { viewport: at.viewport.id, point: this.bending.unbend(hit.point), preimage: hit.preimage, grid: hit.grid };
   }
 
   pickHandle(clientX: number, clientY: number): string | null {
     const at = this.viewports.at(this.container, clientX, clientY);
     if (!at) return null;
     let best: string | null = null, bestD = GLYPH_PIXELS * 1.6 + 3;
-    for (const g of this.glyphs.handles()) {
+    for (const g of this.flatGlyphs) {
       const s = this.project(g.q, at.viewport.id);
       if (!s) continue;
       const dist = Math.hypot(s[0] - clientX, s[1] - clientY);
@@ -248,6 +270,11 @@ export class ThreeTerrainView implements TerrainView {
     const at = this.viewports.at(this.container, clientX, clientY);
     if (!at) return null;
     const ray = this.rayFor(at.viewport, at.ndc);
+    if (this.bending.active && this.terrain) {
+      const e = this.exaggeration;
+      const o: Vec3 = [ray.origin.x, -ray.origin.z, ray.origin.y / e], d: Vec3 = [ray.direction.x, -ray.direction.z, ray.direction.y / e];
+      return this.bending.rayToFlatHeight(o, d, height, this.extent(this.terrain));
+    }
     const y = height * this.exaggeration;
     if (Math.abs(ray.direction.y) < 1e-12) return null;
     const s = (y - ray.origin.y) / ray.direction.y;
@@ -261,7 +288,7 @@ export class ThreeTerrainView implements TerrainView {
     const v = viewport ? this.viewports[viewport] : this.viewports.visible()[0];
     if (!v) return null;
     v.camera.updateMatrixWorld();
-    const ndc = this.toThree(point).project(v.camera);
+    const ndc = this.toThree(this.bending.bend(point)).project(v.camera);
     if (!(ndc.z >= -1 && ndc.z <= 1)) return null;
     const box = this.container.getBoundingClientRect();
     const r = v.rect;
@@ -309,6 +336,7 @@ export class ThreeTerrainView implements TerrainView {
     this.disposeTerrain();
     this.glyphs.dispose();
     this.vectors.dispose();
+    this.bending.dispose();
     this.drape?.dispose();
     this.viewports.dispose();
     this.renderer.dispose();
@@ -402,7 +430,7 @@ export class ThreeTerrainView implements TerrainView {
   }
 
   private surface(t: Terrain): DeformedSurface {
-    if (!t.surface) t.surface = new DeformedSurface(t.grid, t.gpu.deformed ? this.readback(t) : null);
+    if (!t.surface) t.surface = new DeformedSurface(t.grid, this.bending.surfaceDisplacement(t.grid, t.gpu.deformed ? this.readback(t) : null));
     return t.surface;
   }
 

@@ -7,6 +7,7 @@ import type { Dem } from '../core/dem';
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../core/deformation/params';
 import type { ViewMode } from '../render/contract';
+import { DEFAULT_BENDING, type Bending } from '../core/bending';
 
 export type Tool = 'navigate' | 'select' | HandleKind;
 
@@ -58,6 +59,8 @@ export interface AppState {
   error: string | null;
   helpOpen: boolean;
   exportResolution: 'level' | 'full';
+  /** Progressive bending, fg/bg exaggeration and horizon curvature (src/ui/bending/); DEFAULT_BENDING: unbent. */
+  bending: Bending;
 }
 
 export type Action =
@@ -84,7 +87,8 @@ export type Action =
   | { type: 'status'; text: string }
   | { type: 'error'; message: string | null }
   | { type: 'help'; open: boolean }
-  | { type: 'setExportResolution'; value: 'level' | 'full' };
+  | { type: 'setExportResolution'; value: 'level' | 'full' }
+  | { type: 'setBending'; bending: Bending };
 
 export const INITIAL_STATE: AppState = {
   fullDem: null,
@@ -107,6 +111,7 @@ export const INITIAL_STATE: AppState = {
   error: null,
   helpOpen: false,
   exportResolution: 'level',
+  bending: DEFAULT_BENDING,
 };
 
 /** The next free handle id, "h1", "h2", …; ids are never reused while the handle list is in memory. */
@@ -178,6 +183,8 @@ export function reduce(s: AppState, a: Action): AppState {
       return { ...s, helpOpen: a.open };
     case 'setExportResolution':
       return { ...s, exportResolution: a.value };
+    case 'setBending':
+      return { ...s, bending: a.bending };
   }
 }
 

@@ -1,0 +1,121 @@
+/**
+ * Progressive bending in the app: the "Bending" panel section (presets, exaggeration, horizon, axis, the curve
+ * graph), the axis arrow over the map view, and the view kept bent as the state says. See docs/app-bending.md.
+ */
+import { DEFAULT_BENDING, isFlatBending, MAX_EXAGGERATION, MIN_EXAGGERATION, type Bending, type BendingPresetName } from '../../core/bending';
+import type { BerannApi } from '../app';
+import { field, h, numberInput, readNumber, syncValue } from '../panels/fields';
+import type { AppState } from '../store';
+import { createAxisArrow } from './axis-arrow';
+import { createCurveEditor } from './curve-editor';
+import {
+  applyPreset, axisDirection, frameFor, roundDirection, withCurve, withDirection, withExaggeration, withHorizon,
+} from './model';
+import './bending.css';
+
+const PRESETS: Array<{ name: BendingPresetName; label: string; hint: string }> = [
+  { name: 'flat', label: 'Flat', hint: 'No bending: the terrain as it is, seen in ordinary perspective.' },
+  { name: 'berann', label: 'Berann', hint: 'Like Berann\'s panoramas: the foreground seen from above, the background tilted away so the far mountains form the horizon, with their heights a little exaggerated.' },
+  { name: 'horizonless', label: 'Horizonless', hint: 'The background is tilted up toward you, so distant terrain faces the viewer and no sky or horizon shows.' },
+];
+
+export function startBending(api: BerannApi): void {
+  const { store, view } = api;
+  const dispatch = (b: Bending) => store.dispatch({ type: 'setBending', bending: b });
+
+  // --- the view follows the state ---
+  const applyToView = (s: AppState) => {
+    const b = s.bending;
+    view.setBending(isFlatBending(b) ? null : b, isFlatBending(b) ? null : frameFor(s, b));
+  };
+  store.subscribe((s, prev) => {
+    if (s.bending !== prev.bending || s.dem !== prev.dem || s.fullDem !== prev.fullDem) applyToView(s);
+  });
+  applyToView(store.getState());
+
+  // --- the panel ---
+  const presetRow = h('div', { class: 'bending-presets', role: 'group', 'aria-label': 'Bending presets' });
+  for (const p of PRESETS) {
+    const b = h('button', { type: 'button', text: p.label, title: p.hint, 'data-preset': p.name });
+    b.addEventListener('click', () => {
+      const s = store.getState();
+      const next = applyPreset(s, s.bending, p.name, view.getCamera());
+      if (next) dispatch(next);
+    });
+    presetRow.append(b);
+  }
+  const fg = numberInput({ min: MIN_EXAGGERATION, max: MAX_EXAGGERATION, step: 0.1, value: 1 });
+  const bg = numberInput({ min: MIN_EXAGGERATION, max: MAX_EXAGGERATION, step: 0.1, value: 1 });
+  const horizon = numberInput({ min: 0.001, step: 'any', value: 0 });
+  horizon.value = '';
+  horizon.placeholder = 'none';
+  const axis = numberInput({ min: 0, max: 360, step: 1, value: 0 });
+  const curve = createCurveEditor((c) => dispatch(withCurve(store.getState().bending, c)));
+
+  fg.addEventListener('input', () => { const v = readNumber(fg); if (v !== null) dispatch(withExaggeration(store.getState().bending, 'foreground', v)); });
+  bg.addEventListener('input', () => { const v = readNumber(bg); if (v !== null) dispatch(withExaggeration(store.getState().bending, 'background', v)); });
+  horizon.addEventListener('change', () => {
+    const t = horizon.value.trim();
+    const km = t === '' ? null : readNumber(horizon);
+    if (t !== '' && (km === null || !(km > 0))) return;
+    dispatch(withHorizon(store.getState().bending, km === null ? null : km * 1000));
+  });
+  axis.addEventListener('change', () => {
+    const v = readNumber(axis);
+    if (v === null) return;
+    const s = store.getState();
+    dispatch(withDirection(s, s.bending, v, view.getCamera()));
+  });
+
+  const section = h('section', { class: 'bending', 'aria-labelledby': 'bending-heading' },
+    h('h2', { id: 'bending-heading', text: 'Bending' }),
+    presetRow,
+    field('Foreground exaggeration', 'How much the heights are stretched at the near edge of the panorama (1 = true heights).', fg),
+    field('Background exaggeration', 'How much the heights are stretched at the far edge; in between it changes evenly. Painters raise distant peaks so they still read at small scale.', bg),
+    field('Horizon radius (km)', 'Lets the far corners fall away like the curve of the Earth, strongest in the background. Smaller is more curved; empty for none.', horizon),
+    field('Axis direction (°)', 'The direction you look across the panorama, from foreground to background, in degrees clockwise from north. Drag the arrow in the map view to turn it. Until you set it, it follows the camera.', axis),
+    h('div', { class: 'field bending-curve-field' }, h('span', { class: 'label', text: 'Bending curve' }), curve.element),
+  );
+  const panel = document.querySelector('aside.panel');
+  (panel ?? document.body).append(section);
+
+  const render = (s: AppState) => {
+    const b = s.bending;
+    syncValue(fg, String(b.exaggeration.foreground));
+    syncValue(bg, String(b.exaggeration.background));
+    syncValue(horizon, b.horizon.radius === null ? '' : String(Math.round(b.horizon.radius) / 1000));
+    syncValue(axis, String(axisDirection(b, view.getCamera())));
+    const f = frameFor(s, { ...b, axis: { direction: axisDirection(b, view.getCamera()) } });
+    curve.render(b.curve, f ? f.length : 1);
+    for (const btn of presetRow.querySelectorAll('button')) btn.disabled = !s.dem;
+  };
+  store.subscribe((s, prev) => { if (s.bending !== prev.bending || s.dem !== prev.dem) render(s); });
+  render(store.getState());
+
+  // --- the axis arrow over the map view ---
+  const viewportEl = document.getElementById('viewport') ?? document.body;
+  const arrow = createAxisArrow(view, viewportEl, (d, final) => {
+    const s = store.getState();
+    dispatch(withDirection(s, s.bending, roundDirection(d), view.getCamera()));
+    if (final) syncValue(axis, String(store.getState().bending.axis.direction));
+  });
+  const tick = () => {
+    const s = store.getState();
+    if (s.viewMode === 'perspective' || !s.dem) {
+      arrow.update(false, 0, [0, 0, 0], 0);
+      if (s.dem && s.bending === DEFAULT_BENDING) syncValue(axis, String(axisDirection(s.bending, view.getCamera())));
+      requestAnimationFrame(tick);
+      return;
+    }
+    const f = s.dem ? frameFor(s, { ...s.bending, axis: { direction: axisDirection(s.bending, view.getCamera()) } }) : null;
+    if (f) {
+      const cs = (f.sMin + f.sMax) / 2, ct = (f.tMin + f.tMax) / 2;
+      const c: [number, number, number] = [f.axis[0] * cs + f.across[0] * ct, f.axis[1] * cs + f.across[1] * ct, f.base];
+      arrow.update(true, f.direction, c, f.length * 0.35);
+      // While it follows the camera, the axis field shows the camera's direction as it turns.
+      if (s.bending === DEFAULT_BENDING) syncValue(axis, String(f.direction));
+    } else arrow.update(false, 0, [0, 0, 0], 0);
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+}
