@@ -68,6 +68,11 @@ test('downloads: GeoTIFFs, project, PNG, and a GLB equal to the CLI', async ({ p
   expect(saved.dem).toMatchObject({ name: 'fuji.tif', source: 'sample:fuji' });
   expect(saved.handles.map((h: { id: string }) => h.id)).toEqual(['h1', 'h2']);
   expect(saved.view.level).toBe(level);
+  // "Import project" opens it again.
+  await page.evaluate(() => window.berann.setHandles([]));
+  await page.getByLabel('Project file').setInputFiles(proj.file);
+  await expect.poll(() => page.evaluate(() => window.berann.getHandles().map((h) => h.id))).toEqual(['h1', 'h2']);
+  await page.evaluate(() => window.berann.whenReady());
 
   const png = await download(page, 'Download PNG');
   const img = decode(png.bytes);

@@ -4,6 +4,7 @@
  * IndexedDB shows a warning and the work goes on in memory.
  */
 import { test, expect } from '@playwright/test';
+import { encode } from 'fast-png';
 import { centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
 
 test('an edit survives a reload and a browser restart; the projects dialog manages it', async () => {
@@ -17,19 +18,29 @@ test('an edit survives a reload and a browser restart; the projects dialog manag
     await window.berann.setHandles(hs);
   }, await centreHandles(page, 800));
   await moveCamera(page);
+  // A draped image (a PNG, half orange and half blue) is saved with the project.
+  const png = new Uint8Array(64 * 32 * 3);
+  for (let i = 0; i < 64 * 32; i++) png.set(i % 64 < 32 ? [240, 120, 20] : [20, 60, 230], i * 3);
+  await page.locator('#drape-input').setInputFiles({ name: 'stripes.png', mimeType: 'image/png', buffer: Buffer.from(encode({ width: 64, height: 32, data: png, channels: 3 })) });
+  await expect.poll(() => page.evaluate(() => window.berann.store.getState().drape?.name)).toBe('stripes.png');
+  await page.evaluate(() => window.berann.whenReady());
   const before = await shown(page);
+  const drape = () => page.evaluate(() => { const d = window.berann.store.getState().drape; return d && { name: d.name, w: d.image.width, h: d.image.height, bytes: Array.from(d.encoded?.bytes ?? []) }; });
+  const drapeBefore = await drape();
   // Autosave writes within a second without being asked.
   await page.waitForTimeout(1500);
 
   await page.reload();
   await openProjectsApp(page);
   expectSameState(await shown(page), before);
+  expect(await drape()).toEqual(drapeBefore);
 
   await ctx.close();
   ctx = await launchProfile(dir);
   page = ctx.pages()[0] ?? await ctx.newPage();
   await openProjectsApp(page);
   expectSameState(await shown(page), before);
+  expect(await drape()).toEqual(drapeBefore);
 
   // The dialog: one project with a thumbnail, its DEM and the storage used.
   await page.getByRole('button', { name: 'Projects' }).click();

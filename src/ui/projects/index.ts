@@ -77,6 +77,11 @@ export function startProjects(api: BerannApi): ProjectsApi {
     else if ((k === 'z' && e.shiftKey) || k === 'y') { edits.redo(); e.preventDefault(); }
   });
 
+  // Start-up counts as pending work until the reopened project is shown: the page reads "busy" and whenReady()
+  // waits, so what a reload shows first is the saved project, not the bare sample.
+  api.store.dispatch({ type: 'workStarted' });
+  let held = true;
+  const release = () => { if (held) { held = false; api.store.dispatch({ type: 'workEnded' }); } };
   let resolveStarted!: () => void;
   const started = new Promise<void>((r) => { resolveStarted = r; });
   const ctl: Partial<ProjectsApi> = { edits, started, alert: banner.show };
@@ -86,6 +91,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
     if (storage.warning) banner.show(storage.warning);
     const session = new ProjectSession(api, storage, edits);
     session.restoring = true;
+    session.held = 1;
     ctl.storage = storage;
     ctl.session = session;
     ctl.flush = () => session.saver.flush();
@@ -107,7 +113,12 @@ export function startProjects(api: BerannApi): ProjectsApi {
         let bytes: ArrayBuffer | undefined;
         if (c.dem.kind === 'file') {
           if (c.storedDem) bytes = c.storedDem.bytes instanceof Blob ? await c.storedDem.bytes.arrayBuffer() : c.storedDem.bytes;
-          else bytes = (await askForLinkedFile(c.dem.name, c.dem.sha256)) ?? undefined;
+          else {
+            // The page is usable while it asks.
+            session.held = 0;
+            release();
+            bytes = (await askForLinkedFile(c.dem.name, c.dem.sha256)) ?? undefined;
+          }
           if (bytes) await storage.putDem(c.dem.name, bytes);
         }
         if (c.dem.kind !== 'file' || bytes) {
@@ -132,11 +143,17 @@ export function startProjects(api: BerannApi): ProjectsApi {
       if (!session.meta) await session.adoptShownDem();
     } finally {
       session.restoring = false;
+      session.held = 0;
+      release();
       renderUndo();
       document.body.dataset.projects = 'ready';
       resolveStarted();
     }
-  })();
+  })().catch((e) => {
+    banner.show(`Projects could not start: ${e instanceof Error ? e.message : String(e)}`);
+    release();
+    resolveStarted();
+  });
   window.berannProjects = ctl as ProjectsApi;
   return ctl as ProjectsApi;
 }

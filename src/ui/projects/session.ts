@@ -209,14 +209,18 @@ export class ProjectSession {
     } catch { /* the drape stays shown; it is just not saved */ }
   }
 
-  /** Waits until nothing loads or deforms and a terrain (or an error) is shown. */
+  /** Pieces of the store's pending work that are start-up itself (the page reads "busy" until the project that
+   *  reopens is shown, so nobody edits the sample meanwhile). */
+  held = 0;
+
+  /** Waits until nothing else loads or deforms and a terrain (or an error) is shown, and a frame is drawn. */
   async settled(): Promise<void> {
     for (;;) {
       const st = this.api.store.getState();
-      if (st.pending === 0 && (st.dem || st.error)) break;
+      if (st.pending - this.held <= 0 && (st.dem || st.error)) break;
       await new Promise((r) => setTimeout(r, 50));
     }
-    if (this.api.store.getState().dem) await this.api.whenReady();
+    if (this.api.store.getState().dem) await this.api.view.renderNow();
   }
 
   /**
@@ -263,7 +267,7 @@ export class ProjectSession {
       if (texture) notes.push(texture);
       const reason = this.edits.restore(opts.history ?? project.history ?? null);
       if (reason && (opts.history ?? project.history)) notes.push(reason);
-      await this.api.whenReady();
+      await this.settled();
       this.lastCamera = JSON.stringify(this.api.view.getCamera());
       const tex = project.texture as TextureRef | undefined;
       this.meta = { id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined };
