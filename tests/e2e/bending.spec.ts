@@ -190,3 +190,40 @@ test('the curve graph adds, moves and removes control points', async () => {
   s = await page.evaluate(() => window.berann.store.getState().bending);
   expect(s.curve).toHaveLength(0);
 });
+
+test('dragging the axis arrow in the map view turns the axis, and the bent view with it', async () => {
+  await preset('Berann');
+  const before = await page.evaluate(() => window.berann.store.getState().bending);
+  await page.getByRole('button', { name: 'Side by side' }).click();
+  await waitReady(page);
+  const head = page.getByTestId('bending-axis-head');
+  await expect(head).toBeVisible();
+  const h = (await head.boundingBox())!;
+  const hx = h.x + h.width / 2, hy = h.y + h.height / 2;
+  // The arrow starts at the DEM centre; move the head a quarter turn clockwise around it.
+  const c = await page.evaluate(() => {
+    const s = window.berann.store.getState();
+    return s.bending.axis.direction;
+  });
+  expect(c).toBe(before.axis.direction);
+  const centre = await page.evaluate(([hx, hy]) => {
+    const line = document.querySelector('.bending-axis-line')!;
+    return [Number(line.getAttribute('x1')), Number(line.getAttribute('y1')), hx, hy];
+  }, [hx, hy]);
+  const [x0, y0] = centre;
+  const vx = hx - x0, vy = hy - y0;
+  const shotBefore = await shot(viewport(page));
+  await page.mouse.move(hx, hy);
+  await page.mouse.down();
+  await page.mouse.move(x0 - vy, y0 + vx, { steps: 8 }); // the vector turned 90° clockwise on screen
+  await page.mouse.up();
+  await waitReady(page);
+  const after = await page.evaluate(() => window.berann.store.getState().bending);
+  const turned = ((after.axis.direction - before.axis.direction) % 360 + 360) % 360;
+  expect(Math.abs(turned - 90), `turned by ${turned}°`).toBeLessThan(3);
+  // The curve keeps its shape on the new extent; its distances still end at the new extent's length.
+  expect(after.curve).toHaveLength(before.curve.length);
+  expect(diffFraction(shotBefore, await shot(viewport(page)))).toBeGreaterThan(0.05);
+  await expect(page.getByLabel('Axis direction (°)')).toHaveValue(String(after.axis.direction));
+  await page.getByRole('button', { name: 'Perspective' }).click();
+});

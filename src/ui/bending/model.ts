@@ -91,8 +91,8 @@ const clampAngle = (a: number) => Math.max(-MAX_BENDING_ANGLE, Math.min(MAX_BEND
 /** Inserts a point in distance order; null when one already sits (within the minimum gap) at that distance. */
 export function addCurvePoint(curve: readonly BendingCurvePoint[], p: BendingCurvePoint, length: number): { curve: BendingCurvePoint[]; index: number } | null {
   const gap = MIN_GAP * length;
-  if (curve.some((q) => Math.abs(q.distance - p.distance) < gap)) return null;
   const pt = { distance: Math.max(0, p.distance), angle: clampAngle(p.angle) };
+  if (curve.some((q) => Math.abs(q.distance - pt.distance) < gap)) return null;
   const index = curve.filter((q) => q.distance < pt.distance).length;
   return { curve: [...curve.slice(0, index), pt, ...curve.slice(index)], index };
 }
