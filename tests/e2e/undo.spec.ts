@@ -82,5 +82,26 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   await undo.click();
   expect(await state(page)).toEqual({ ...s0, exponent: defaultExponent });
   await expect(undo).toBeDisabled();
+
+  // A group move: two selected handles dragged together are one step.
+  await page.evaluate(async () => {
+    const d = window.berann.store.getState().fullDem!;
+    const t = d.georef.transform;
+    const at = (f: number): [number, number, number] => [t[0] + t[1] * d.width * f, t[3] + t[5] * d.height * 0.5, 1500];
+    await window.berann.setHandles([
+      { id: 'g1', kind: 'vertical', from: at(0.4), to: at(0.4) },
+      { id: 'g2', kind: 'vertical', from: at(0.6), to: at(0.6) },
+    ]);
+    window.berann.store.dispatch({ type: 'select', ids: ['g1', 'g2'] });
+  });
+  const g0 = await state(page);
+  const g = await handleOnScreen(page, 'g1');
+  await drag(page, g, [g[0], g[1] - 60], { steps: 6 });
+  await page.evaluate(() => window.berann.whenReady());
+  const g1 = await state(page);
+  expect(g1.handles[0].to[2]).toBeGreaterThan(g0.handles[0].to[2] + 1);
+  expect(g1.handles[1].to[2]).toBeGreaterThan(g0.handles[1].to[2] + 1);
+  await undo.click();
+  expect(await state(page)).toEqual(g0);
   await ctx.close();
 });
