@@ -74,7 +74,7 @@ export function startBending(api: BerannApi): void {
     field('Background exaggeration', 'How much the heights are stretched at the far edge; in between it changes evenly. Painters raise distant peaks so they still read at small scale.', bg),
     field('Horizon radius (km)', 'Lets the far corners fall away like the curve of the Earth, strongest in the background. Smaller is more curved; empty for none.', horizon),
     field('Axis direction (°)', 'The direction you look across the panorama, from foreground to background, in degrees clockwise from north. Drag the arrow in the map view to turn it. Until you set it, it follows the camera.', axis),
-    h('div', { class: 'field bending-curve-field' }, h('span', { class: 'label', text: 'Bending curve' }), curve.element),
+    h('div', { class: 'bending-curve-field' }, h('div', { class: 'bending-curve-label', text: 'Bending curve', 'aria-hidden': 'true' }), curve.element),
   );
   const panel = document.querySelector('aside.panel');
   (panel ?? document.body).append(section);
