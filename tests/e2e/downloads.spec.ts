@@ -81,6 +81,18 @@ test('downloads: GeoTIFFs, project, PNG, and a GLB equal to the CLI', async ({ p
   let min = 255, max = 0;
   for (let i = 0; i < img.data.length; i += 4 * 97) { min = Math.min(min, img.data[i]); max = Math.max(max, img.data[i]); }
   expect(max - min).toBeGreaterThan(30); // a picture of terrain, not a blank buffer
+  await page.getByLabel('PNG size').selectOption('2');
+  const png2 = decode((await download(page, 'Download PNG')).bytes);
+  expect([png2.width, png2.height]).toEqual([canvas[0] * 2, canvas[1] * 2]);
+  // The same picture, twice as large: compare the luminance of a 2× downsampled copy (coarse blocks).
+  let diff = 0, n = 0;
+  for (let y = 8; y < img.height - 8; y += 16) for (let x = 8; x < img.width - 8; x += 16) {
+    const a = img.data[(y * img.width + x) * 4 + 1], b = png2.data[(2 * y * png2.width + 2 * x) * 4 + 1];
+    diff += Math.abs(a - b); n++;
+  }
+  expect(diff / n).toBeLessThan(25);
+  // The view on screen is back at its own size.
+  expect(await page.locator('#viewport canvas').evaluate((c: HTMLCanvasElement) => [c.width, c.height])).toEqual(canvas);
 
   // The app's GLB and the pipeline worker's GLB both have the CLI's positions for this project and level.
   const glb = await download(page, 'Download glTF');

@@ -14,6 +14,7 @@ import { button, el, toolbarGroup } from '../projects/dom';
 import { askForLinkedFile } from '../projects/link-file';
 import type { ProjectsApi } from '../projects';
 import type { DownloadRequest } from './protocol';
+import { PNG_SCALES, captureView } from './png';
 
 const FORMATS: Record<ExportFormat, { suffix: string; type: string; what: string }> = {
   glb: { suffix: '.glb', type: 'model/gltf-binary', what: 'glTF' },
@@ -39,10 +40,12 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
   const dispBtn = button('Download displacement GeoTIFF', 'The displacement (dx, dy, dz in metres per grid point) as a 3-band float GeoTIFF, at the export resolution');
   const demBtn = button('Download deformed DEM', 'The deformed terrain as a GeoTIFF DEM on the original grid, at the export resolution');
   const projBtn = button('Download project', 'The project file (JSON): handles, parameters, view and undo history; open it with "Import project" or the CLI');
-  const pngBtn = button('Download PNG', 'The terrain view as a PNG image, at the size of the screen');
+  const pngBtn = button('Download PNG', 'The terrain view as a PNG image, at the chosen size');
+  const pngSize = el('select', { 'aria-label': 'PNG size', title: 'Size of the PNG, as a multiple of the view on screen' });
+  for (const k of PNG_SCALES) pngSize.append(el('option', { value: String(k), text: k === 1 ? 'Screen size' : `${k}× screen` }));
   const importBtn = button('Import project', 'Open a project file (.json); for a project on a local DEM, choose its DEM file together with it');
   const importInput = el('input', { type: 'file', multiple: '', accept: '.json,.tif,.tiff,.hgt,.asc,.prj,.png', 'aria-label': 'Project file', hidden: '' });
-  toolbarGroup('Downloads', dispBtn, demBtn, projBtn, pngBtn, importBtn, importInput);
+  toolbarGroup('Downloads', dispBtn, demBtn, projBtn, pngBtn, pngSize, importBtn, importInput);
 
   const label = el('span', { class: 'progress-label', id: 'downloads-label' });
   const bar = el('progress', { max: '1', 'aria-labelledby': 'downloads-label' });
@@ -124,13 +127,14 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
 
   pngBtn.addEventListener('click', async () => {
     const s = store.getState();
-    const canvas = document.querySelector<HTMLCanvasElement>('#viewport canvas');
-    if (!s.fullDem || !canvas) return;
-    // The drawing buffer is only readable right after a frame is drawn.
-    await api.view.renderNow();
-    const blob = await new Promise<Blob | null>((r) => canvas.toBlob(r, 'image/png'));
-    if (!blob) { alert('The view could not be saved as a PNG.'); return; }
-    triggerDownload(new Uint8Array(await blob.arrayBuffer()), `${baseName(s.fullDem.name)}.png`, 'image/png');
+    const container = document.getElementById('viewport');
+    if (!s.fullDem || !container) return;
+    try {
+      const blob = await captureView(api.view, container, Number(pngSize.value));
+      triggerDownload(new Uint8Array(await blob.arrayBuffer()), `${baseName(s.fullDem.name)}.png`, 'image/png');
+    } catch (e) {
+      alert((e as Error).message);
+    }
   });
 
   importBtn.addEventListener('click', () => importInput.click());
