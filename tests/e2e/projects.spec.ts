@@ -5,6 +5,7 @@
  */
 import { test, expect } from '@playwright/test';
 import { encode } from 'fast-png';
+import { testData } from './app-helpers';
 import { centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
 
 test('an edit survives a reload and a browser restart; the projects dialog manages it', async () => {
@@ -95,5 +96,26 @@ test('a browser that refuses storage shows a warning and keeps the work in memor
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   await expect(dialog.getByRole('listitem')).toHaveCount(1);
   await expect(dialog).toContainText('in memory only');
+  await ctx.close();
+});
+
+test('an ESRI grid opened with its .prj reopens with its CRS after a reload', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  await page.locator('#open-dem-input').setInputFiles([testData('frontrange_srtmgl3.asc'), testData('frontrange_srtmgl3.prj')]);
+  await expect.poll(() => page.evaluate(() => window.berann.store.getState().fullDem?.name), { timeout: 120_000 }).toBe('frontrange_srtmgl3.asc');
+  await page.evaluate(() => window.berann.whenReady());
+  const georef = () => page.evaluate(() => { const g = window.berann.store.getState().fullDem!.georef; return { wkt: g.wkt, epsg: g.epsg, geographic: g.geographic, transform: [...g.transform] }; });
+  const before = await georef();
+  expect(before.wkt).toBeTruthy();
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 300));
+  await flush(page);
+  const handles = (await shown(page)).handles;
+  await page.reload();
+  await openProjectsApp(page);
+  expect(await page.evaluate(() => window.berann.store.getState().fullDem?.name)).toBe('frontrange_srtmgl3.asc');
+  expect(await georef()).toEqual(before);
+  expect((await shown(page)).handles).toEqual(handles);
   await ctx.close();
 });

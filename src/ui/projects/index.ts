@@ -94,7 +94,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
     session.held = 1;
     ctl.storage = storage;
     ctl.session = session;
-    ctl.flush = () => session.saver.flush();
+    ctl.flush = () => session.flush();
     ctl.openProject = async (project, demBytes) => {
       const note = await session.open(project, { id: null, demBytes });
       if (note) banner.show(note);

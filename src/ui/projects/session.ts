@@ -27,6 +27,8 @@ export interface ProjectMeta {
   name?: string;
   dem: DemReference;
   texture?: TextureRef;
+  /** The stored .prj of an ESRI grid (by SHA-256), saved in the project's view section. */
+  prjSha256?: string;
 }
 
 export interface ViewSection {
@@ -35,10 +37,11 @@ export interface ViewSection {
   fov?: number;
   viewMode?: ViewMode;
   level?: number;
+  demPrjSha256?: string;
 }
 
 /** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API). */
-interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer> }
+interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer>; prj?: Promise<string | undefined> }
 
 export class ProjectSession {
   meta: ProjectMeta | null = null;
@@ -56,7 +59,7 @@ export class ProjectSession {
     this.rawLoadBytes = api.loadDemBytes;
     api.loadDemBytes = (bytes, name, prj) => {
       const copy = bytes instanceof Uint8Array ? bytes.slice().buffer : bytes.slice(0);
-      this.origin = { name, source: 'file', bytes: Promise.resolve(copy) };
+      this.origin = { name, source: 'file', bytes: Promise.resolve(copy), prj: Promise.resolve(prj) };
       return this.rawLoadBytes(bytes, name, prj);
     };
     this.saver = new Autosaver((snap) => this.write(snap.meta, snap.project), {
@@ -65,7 +68,7 @@ export class ProjectSession {
     flushOnHide(this.saver);
     this.watchOrigins();
     api.store.subscribe((s, prev, a) => {
-      if (a.type === 'demLoaded') { this.shownSha = null; if (!this.restoring) void this.adoptShownDem(s); return; }
+      if (a.type === 'demLoaded') { this.shownSha = null; if (!this.restoring) this.adopting = this.adoptShownDem(s).catch(() => undefined); return; }
       if (this.restoring || !this.meta) return;
       if (a.type === 'setDrape') void this.drapeChanged(s);
       if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
@@ -82,12 +85,22 @@ export class ProjectSession {
 
   onSaved(l: () => void): void { this.savedListeners.push(l); }
 
+  /** A newly opened DEM being stored and made a project (hashing a big file takes a moment). */
+  adopting: Promise<void> = Promise.resolve();
+
+  /** Resolves once every change so far is stored, including a project for a DEM just opened. */
+  async flush(): Promise<void> {
+    await this.adopting;
+    await this.saver.flush();
+  }
+
   /** The open project as a project file would hold it (view, texture and undo history included). */
   buildProject(meta: ProjectMeta = this.meta!): Project {
     const s = this.api.store.getState();
     const base = newProject(meta.dem, meta.name);
     const p: Project = withHandles({ ...base, deformation: { ...s.params } }, s.handles);
     const view: ViewSection = { camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level };
+    if (meta.prjSha256) view.demPrjSha256 = meta.prjSha256;
     p.view = JSON.parse(JSON.stringify(view)) as Record<string, unknown>;
     if (meta.texture) p.texture = { ...meta.texture };
     p.history = this.edits.toJSON() as unknown as Record<string, unknown>;
@@ -131,7 +144,8 @@ export class ProjectSession {
   private watchOrigins(): void {
     const fromFiles = (files: readonly File[]) => {
       const dem = files.find((f) => !/\.prj$/i.test(f.name));
-      if (dem) this.origin = { name: dem.name, source: 'file', bytes: dem.arrayBuffer() };
+      const prj = files.find((f) => /\.prj$/i.test(f.name));
+      if (dem) this.origin = { name: dem.name, source: 'file', bytes: dem.arrayBuffer(), prj: prj ? prj.text() : undefined };
     };
     // Capture phase: the app empties the file input in its own listener.
     document.addEventListener('change', (e) => {
@@ -181,18 +195,22 @@ export class ProjectSession {
     this.origin = null;
     this.meta = null;
     let dem: DemReference;
+    let prjSha256: string | undefined;
     if (!origin && name === SAMPLE_NAME) {
       dem = { name, sha256: await this.sampleSha256(), source: SAMPLE_SOURCE };
     } else if (origin?.bytes) {
       const bytes = await origin.bytes;
       const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
       dem = { name, sha256, source: origin.source };
+      // An ESRI grid's projection comes in its own .prj file: store it too, so the grid reopens with its CRS.
+      const prj = await origin.prj;
+      if (prj) prjSha256 = await this.storage.putDem(`${name}.prj`, new TextEncoder().encode(prj).buffer as ArrayBuffer);
     } else {
       return; // A DEM of unknown origin cannot be reopened; leave it unsaved.
     }
     if (this.api.store.getState().fullDem !== s.fullDem) return;
     this.shownSha = dem.sha256;
-    this.meta = { id: null, dem };
+    this.meta = { id: null, dem, prjSha256 };
     this.edits.reset();
     this.schedule();
   }
@@ -237,7 +255,7 @@ export class ProjectSession {
       const st = this.api.store.getState();
       const src = project.dem.source;
       if (this.shownSha !== project.dem.sha256 || !st.fullDem) {
-        if (opts.demBytes) await this.rawLoadBytes(opts.demBytes, project.dem.name);
+        if (opts.demBytes) await this.rawLoadBytes(opts.demBytes, project.dem.name, await this.storedPrj(project));
         else if (src.startsWith('sample:')) {
           const bytes = await fetch(SAMPLE_URL).then((r) => r.arrayBuffer());
           if ((await sha256Hex(bytes)) !== project.dem.sha256) notes.push(`The built-in sample differs from the one this project was made on; handles may be misplaced.`);
@@ -270,7 +288,11 @@ export class ProjectSession {
       await this.settled();
       this.lastCamera = JSON.stringify(this.api.view.getCamera());
       const tex = project.texture as TextureRef | undefined;
-      this.meta = { id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined };
+      const prjSha = (project.view as ViewSection | undefined)?.demPrjSha256;
+      this.meta = {
+        id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined,
+        prjSha256: typeof prjSha === 'string' ? prjSha : undefined,
+      };
     } finally {
       this.restoring = false;
     }
@@ -280,6 +302,14 @@ export class ProjectSession {
   /** The SHA-256 of the DEM shown, when known (so reopening a project on the same DEM does not read it again). */
   private shownSha: string | null = null;
   private textureShown = false;
+
+  private async storedPrj(project: Project): Promise<string | undefined> {
+    const sha = (project.view as ViewSection | undefined)?.demPrjSha256;
+    if (typeof sha !== 'string') return undefined;
+    const stored = await this.storage.getDem(sha);
+    if (!stored) return undefined;
+    return new TextDecoder().decode(stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes);
+  }
 
   private async restoreTexture(project: Project): Promise<string | null> {
     this.textureShown = false;
