@@ -63,6 +63,11 @@ export interface TerrainView {
   setBending(b: Bending | null, frame: BendingFrame | null): void;
   /** Reads back the bent positions the GPU draws, xyz per grid vertex (NaN: no data); null without terrain (tests). */
   readBentPositions(): { width: number; height: number; data: Float32Array } | null;
+  /**
+   * A cylindrical strip panorama of the perspective view (src/render/strip.ts): equal yaw steps per column about the
+   * camera's up axis, the camera's vertical field of view; RGBA rows top first.
+   */
+  renderStrip(o: { width: number; height: number; horizontalFov: number }): Uint8ClampedArray;
   /** Drapes an image over the terrain (null: hypsometric tint + hillshade). */
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void;
   getCamera(): CameraState;

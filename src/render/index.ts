@@ -21,6 +21,7 @@ import { VectorOverlay } from './vector-overlay';
 import { type Viewport, Viewports } from './viewports';
 import { NODATA_ELEVATION } from './glsl';
 import { TerrainBending } from './bending';
+import { renderStrip, type StripOptions } from './strip';
 import type { Bending, BendingFrame } from '../core/bending';
 
 /** Height of the map camera above the model origin (three.js units); far above any terrain. */
@@ -195,6 +196,15 @@ export class ThreeTerrainView implements TerrainView {
     if (!t) return null;
     const { width, height } = t.grid;
     return { width, height, data: this.bending.readBentPositions(this.renderer, t.gpu.position, width, height) };
+  }
+
+  renderStrip(o: StripOptions): Uint8ClampedArray {
+    this.layout();
+    const v = this.viewports.perspective;
+    this.fitClipPlanes(v);
+    const out = renderStrip(this.renderer, this.scene, v.camera as THREE.PerspectiveCamera, o, (c, h) => this.glyphs.fitToScreen(c, h));
+    this.invalidate();
+    return out;
   }
 
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void {

@@ -147,6 +147,20 @@ test('on the bent terrain a new handle lands under the cursor and a dragged hand
     await expect.poll(async () => { const g = await glyphAt(h.id); return Math.hypot(g[0] - x, g[1] - y); }, { timeout: 10_000 }).toBeLessThan(4);
     const g = await glyphAt(h.id);
     worst = Math.max(worst, Math.hypot(g[0] - x, g[1] - y));
+    // And the glyph the GPU draws (the selected handle, yellow) is there: yellow pixels within 8 px of the cursor.
+    const px = await shot(viewport(page));
+    const yellowAround = (cx: number, cy: number) => {
+      let n = 0;
+      for (let yy = Math.round(cy - box.y) - 8; yy <= Math.round(cy - box.y) + 8; yy++) {
+        for (let xx = Math.round(cx - box.x) - 8; xx <= Math.round(cx - box.x) + 8; xx++) {
+          const i = (yy * px.width + xx) * px.channels;
+          if (px.data[i] > 170 && px.data[i + 1] > 150 && px.data[i + 2] < 90) n++;
+        }
+      }
+      return n;
+    };
+    const near = yellowAround(x, y), aside = yellowAround(x - 40, y);
+    expect(near, `the handle's glyph is drawn under the cursor at (${dx}, ${dy}); ${aside} such pixels 40 px aside`).toBeGreaterThan(10 + 3 * aside);
   }
   await page.mouse.up();
   await waitReady(page);
@@ -226,4 +240,33 @@ test('dragging the axis arrow in the map view turns the axis, and the bent view 
   expect(diffFraction(shotBefore, await shot(viewport(page)))).toBeGreaterThan(0.05);
   await expect(page.getByLabel('Axis direction (°)')).toHaveValue(String(after.axis.direction));
   await page.getByRole('button', { name: 'Perspective' }).click();
+});
+
+test('strip panorama: a cylindrical PNG whose centre column is the perspective view\'s', async () => {
+  await preset('Berann');
+  await page.getByRole('button', { name: 'Perspective' }).click();
+  await waitReady(page);
+  const view = await shot(viewport(page));
+  const [download] = await Promise.all([
+    page.waitForEvent('download'),
+    page.getByRole('button', { name: 'Download strip panorama' }).click(),
+  ]);
+  expect(download.suggestedFilename()).toBe('strip-panorama-120deg.png');
+  const { decode } = await import('fast-png');
+  const { readFile } = await import('node:fs/promises');
+  const png = decode(await readFile((await download.path())!));
+  const fov = await page.evaluate(() => window.berann.store.getState().fov);
+  // As tall as the view; as wide as 120° needs for square pixels at the centre.
+  expect(png.height).toBe(view.height);
+  expect(Math.abs(png.width - (120 * Math.PI / 180) * (view.height / 2) / Math.tan((fov * Math.PI) / 360))).toBeLessThanOrEqual(1);
+  expect(png.width).toBeGreaterThan(view.width);
+  // The centre column of the strip is the view's centre column (the strip turns about the camera).
+  let diff = 0;
+  const cs = Math.floor(png.width / 2), cv = Math.floor(view.width / 2);
+  for (let r = 0; r < png.height; r++) {
+    for (let k = 0; k < 3; k++) diff += Math.abs(png.data[(r * png.width + cs) * png.channels + k] - view.data[(r * view.width + cv) * view.channels + k]);
+  }
+  const mean = diff / (png.height * 3);
+  console.log(`strip ${png.width}×${png.height}: centre column differs from the view's by ${mean.toFixed(2)} on average (0–255)`);
+  expect(mean).toBeLessThan(3);
 });

@@ -11,6 +11,7 @@ import { createCurveEditor } from './curve-editor';
 import {
   applyPreset, axisDirection, frameFor, roundDirection, withCurve, withDirection, withExaggeration, withHorizon,
 } from './model';
+import { downloadStrip } from './strip';
 import './bending.css';
 
 const PRESETS: Array<{ name: BendingPresetName; label: string; hint: string }> = [
@@ -21,6 +22,7 @@ const PRESETS: Array<{ name: BendingPresetName; label: string; hint: string }> =
 
 export function startBending(api: BerannApi): void {
   const { store, view } = api;
+  const viewportEl = document.getElementById('viewport') ?? document.body;
   const dispatch = (b: Bending) => store.dispatch({ type: 'setBending', bending: b });
 
   // --- the view follows the state ---
@@ -76,6 +78,23 @@ export function startBending(api: BerannApi): void {
     field('Axis direction (°)', 'The direction you look across the panorama, from foreground to background, in degrees clockwise from north. Drag the arrow in the map view to turn it. Until you set it, it follows the camera.', axis),
     h('div', { class: 'bending-curve-field' }, h('div', { class: 'bending-curve-label', text: 'Bending curve', 'aria-hidden': 'true' }), curve.element),
   );
+  const stripFov = numberInput({ min: 10, max: 359, step: 5, value: 120 });
+  const stripButton = h('button', { type: 'button', text: 'Download strip panorama',
+    title: 'Saves the perspective view as a wide strip PNG, as if the camera turned on the spot: each column is an equal step of the turn (a cylindrical panorama).' });
+  stripButton.addEventListener('click', () => {
+    const fov = readNumber(stripFov);
+    if (fov === null) { store.dispatch({ type: 'error', message: 'The strip\'s field of view must be a number of degrees from 10 to 359.' }); return; }
+    try {
+      const name = downloadStrip(view, viewportEl, fov, store.getState().fov);
+      store.dispatch({ type: 'status', text: `Saved the strip panorama ${name}.` });
+    } catch (e) {
+      store.dispatch({ type: 'error', message: `The strip panorama could not be made: ${(e as Error).message}` });
+    }
+  });
+  section.append(
+    field('Strip field of view (°)', 'How far the strip panorama reaches to the left and right, in degrees of turn (120 is a wide panorama).', stripFov),
+    stripButton,
+  );
   const panel = document.querySelector('aside.panel');
   (panel ?? document.body).append(section);
 
@@ -93,7 +112,6 @@ export function startBending(api: BerannApi): void {
   render(store.getState());
 
   // --- the axis arrow over the map view ---
-  const viewportEl = document.getElementById('viewport') ?? document.body;
   const arrow = createAxisArrow(view, viewportEl, (d, final) => {
     const s = store.getState();
     dispatch(withDirection(s, s.bending, roundDirection(d), view.getCamera()));
