@@ -9,10 +9,13 @@ import { handleSchema } from '../../core/project';
 import type { Handle } from '../../core/handle';
 import type { DeformationParams } from '../../core/deformation/params';
 import type { Action, AppState, Store } from '../store';
+import { bendingSchema, DEFAULT_BENDING, type Bending } from '../../core/bending';
 
 export interface EditState {
   handles: Handle[];
   params: DeformationParams;
+  /** The bending (src/ui/bending); histories saved before it existed read as unbent. */
+  bending: Bending;
 }
 
 /** Quiet time after which a burst of parameter changes becomes one step. */
@@ -26,10 +29,11 @@ const LABELS: Partial<Record<Action['type'], string>> = {
   resetHandles: 'Reset handles',
   setHandles: 'Replace handles',
   setParams: 'Change parameters',
+  setBending: 'Change bending',
 };
 
 export function editStateOf(s: AppState): EditState {
-  return { handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })), params: { ...s.params } };
+  return { handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })), params: { ...s.params }, bending: s.bending };
 }
 
 /** Validates one saved state (untrusted: it comes from storage or a project file). */
@@ -41,7 +45,8 @@ export function parseEditState(v: unknown): EditState {
   const p = o.params as Record<string, unknown> | undefined;
   if (!p || (p.method !== 'idw' && p.method !== 'mls') || typeof p.exponent !== 'number' || typeof p.alpha !== 'number'
     || !(p.influenceRadius === null || typeof p.influenceRadius === 'number')) throw new Error('"params" is not a set of deformation parameters');
-  return { handles, params: { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null } };
+  const bending = o.bending === undefined ? DEFAULT_BENDING : bendingSchema.parse(o.bending) as Bending;
+  return { handles, params: { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null }, bending };
 }
 
 export interface EditHistory {
@@ -74,6 +79,7 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
     try {
       store.dispatch({ type: 'setParams', params: { ...s.params } });
       store.dispatch({ type: 'setHandles', handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })) });
+      if (s.bending !== store.getState().bending) store.dispatch({ type: 'setBending', bending: s.bending });
     } finally {
       quiet--;
     }
@@ -88,12 +94,12 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
 
   store.subscribe((s, prev, a) => {
     if (a.type === 'demLoaded') { endParamBurst(); history.reset(editStateOf(s)); changed(); return; }
-    if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params)) return;
+    if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params && s.bending === prev.bending)) return;
     const label = LABELS[a.type] ?? 'Edit';
     if (pointerGesture) {
       if (!history.inGesture) history.begin(label);
       history.update(editStateOf(s));
-    } else if (a.type === 'setParams') {
+    } else if (a.type === 'setParams' || a.type === 'setBending') { // a slider, the curve graph, the axis arrow
       if (paramTimer === null) history.begin(label);
       else clearTimeout(paramTimer);
       history.update(editStateOf(s));
@@ -156,5 +162,7 @@ function normal(s: EditState): unknown {
   return {
     params: [s.params.method, s.params.exponent, s.params.alpha, s.params.influenceRadius],
     handles: s.handles.map((h) => [h.id, h.kind, h.from, h.to, h.radius ?? null, h.strength ?? null]),
+    bending: [s.bending.axis.direction, s.bending.curve.map((p) => [p.distance, p.angle]), s.bending.exaggeration.foreground,
+      s.bending.exaggeration.background, s.bending.horizon.radius],
   };
 }

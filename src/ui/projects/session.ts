@@ -4,6 +4,8 @@
  * reopened exactly (handles, parameters, view, texture, undo history).
  */
 import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project } from '../../core/project';
+import { bendingOf, withBending } from '../../core/project';
+import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
 import type { CameraState, ViewMode } from '../../render/contract';
 import type { BerannApi } from '../app';
@@ -72,7 +74,7 @@ export class ProjectSession {
       if (this.restoring || !this.meta) return;
       if (a.type === 'setDrape') void this.drapeChanged(s);
       if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
-        || s.viewMode !== prev.viewMode || s.level !== prev.level) this.schedule();
+        || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending) this.schedule();
     });
     // The view reports no camera events; a cheap poll notices orbit, pan and zoom.
     setInterval(() => {
@@ -104,7 +106,7 @@ export class ProjectSession {
     p.view = JSON.parse(JSON.stringify(view)) as Record<string, unknown>;
     if (meta.texture) p.texture = { ...meta.texture };
     p.history = this.edits.toJSON() as unknown as Record<string, unknown>;
-    return p;
+    return isFlatBending(s.bending) ? p : withBending(p, s.bending);
   }
 
   schedule(): void {
@@ -273,6 +275,7 @@ export class ProjectSession {
       this.edits.quietly(() => {
         store.dispatch({ type: 'setParams', params: paramsOf(project) });
         store.dispatch({ type: 'setHandles', handles: handlesOf(project) });
+        store.dispatch({ type: 'setBending', bending: bendingOf(project) });
         store.dispatch({ type: 'select', ids: [] });
         if (typeof view.exaggeration === 'number') store.dispatch({ type: 'setExaggeration', value: view.exaggeration });
         if (typeof view.fov === 'number') store.dispatch({ type: 'setFov', value: view.fov });

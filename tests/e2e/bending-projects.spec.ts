@@ -1,0 +1,65 @@
+/**
+ * The bending as part of the project: it survives a reload (autosave), travels in a copied link to a fresh profile,
+ * and a bending edit is one undo step.
+ */
+import { test, expect, type Page } from '@playwright/test';
+import { flush, launchProfile, newProfileDir, openProjectsApp } from './projects-helpers';
+
+const bending = (page: Page) => page.evaluate(() => window.berann.store.getState().bending);
+/** How far the GPU bends the terrain: the largest |bent z − flat z| over the grid (0 when unbent). */
+const bentBy = (page: Page) => page.evaluate(() => {
+  const v = window.berann.view, p = v.readBentPositions()!, s = window.berann.store.getState();
+  const d = v.readDisplacement()!, stride = d.data.length / (d.width * d.height);
+  let m = 0;
+  for (let i = 0; i < p.width * p.height; i++) {
+    const z = s.dem!.elevations[i] + (d.data[i * stride + 2] || 0);
+    if (p.data[i * 3 + 2] === p.data[i * 3 + 2] && z === z) m = Math.max(m, Math.abs(p.data[i * 3 + 2] - z));
+  }
+  return m;
+});
+
+test('the bending is saved with the project, reopens after a reload, travels in a link, and undoes as one step', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  await ctx.grantPermissions(['clipboard-read', 'clipboard-write']);
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  const b0 = await bending(page);
+  expect(await bentBy(page)).toBe(0);
+
+  await page.getByRole('button', { name: 'Berann', exact: true }).click();
+  await page.evaluate(() => window.berann.whenReady());
+  const berann = await bending(page);
+  expect(berann.curve.length).toBeGreaterThan(1);
+  expect(await bentBy(page)).toBeGreaterThan(1000);
+
+  // Undo takes the whole preset back; redo brings it again.
+  const undo = page.getByRole('button', { name: 'Undo', exact: true });
+  const redo = page.getByRole('button', { name: 'Redo', exact: true });
+  await expect(undo).toBeEnabled();
+  await undo.click();
+  expect(await bending(page)).toEqual(b0);
+  await page.evaluate(() => window.berann.whenReady());
+  expect(await bentBy(page)).toBe(0);
+  await redo.click();
+  expect(await bending(page)).toEqual(berann);
+
+  // Autosave and reload.
+  await flush(page);
+  await page.reload();
+  await openProjectsApp(page);
+  expect(await bending(page)).toEqual(berann);
+  expect(await bentBy(page)).toBeGreaterThan(1000);
+
+  // A link opens it in a fresh profile.
+  await page.getByRole('button', { name: 'Copy link' }).click();
+  const field = page.getByRole('textbox', { name: 'Share link' });
+  await expect(field).toHaveValue(/#p=/);
+  const link = await field.inputValue();
+  const ctxB = await launchProfile(newProfileDir());
+  const pageB = ctxB.pages()[0] ?? await ctxB.newPage();
+  await openProjectsApp(pageB, link);
+  expect(await bending(pageB)).toEqual(berann);
+  expect(await bentBy(pageB)).toBeGreaterThan(1000);
+  await ctxB.close();
+  await ctx.close();
+});
