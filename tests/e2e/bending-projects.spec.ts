@@ -3,6 +3,7 @@
  * and a bending edit is one undo step.
  */
 import { test, expect, type Page } from '@playwright/test';
+import { readFile } from 'node:fs/promises';
 import { flush, launchProfile, newProfileDir, openProjectsApp } from './projects-helpers';
 
 const bending = (page: Page) => page.evaluate(() => window.berann.store.getState().bending);
@@ -61,5 +62,32 @@ test('the bending is saved with the project, reopens after a reload, travels in 
   expect(await bending(pageB)).toEqual(berann);
   expect(await bentBy(pageB)).toBeGreaterThan(1000);
   await ctxB.close();
+  await ctx.close();
+});
+
+/** The lowest and highest glTF y (up) over the POSITION accessors of a downloaded GLB. */
+async function glbHeights(page: Page): Promise<[number, number]> {
+  const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Download glTF' }).click()]);
+  const bytes = await readFile((await download.path())!);
+  const jsonLength = bytes.readUInt32LE(12);
+  const gltf = JSON.parse(bytes.subarray(20, 20 + jsonLength).toString('utf8'));
+  let lo = Infinity, hi = -Infinity;
+  for (const m of gltf.meshes) for (const p of m.primitives) {
+    const a = gltf.accessors[p.attributes.POSITION];
+    lo = Math.min(lo, a.min[1]); hi = Math.max(hi, a.max[1]);
+  }
+  return [lo, hi];
+}
+
+test('"Download glTF" exports the bent terrain', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  const [flatLo, flatHi] = await glbHeights(page);
+  await page.getByRole('button', { name: 'Berann', exact: true }).click();
+  await page.evaluate(() => window.berann.whenReady());
+  const [bentLo] = await glbHeights(page);
+  // Berann bends the background down by about 0.175 of the extent's length (kilometres here).
+  expect(flatLo - bentLo, `lowest point: flat ${flatLo.toFixed(0)}, bent ${bentLo.toFixed(0)} (relief ${(flatHi - flatLo).toFixed(0)})`).toBeGreaterThan(1000);
   await ctx.close();
 });

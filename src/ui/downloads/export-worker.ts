@@ -3,7 +3,7 @@
  *  same as `berann export` writes for the same DEM, project and level. The page terminates it to cancel. */
 import { DemError, type Dem } from '../../core/dem';
 import { readDem } from '../../core/readers/index';
-import { deformForProject, exportBytes, projectExtras } from '../../core/pipeline';
+import { deformForProject, displacementFor, exportBytes, projectExtras } from '../../core/pipeline';
 import type { WorkerReply } from '../workers/protocol';
 import type { DownloadRequest } from './protocol';
 
@@ -21,7 +21,8 @@ self.onmessage = async (ev: MessageEvent<DownloadRequest>) => {
     const d = await deformForProject(dem, project, { level, fillVoids: true });
     post({ type: 'progress', fraction: 0.6, label: 'Writing the file' });
     const bytes = exportBytes(format, {
-      dem: d.dem, displacement: d.displacement, modelSpace: d.modelSpace, texture,
+      // The GLB and the deformed DEM are bent as the project's bending says; the displacement GeoTIFF stays local.
+      dem: d.dem, displacement: displacementFor(format, d), modelSpace: d.modelSpace, texture,
       extras: projectExtras(project, { level, generator }),
     });
     post({ type: 'done', result: bytes }, [bytes.buffer as ArrayBuffer]);
