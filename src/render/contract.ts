@@ -68,6 +68,13 @@ export interface TerrainView {
    * camera's up axis, the camera's vertical field of view; RGBA rows top first.
    */
   renderStrip(o: { width: number; height: number; horizontalFov: number }): Uint8ClampedArray;
+  /**
+   * One tile of the view as if the canvas were full.width × full.height device pixels (tiled PNG export): what is on
+   * screen, every visible viewport (split view included), each camera narrowed with a view offset. Screen-sized
+   * glyphs keep their size relative to the view, so they grow with full size / screen size; lines stay 1 px wide.
+   * RGBA rows top first, tile.width × tile.height; the tile must fit the GPU in one piece. The screen is redrawn after.
+   */
+  renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }): Promise<Uint8ClampedArray>;
   /** Drapes an image over the terrain (null: hypsometric tint + hillshade). */
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void;
   getCamera(): CameraState;

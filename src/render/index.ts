@@ -207,6 +207,52 @@ export class ThreeTerrainView implements TerrainView {
     return out;
   }
 
+  async renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }): Promise<Uint8ClampedArray> {
+    this.layout();
+    const { width: W, height: H } = this.size;
+    const tw = tile.width, th = tile.height;
+    if (!(W > 0 && H > 0 && tw >= 1 && th >= 1)) throw new Error('There is no view to render.');
+    const sx = full.width / W, sy = full.height / H;
+    const r = this.renderer, pixelRatio = r.getPixelRatio();
+    const px = new Uint8Array(tw * th * 4);
+    // The canvas itself is resized to the tile (its style stays, so the page does not re-layout) and read back in
+    // this same task, so the default framebuffer's colour management matches the screen's exactly.
+    try {
+      r.setPixelRatio(1);
+      r.setSize(tw, th, false);
+      r.setScissorTest(true);
+      for (const v of this.viewports.visible()) {
+        // The viewport in the full image, rounded as three.js rounds a viewport on the canvas.
+        const x0 = Math.round(v.rect.x * sx), x1 = Math.round((v.rect.x + v.rect.width) * sx);
+        const y0 = Math.round(v.rect.y * sy), y1 = Math.round((v.rect.y + v.rect.height) * sy);
+        const ix0 = Math.max(x0, tile.x), ix1 = Math.min(x1, tile.x + tw);
+        const iy0 = Math.max(y0, tile.y), iy1 = Math.min(y1, tile.y + th);
+        if (ix1 <= ix0 || iy1 <= iy0) continue;
+        r.setViewport(ix0 - tile.x, th - (iy1 - tile.y), ix1 - ix0, iy1 - iy0);
+        r.setScissor(ix0 - tile.x, th - (iy1 - tile.y), ix1 - ix0, iy1 - iy0);
+        if (v.camera instanceof THREE.PerspectiveCamera) this.fitClipPlanes(v);
+        v.camera.setViewOffset(x1 - x0, y1 - y0, ix0 - x0, iy0 - y0, ix1 - ix0, iy1 - iy0);
+        v.camera.updateMatrixWorld();
+        // Sized for the viewport on screen: the glyphs cover the same share of the picture at every size.
+        this.glyphs.fitToScreen(v.camera, v.rect.height);
+        r.render(this.scene, v.camera);
+        v.camera.clearViewOffset();
+      }
+      const gl = r.getContext();
+      gl.readPixels(0, 0, tw, th, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    } finally {
+      r.setScissorTest(false);
+      for (const v of [this.viewports.perspective, this.viewports.map]) v.camera.clearViewOffset();
+      r.setPixelRatio(pixelRatio);
+      r.setSize(W, H, false);
+      this.draw(); // resizing cleared the canvas: draw the screen again before the page paints
+    }
+    // GL rows run bottom up.
+    const out = new Uint8ClampedArray(tw * th * 4);
+    for (let row = 0; row < th; row++) out.set(px.subarray((th - 1 - row) * tw * 4, (th - row) * tw * 4), row * tw * 4);
+    return out;
+  }
+
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void {
     this.drape?.dispose();
     this.drape = null;

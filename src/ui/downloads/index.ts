@@ -31,7 +31,7 @@ export interface Downloads {
 }
 
 declare global {
-  interface Window { berannDownloads?: Downloads }
+  interface Window { berannDownloads?: Downloads; berannPng?: { tileSide: number | undefined } }
 }
 
 export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads {
@@ -129,13 +129,28 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     const s = store.getState();
     const container = document.getElementById('viewport');
     if (!s.fullDem || !container) return;
+    const fileName = `${baseName(s.fullDem.name)}.png`;
+    label.textContent = `Rendering ${fileName}`;
+    bar.value = 0;
+    cancelBtn.hidden = true; // tiles are quick; the whole image is needed before anything can be saved
+    box.hidden = false;
+    pngBtn.disabled = true;
     try {
-      const blob = await captureView(api.view, container, Number(pngSize.value));
-      triggerDownload(new Uint8Array(await blob.arrayBuffer()), `${baseName(s.fullDem.name)}.png`, 'image/png');
+      const blob = await captureView(api.view, container, Number(pngSize.value), {
+        tileSide: window.berannPng?.tileSide,
+        onProgress: (fraction, l) => { bar.value = fraction; label.textContent = `Rendering ${fileName}: ${l}`; },
+      });
+      triggerDownload(new Uint8Array(await blob.arrayBuffer()), fileName, 'image/png');
     } catch (e) {
       alert((e as Error).message);
+    } finally {
+      box.hidden = true;
+      cancelBtn.hidden = false;
+      setDisabled();
     }
   });
+  // Tests set a small tile side to force tiling at sizes the GPU could draw in one piece.
+  window.berannPng = { tileSide: undefined };
 
   importBtn.addEventListener('click', () => importInput.click());
   importInput.addEventListener('change', async () => {

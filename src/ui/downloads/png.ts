@@ -1,12 +1,17 @@
 /**
- * The terrain view as a PNG at a multiple of its size on screen. The renderer sizes its canvas from its container
- * when it draws, so the container is enlarged, one frame drawn and captured, and the container restored — all in one
- * task, so the page never paints the enlarged layout. Sizes beyond what the GPU can draw in one piece would need
- * tiled rendering with camera view offsets, which the renderer (src/render) does not offer yet; they are refused.
+ * The terrain view as a PNG at a multiple of its size on screen, up to 4×. Every size is rendered in tiles
+ * (TerrainView.renderTile: camera view offsets), at most the GPU's one-piece limit and 4096 pixels a side, stitched
+ * into one RGBA buffer and encoded with fast-png — a 2D canvas that large may exceed the browser's canvas limit.
+ * One code path for all sizes: 1× is the picture on screen, and a size that fits in one tile is one render.
  */
+import { encode } from 'fast-png';
 import type { TerrainView } from '../../render/contract';
 
 export const PNG_SCALES = [1, 2, 3, 4] as const;
+/** The issue's bound: 4× the screen (16× its pixels). */
+export const MAX_PNG_SCALE = 4;
+/** Tiles no larger than this even where the GPU could draw more: a shorter stall per tile, smaller read-backs. */
+const MAX_TILE_SIDE = 4096;
 
 /** The largest canvas side the GPU draws in one piece. */
 export function maxCanvasSide(canvas: HTMLCanvasElement): number {
@@ -18,35 +23,53 @@ export function maxCanvasSide(canvas: HTMLCanvasElement): number {
 
 export class PngSizeError extends Error {}
 
-export async function captureView(view: TerrainView, container: HTMLElement, scale: number): Promise<Blob> {
-  const canvas = container.querySelector('canvas');
-  if (!canvas) throw new PngSizeError('There is no view to save.');
-  const w = container.clientWidth, h = container.clientHeight;
-  const ratio = canvas.width / Math.max(1, w);
-  const max = maxCanvasSide(canvas);
-  if (Math.max(w, h) * scale * ratio > max) {
-    const fits = Math.max(1, Math.floor(max / (Math.max(w, h) * ratio)));
-    throw new PngSizeError(`${scale}× the view (${Math.round(w * scale * ratio)} × ${Math.round(h * scale * ratio)} pixels) is larger than this GPU draws in one piece (${max} pixels a side); choose ${fits}× or make the window smaller.`);
-  }
-  if (scale === 1) {
-    await view.renderNow();
-    return toBlob(canvas);
-  }
-  const saved = container.getAttribute('style');
-  let blob: Promise<Blob>;
-  try {
-    Object.assign(container.style, { position: 'fixed', left: '0', top: '0', width: `${w * scale}px`, height: `${h * scale}px`, flex: 'none' });
-    await view.renderNow();
-    // toBlob takes its snapshot now, before the restored size is drawn.
-    blob = toBlob(canvas);
-  } finally {
-    if (saved === null) container.removeAttribute('style');
-    else container.setAttribute('style', saved);
-  }
-  await view.renderNow();
-  return blob;
+export interface PngOptions {
+  /** Tile side in pixels, below the GPU's limit (tests force tiling with it). */
+  tileSide?: number;
+  /** Called after each tile and before encoding; fraction 0…1. */
+  onProgress?: (fraction: number, label: string) => void;
 }
 
-function toBlob(canvas: HTMLCanvasElement): Promise<Blob> {
-  return new Promise((resolve, reject) => canvas.toBlob((b) => (b ? resolve(b) : reject(new PngSizeError('The view could not be saved as a PNG.'))), 'image/png'));
+export interface RgbaImage { width: number; height: number; data: Uint8ClampedArray }
+
+/** The view's pixels at `scale` × the canvas on screen, rendered tile by tile; RGBA rows top first. */
+export async function renderView(view: TerrainView, container: HTMLElement, scale: number, o: PngOptions = {}): Promise<RgbaImage> {
+  const canvas = container.querySelector('canvas');
+  if (!canvas || canvas.width < 1 || canvas.height < 1) throw new PngSizeError('There is no view to save.');
+  if (!(scale >= 1 && scale <= MAX_PNG_SCALE && Number.isInteger(scale))) {
+    throw new PngSizeError(`A PNG of ${scale}× the view is not possible; choose 1× to ${MAX_PNG_SCALE}× the screen.`);
+  }
+  const width = canvas.width * scale, height = canvas.height * scale;
+  const side = Math.max(16, Math.min(maxCanvasSide(canvas), MAX_TILE_SIDE, o.tileSide ?? Infinity));
+  let data: Uint8ClampedArray;
+  try {
+    data = new Uint8ClampedArray(width * height * 4);
+  } catch {
+    throw new PngSizeError(`${scale}× the view (${width} × ${height} pixels) needs more memory than the browser gives; choose a smaller size or make the window smaller.`);
+  }
+  const cols = Math.ceil(width / side), rows = Math.ceil(height / side);
+  let done = 0;
+  for (let ty = 0; ty < rows; ty++) {
+    for (let tx = 0; tx < cols; tx++) {
+      const tile = { x: tx * side, y: ty * side, width: Math.min(side, width - tx * side), height: Math.min(side, height - ty * side) };
+      const px = await view.renderTile({ width, height }, tile);
+      for (let r = 0; r < tile.height; r++) {
+        data.set(px.subarray(r * tile.width * 4, (r + 1) * tile.width * 4), ((tile.y + r) * width + tile.x) * 4);
+      }
+      done++;
+      o.onProgress?.(done / (cols * rows + 1), `tile ${done} of ${cols * rows}`);
+      // Let the page paint the progress bar (and the view, which each tile redraws) between tiles.
+      if (done < cols * rows) await new Promise((resolve) => setTimeout(resolve, 0));
+    }
+  }
+  return { width, height, data };
+}
+
+export async function captureView(view: TerrainView, container: HTMLElement, scale: number, o: PngOptions = {}): Promise<Blob> {
+  let fraction = 0;
+  const img = await renderView(view, container, scale, { ...o, onProgress: (f, l) => { fraction = f; o.onProgress?.(f, l); } });
+  o.onProgress?.(fraction, 'encoding');
+  await new Promise((resolve) => setTimeout(resolve, 0));
+  const bytes = encode({ width: img.width, height: img.height, data: img.data, depth: 8, channels: 4 });
+  return new Blob([bytes as Uint8Array<ArrayBuffer>], { type: 'image/png' });
 }
