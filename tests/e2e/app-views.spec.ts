@@ -133,7 +133,7 @@ test('the parameters reach the deformation and the view', async () => {
   await page.getByLabel('Vertical exaggeration').fill('3');
   await waitReady(page);
   expect(diffFraction(s0, await shot(viewport(page)))).toBeGreaterThan(0.05);
-  await page.getByLabel('Field of view').fill('70');
+  await page.getByLabel('Field of view', { exact: true }).fill('70');
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.view.getCamera().fov)).toBe(70);
 });

@@ -11,7 +11,7 @@ import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
-import { REPO_ROOT } from './app-helpers';
+import { REPO_ROOT, waitReady } from './app-helpers';
 import { centreHandles, flush, openProjectsApp } from './projects-helpers';
 
 async function download(page: Page, name: string): Promise<{ file: string; bytes: Buffer }> {
@@ -123,6 +123,12 @@ test('an export runs while the view keeps rendering, and Cancel stops it', async
     }
     await window.berann.setHandles(hs);
   });
+  // Non-integer exponents take the kernel's general (exp/log) path, several times slower than t = 2: the export then
+  // lasts long enough, on any machine, for Cancel to arrive while it runs.
+  await page.getByLabel('Method').selectOption('mls');
+  await page.getByLabel('Alpha α').fill('1.37');
+  await page.getByLabel('Exponent t').fill('2.63');
+  await waitReady(page);
   await page.getByLabel('Export resolution').selectOption('full');
   let downloaded = false;
   page.on('download', () => { downloaded = true; });
