@@ -3,40 +3,15 @@
  * view, the GLB (Khronos validator, 0 errors) whose positions equal `berann export` for the saved project at the same
  * level; an export runs in a worker while the view keeps drawing frames, and "Cancel" stops it.
  */
-import { test, expect, type Page } from '@playwright/test';
+import { test, expect } from '@playwright/test';
 import { fromArrayBuffer } from 'geotiff';
 import { decode } from 'fast-png';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { REPO_ROOT, waitReady } from './app-helpers';
-import { centreHandles, flush, openProjectsApp } from './projects-helpers';
-
-async function download(page: Page, name: string): Promise<{ file: string; bytes: Buffer }> {
-  const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name, exact: true }).click()]);
-  const file = path.join(mkdtempSync(path.join(tmpdir(), 'berann-dl-')), d.suggestedFilename());
-  await d.saveAs(file);
-  return { file, bytes: readFileSync(file) };
-}
-
-/** Every POSITION of a GLB, in primitive order. */
-function glbPositions(input: Uint8Array): Float32Array[] {
-  const bytes = new Uint8Array(input); // a copy: a Node Buffer may share its memory with others
-  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  const jsonLen = dv.getUint32(12, true);
-  const gltf = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLen)));
-  const binStart = 20 + jsonLen + 8;
-  const out: Float32Array[] = [];
-  for (const m of gltf.meshes) for (const p of m.primitives) {
-    const a = gltf.accessors[p.attributes.POSITION];
-    const bv = gltf.bufferViews[a.bufferView];
-    const start = binStart + (bv.byteOffset ?? 0) + (a.byteOffset ?? 0);
-    out.push(new Float32Array(bytes.slice(start, start + a.count * 12).buffer));
-  }
-  return out;
-}
+import { centreHandles, download, flush, glbPositions, openProjectsApp } from './projects-helpers';
 
 const LIFT = 800;
 

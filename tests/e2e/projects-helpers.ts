@@ -3,7 +3,7 @@
  * projects API (window.berannProjects, src/ui/projects) for reading what is shown.
  */
 import { chromium, expect, type BrowserContext, type Page } from '@playwright/test';
-import { mkdtempSync } from 'node:fs';
+import { mkdtempSync, readFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { CHROMIUM_ARGS } from '../../playwright.config';
@@ -85,4 +85,28 @@ export async function moveCamera(page: Page): Promise<void> {
     window.berann.view.setCamera({ position: [t[0] + (p[1] - t[1]) * 0.7, t[1] - (p[0] - t[0]) * 0.7, t[2] + (p[2] - t[2]) * 0.8] });
   });
   await page.evaluate(() => window.berann.whenReady());
+}
+
+export async function download(page: Page, name: string): Promise<{ file: string; bytes: Buffer }> {
+  const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name, exact: true }).click()]);
+  const file = path.join(mkdtempSync(path.join(tmpdir(), 'berann-dl-')), d.suggestedFilename());
+  await d.saveAs(file);
+  return { file, bytes: readFileSync(file) };
+}
+
+/** Every POSITION of a GLB, in primitive order. */
+export function glbPositions(input: Uint8Array): Float32Array[] {
+  const bytes = new Uint8Array(input); // a copy: a Node Buffer may share its memory with others
+  const dv = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  const jsonLen = dv.getUint32(12, true);
+  const gltf = JSON.parse(new TextDecoder().decode(bytes.subarray(20, 20 + jsonLen)));
+  const binStart = 20 + jsonLen + 8;
+  const out: Float32Array[] = [];
+  for (const m of gltf.meshes) for (const p of m.primitives) {
+    const a = gltf.accessors[p.attributes.POSITION];
+    const bv = gltf.bufferViews[a.bufferView];
+    const start = binStart + (bv.byteOffset ?? 0) + (a.byteOffset ?? 0);
+    out.push(new Float32Array(bytes.slice(start, start + a.count * 12).buffer));
+  }
+  return out;
 }
