@@ -6,7 +6,7 @@
 import { test, expect } from '@playwright/test';
 import { encode } from 'fast-png';
 import { testData } from './app-helpers';
-import { centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
+import { BASE_URL, centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
 
 test('an edit survives a reload and a browser restart; the projects dialog manages it', async () => {
   const dir = newProfileDir();
@@ -96,6 +96,27 @@ test('a browser that refuses storage shows a warning and keeps the work in memor
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   await expect(dialog.getByRole('listitem')).toHaveCount(1);
   await expect(dialog).toContainText('in memory only');
+  await ctx.close();
+});
+
+test('a full storage quota gives a warning, and the work stays in memory', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  // A real quota, set through the DevTools protocol: 200 kB for this origin, far less than the 2.9 MB DEM below.
+  const cdp = await ctx.newCDPSession(page);
+  await cdp.send('Storage.overrideQuotaForOrigin', { origin: new URL(BASE_URL).origin, quotaSize: 200_000 });
+  await openProjectsApp(page);
+  await page.locator('#open-dem-input').setInputFiles(testData('N46W122.hgt'));
+  await expect.poll(() => page.evaluate(() => window.berann.store.getState().fullDem?.name), { timeout: 120_000 }).toBe('N46W122.hgt');
+  await page.evaluate(() => window.berann.whenReady());
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 400));
+  await flush(page);
+  await expect(page.getByRole('alert').filter({ hasText: 'the storage space for this site is full' })).toBeVisible();
+  // Nothing is lost: the DEM and the handles are still shown and the project is listed (in memory).
+  expect((await shown(page)).handles).toHaveLength(2);
+  await page.getByRole('button', { name: 'Projects' }).click();
+  const dialog = page.getByRole('dialog', { name: 'Projects' });
+  await expect(dialog.getByRole('listitem').filter({ hasText: 'N46W122' })).toHaveCount(1);
   await ctx.close();
 });
 
