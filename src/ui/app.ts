@@ -12,7 +12,6 @@ import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
 import { buildHelp, connectShortcuts } from './shortcuts';
 import { drapeFile } from './drape';
-import { downloadGltf } from './export';
 import { modelSpaceFor, type ModelSpace } from '../core/model-space';
 
 export interface BerannApi {
@@ -134,8 +133,8 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   removeBtn.addEventListener('click', () => store.dispatch({ type: 'setDrape', drape: null }));
   const exportSel = $<HTMLSelectElement>('export-resolution');
   exportSel.addEventListener('change', () => store.dispatch({ type: 'setExportResolution', value: exportSel.value as 'level' | 'full' }));
+  // Its click runs the downloads' export worker (src/ui/downloads); here it is only enabled once a terrain is shown.
   const downloadBtn = $<HTMLButtonElement>('download-gltf');
-  downloadBtn.addEventListener('click', () => void downloadGltf(store));
 
   const renderControls = (s: AppState) => {
     for (const b of toolButtons) b.setAttribute('aria-pressed', String(b.dataset.tool === s.tool));

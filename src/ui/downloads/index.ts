@@ -8,7 +8,7 @@ import type { ExportFormat } from '../../core/pipeline';
 import { sha256Hex } from '../../core/sha256';
 import type { BerannApi } from '../app';
 import { encodedDrape } from '../drape';
-import { triggerDownload } from '../export';
+import { triggerDownload } from './trigger';
 import { runWorker } from '../workers/run';
 import { button, el, toolbarGroup } from '../projects/dom';
 import { askForLinkedFile } from '../projects/link-file';
@@ -105,14 +105,8 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
       setDisabled();
     }
   };
-  // "Download glTF" is the app's button; route it through this worker too, so its GLB is the CLI's and it gets the
-  // progress bar and "Cancel". Capture phase on the document runs before the button's own listener.
-  document.addEventListener('click', (e) => {
-    if ((e.target as HTMLElement | null)?.closest?.('#download-gltf')) {
-      e.stopPropagation();
-      void exportFile('glb');
-    }
-  }, { capture: true });
+  // "Download glTF" (the app's toolbar button) goes through the same worker, so its GLB is the CLI's.
+  document.getElementById('download-gltf')!.addEventListener('click', () => void exportFile('glb'));
   const cancel = () => running?.cancel();
   cancelBtn.addEventListener('click', cancel);
   dispBtn.addEventListener('click', () => void exportFile('displacement'));
