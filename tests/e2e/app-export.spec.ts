@@ -7,16 +7,12 @@ import { encode } from 'fast-png';
 import { writeArrayBuffer } from 'geotiff';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { diffFraction, openApp, shot, viewport, waitReady, type Pixels } from './app-helpers';
+import { diffFraction, type Pixels, shot, useSharedAppPage, viewport, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
 let page: Page;
-test.beforeAll(async ({ browser }) => {
-  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  await openApp(page);
-});
-test.afterAll(async () => { await page.close(); });
+useSharedAppPage((p) => { page = p; });
 
 function magentaPng(): Buffer {
   const w = 64, h = 64, data = new Uint8Array(w * h * 3);

@@ -2,7 +2,7 @@
  * Shared helpers for the app's Playwright tests: opening the app, waiting for it to settle, reading the terrain view
  * as pixels and comparing images.
  */
-import { expect, type Page, type Locator } from '@playwright/test';
+import { expect, test, type Page, type Locator } from '@playwright/test';
 import { decode } from 'fast-png';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
@@ -16,6 +16,18 @@ export const REPO_ROOT = fileURLToPath(new URL('../../', import.meta.url));
 export async function openApp(page: Page): Promise<void> {
   await page.goto('/');
   await waitReady(page);
+}
+
+/** For a serial spec whose tests share one page on the sample: opens it before the first test, closes it after the
+ *  last, and hands it to the spec through `set`. */
+export function useSharedAppPage(set: (page: Page) => void): void {
+  let page: Page | null = null;
+  test.beforeAll(async ({ browser }) => {
+    page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
+    set(page);
+    await openApp(page);
+  });
+  test.afterAll(async () => { await page?.close(); });
 }
 
 export async function waitReady(page: Page): Promise<void> {

@@ -4,16 +4,12 @@
  */
 import { test, expect, type Page } from '@playwright/test';
 import type { Handle } from '../../src/core/handle';
-import { diffFraction, lumaVariance, openApp, shot, viewport, waitReady, type Pixels } from './app-helpers';
+import { diffFraction, type Pixels, lumaVariance, shot, useSharedAppPage, viewport, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
 let page: Page;
-test.beforeAll(async ({ browser }) => {
-  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  await openApp(page);
-});
-test.afterAll(async () => { await page.close(); });
+useSharedAppPage((p) => { page = p; });
 
 function redPixels(p: Pixels): number {
   let n = 0;

@@ -9,16 +9,12 @@ import type { Vec3 } from '../../src/core/handle';
 import { gridPointsFor } from '../../src/core/deformation/grid';
 import { modelSpaceFor } from '../../src/core/model-space';
 import { applyBending, bendingFrame, compileBending, type Bending } from '../../src/core/bending';
-import { diffFraction, getHandles, openApp, shot, toModel, viewport, viewportCentre, waitReady } from './app-helpers';
+import { diffFraction, getHandles, toModel, shot, useSharedAppPage, viewport, viewportCentre, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
 let page: Page;
-test.beforeAll(async ({ browser }) => {
-  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  await openApp(page);
-});
-test.afterAll(async () => { await page.close(); });
+useSharedAppPage((p) => { page = p; });
 
 type Wire = Omit<Dem, 'elevations'> & { elevations: Array<number | null> };
 const fromWire = (d: Wire): Dem => ({ ...d, elevations: Float32Array.from(d.elevations, (z) => (z === null ? NaN : z)) } as Dem);

@@ -3,16 +3,12 @@
  * select and deleting; each must change the picture and leave the expected handle data.
  */
 import { test, expect, type Page } from '@playwright/test';
-import { diffFraction, drag, getHandles, handleOnScreen, openApp, shot, toModel, viewport, viewportCentre, waitReady } from './app-helpers';
+import { diffFraction, drag, getHandles, handleOnScreen, toModel, shot, useSharedAppPage, viewport, viewportCentre, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
 let page: Page;
-test.beforeAll(async ({ browser }) => {
-  page = await browser.newPage({ viewport: { width: 1280, height: 800 } });
-  await openApp(page);
-});
-test.afterAll(async () => { await page.close(); });
+useSharedAppPage((p) => { page = p; });
 
 /** Displacement (dx, dy, dz) the view shows at the grid vertex nearest to a fractional grid position. */
 async function displacementAt(grid: [number, number]): Promise<[number, number, number]> {
