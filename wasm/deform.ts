@@ -3,29 +3,30 @@
 // (src/core/deformation/kernel.ts) lays out memory, sets the pointers below and post-processes the candidates for
 // coincidence with the float64 reference, so this file only does the bulk arithmetic.
 //
-// Precision: float32 sees only small, accurate offsets. Handle x is re-centred in float64 on each block of grid points
-// (8 for IDW, 16 for MLS), handle y on each row (rows are axis-aligned), and handle z is split hi + lo so that
+// Precision: float32 sees only small, accurate offsets. Handle x is re-centred in float64 on each block of 16 grid
+// points, handle y on each row (rows are axis-aligned), and handle z is split hi + lo so that
 // (hi − elevation) is exact near the handle (Sterbenz) and lo restores the rest.
 
 // ---- memory layout, set by the wrapper ----------------------------------------------------------------------------
-let HX: usize = 0; let HY: usize = 0;                   // f64 handle positions p (x, y), nA of them, non-vertical first
-let ZH: usize = 0; let ZL: usize = 0;                   // f32 handle elevation as hi + lo (pz = hi + lo to ~1e-11 m)
-let DX: usize = 0; let DY: usize = 0; let DZ: usize = 0; // f32 drags δ = q − p
-let SX: usize = 0;                                      // f32 scratch: px relative to the block centre
-let SY: usize = 0; let SY2: usize = 0;                  // f32 scratch: py relative to the row, and its square
-// f32 scratch for MLS, relative to the block's origin o (the handle nearest the block centre): c = p − o,
-// c·(c + δ) and c×δ.
-let CX: usize = 0; let CY: usize = 0; let CA: usize = 0; let CB: usize = 0;
+// REC: one 48-byte record per handle, nA of them, non-vertical first, so that the inner loops walk one pointer and
+// read every field at a constant offset:
+//   0 hx f64 · 8 sy² f32 (per row) · 12 pz hi · 16 pz lo (pz = hi + lo to ~1e-11 m) · 20 δx · 24 δy · 28 δz (δ = q − p)
+//   32 sx f32 (per block) · 36 sy f32 (per row) · 40 hy f64
+// TAB: 16-byte records [cx, cy, c·(c + δ), c×δ] per horizontal handle, c = p − o about the block origin o (MLS).
+const REC_SIZE: usize = 48;
+const TAB_SIZE: usize = 16;
+let REC: usize = 0; let TAB: usize = 0; let TABS: usize = 0; let TABLES: bool = false;
 let OXR: f32 = 0; let OYR: f32 = 0; // o relative to the block centre
 let RI: usize = 0; let RK: usize = 0; let RS: usize = 0; // radial handles: i32 index, f32 strength, f32 1/r²
-let TMP: usize = 0;                                      // 3 × 16 f32 for the last, partial block of a row
+let TMP: usize = 0;                                      // 16 f32 for the last, partial vector of a row
+let WB: usize = 0; // MLS scratch: the 2D squared distances of the horizontal pass for the vertical one, 32 B per handle
 let nH: i32 = 0; let nA: i32 = 0; let nR: i32 = 0;
 
-export function setLayout(hx: usize, hy: usize, zh: usize, zl: usize, dx: usize, dy: usize, dz: usize, sx: usize,
-  sy: usize, sy2: usize, cx: usize, cy: usize, ca: usize, cb: usize, ri: usize, rk: usize, rs: usize, tmp: usize,
-  nh: i32, na: i32, nr: i32): void {
-  HX = hx; HY = hy; ZH = zh; ZL = zl; DX = dx; DY = dy; DZ = dz; SX = sx; SY = sy; SY2 = sy2;
-  CX = cx; CY = cy; CA = ca; CB = cb; RI = ri; RK = rk; RS = rs; TMP = tmp; nH = nh; nA = na; nR = nr;
+// tabs: nH² TAB records (nH per origin handle) when tables is set, else scratch for nH of them.
+export function setLayout(rec: usize, tabs: usize, tables: bool, ri: usize, rk: usize, rs: usize, tmp: usize,
+  wb: usize, nh: i32, na: i32, nr: i32): void {
+  REC = rec; TABS = tabs; TAB = tabs; TABLES = tables; RI = ri; RK = rk; RS = rs; TMP = tmp; WB = wb;
+  nH = nh; nA = na; nR = nr;
 }
 
 // ---- weights ------------------------------------------------------------------------------------------------------
@@ -96,47 +97,41 @@ const LOG2_C9: f32 = 0.3205988979753252;
 
 // ---- per-row and per-block helpers --------------------------------------------------------------------------------
 @inline function recentreRow(cy: f64): void {
-  for (let i = 0; i < nA; i++) {
-    const y = load<f64>(HY + (<usize>i << 3)) - cy;
-    store<f32>(SY + (<usize>i << 2), <f32>y);
-    store<f32>(SY2 + (<usize>i << 2), <f32>(y * y));
+  for (let p = REC, e = REC + <usize>nA * REC_SIZE; p < e; p += REC_SIZE) {
+    const y = load<f64>(p, 40) - cy;
+    store<f32>(p, <f32>y, 36);
+    store<f32>(p, <f32>(y * y), 8);
   }
 }
 
 // MLS: moments about the handle nearest the block. Where one handle dominates the weights (a grid point close to
 // it), the weighted centroid is next to it, and moments about it do not cancel in float32. With tables (the wrapper
-// precomputed c, c·(c + δ), c×δ for every origin handle: nH² entries), choosing o is a pointer change; otherwise
-// the moments are recomputed here.
-let CXT: usize = 0; let CYT: usize = 0; let CAT: usize = 0; let CBT: usize = 0; let TABLES: bool = false;
-
-export function setOriginTables(cx: usize, cy: usize, ca: usize, cb: usize, on: bool): void {
-  CXT = cx; CYT = cy; CAT = ca; CBT = cb; TABLES = on;
-}
-
+// precomputed the records for every origin handle: nH² of them), choosing o is a pointer change; otherwise the
+// moments are recomputed here. Also re-centres x on the block (sx).
 @inline function mlsOrigin(cx: f64, cy: f64): void {
-  let best: f64 = Infinity, k = 0;
-  for (let i = 0; i < nH; i++) {
-    const x = load<f64>(HX + (<usize>i << 3)) - cx;
-    store<f32>(SX + (<usize>i << 2), <f32>x);
-    const d2 = x * x + <f64>load<f32>(SY2 + (<usize>i << 2));
+  let best: f64 = Infinity, k = 0, i = 0;
+  const eH = REC + <usize>nH * REC_SIZE, eA = REC + <usize>nA * REC_SIZE;
+  let p = REC;
+  for (; p < eH; p += REC_SIZE, i++) {
+    const x = load<f64>(p) - cx;
+    store<f32>(p, <f32>x, 32);
+    const d2 = x * x + <f64>load<f32>(p, 8);
     if (d2 < best) { best = d2; k = i; }
   }
-  for (let i = nH; i < nA; i++) store<f32>(SX + (<usize>i << 2), <f32>(load<f64>(HX + (<usize>i << 3)) - cx));
-  const ox = load<f64>(HX + (<usize>k << 3)), oy = load<f64>(HY + (<usize>k << 3));
+  for (; p < eA; p += REC_SIZE) store<f32>(p, <f32>(load<f64>(p) - cx), 32);
+  const ko = REC + <usize>k * REC_SIZE;
+  const ox = load<f64>(ko), oy = load<f64>(ko, 40);
   OXR = <f32>(ox - cx); OYR = <f32>(oy - cy);
-  if (TABLES) {
-    const off = (<usize>k * <usize>nH) << 2;
-    CX = CXT + off; CY = CYT + off; CA = CAT + off; CB = CBT + off;
-    return;
-  }
-  for (let i = 0; i < nH; i++) {
-    const o4 = <usize>i << 2;
-    const x = load<f64>(HX + (<usize>i << 3)) - ox, y = load<f64>(HY + (<usize>i << 3)) - oy;
-    const dx = <f64>load<f32>(DX + o4), dy = <f64>load<f32>(DY + o4);
-    store<f32>(CX + o4, <f32>x);
-    store<f32>(CY + o4, <f32>y);
-    store<f32>(CA + o4, <f32>(x * (x + dx) + y * (y + dy)));
-    store<f32>(CB + o4, <f32>(x * dy - y * dx));
+  if (TABLES) { TAB = TABS + <usize>k * <usize>nH * TAB_SIZE; return; }
+  TAB = TABS;
+  let t = TABS;
+  for (p = REC; p < eH; p += REC_SIZE, t += TAB_SIZE) {
+    const x = load<f64>(p) - ox, y = load<f64>(p, 40) - oy;
+    const dx = <f64>load<f32>(p, 20), dy = <f64>load<f32>(p, 24);
+    store<f32>(t, <f32>x, 0);
+    store<f32>(t, <f32>y, 4);
+    store<f32>(t, <f32>(x * (x + dx) + y * (y + dy)), 8);
+    store<f32>(t, <f32>(x * dy - y * dx), 12);
   }
 }
 
@@ -144,12 +139,13 @@ export function setOriginTables(cx: usize, cy: usize, ca: usize, cb: usize, on: 
 let RDX: v128 = i32x4(0, 0, 0, 0);
 let RDY: v128 = i32x4(0, 0, 0, 0);
 
-// Adds the radial fields (v − c)·k·(1 − u²)₊² to (RDX, RDY) of 4 grid points at lane offsets offx (y offset 0).
+// Adds the radial fields (v − c)·k·(1 − u²)₊² to (RDX, RDY) of 4 grid points at lane offsets offx from the block
+// centre (the records' sx and sy are relative to it).
 @inline function radial(offx: v128): void {
   for (let r = 0; r < nR; r++) {
-    const i = <usize>load<i32>(RI + (<usize>r << 2)) << 2;
-    const ex = f32x4.sub(v128.load32_splat(SX + i), offx);
-    const ey = v128.load32_splat(SY + i);
+    const p = REC + <usize>load<i32>(RI + (<usize>r << 2)) * REC_SIZE;
+    const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
+    const ey = v128.load32_splat(p, 36);
     const u2 = f32x4.mul(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ey, ey)), v128.load32_splat(RS + (<usize>r << 2)));
     const t = f32x4.max(f32x4.sub(f32x4.splat(1), u2), f32x4.splat(0));
     const f = f32x4.mul(v128.load32_splat(RK + (<usize>r << 2)), f32x4.mul(t, t));
@@ -189,6 +185,9 @@ let flagCount: i32 = 0;
 /** Start of the memory the wrapper may lay out (this module allocates nothing itself). */
 export function heapBase(): usize { return __heap_base; }
 
+// Grid points per block: x is re-centred (in float64) on each block's centre.
+const BLOCK: i32 = 16;
+
 // ---- IDW (eq. 1, 3D distances) ------------------------------------------------------------------------------------
 @inline function idwRows(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
   a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
@@ -196,58 +195,61 @@ export function heapBase(): usize { return __heap_base; }
   const LinvR = f32x4.splat(hLInvR), cw = f32x4.splat(hCw), thr = f32x4.splat(hThr);
   const tiny = f32x4.splat(1.1754944e-38);
   const s = <f32>a1;
-  const offx0 = f32x4(-3.5 * s, -2.5 * s, -1.5 * s, -0.5 * s), offx1 = f32x4(0.5 * s, 1.5 * s, 2.5 * s, 3.5 * s);
+  const eH = REC + <usize>nH * REC_SIZE, eA = REC + <usize>nA * REC_SIZE;
   for (let r = 0; r < rows; r++) {
     recentreRow(a3 + <f64>r * a5);
-    for (let j = 0; j < width; j += 8) {
-      const lanes = min(8, width - j);
-      const base = r * width + j;
-      const zp = Z + (<usize>base << 2);
-      const cx = a0 + (<f64>j + 3.5) * a1 + <f64>r * a2;
-      const vz0 = v128.load(zp), vz1 = v128.load(zp, 16);
-      let sw0 = f32x4.splat(0), sx0 = sw0, sy0 = sw0, sz0 = sw0, sw1 = sw0, sx1 = sw0, sy1 = sw0, sz1 = sw0;
-      for (let i = 0; i < nH; i++) {
-        const o = <usize>i << 2;
-        const pxs = <f32>(load<f64>(HX + (<usize>i << 3)) - cx);
-        store<f32>(SX + o, pxs); // for the radial fields
-        const px = f32x4.splat(pxs), pz = v128.load32_splat(ZH + o), pzl = v128.load32_splat(ZL + o);
-        const ey2 = v128.load32_splat(SY2 + o);
-        const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
-        const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
-        const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
-        const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
-        const ddx = v128.load32_splat(DX + o), ddy = v128.load32_splat(DY + o), ddz = v128.load32_splat(DZ + o);
-        sw0 = f32x4.add(sw0, w0); sx0 = f32x4.add(sx0, f32x4.mul(w0, ddx));
-        sy0 = f32x4.add(sy0, f32x4.mul(w0, ddy)); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
-        sw1 = f32x4.add(sw1, w1); sx1 = f32x4.add(sx1, f32x4.mul(w1, ddx));
-        sy1 = f32x4.add(sy1, f32x4.mul(w1, ddy)); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
+    for (let j = 0; j < width; j += BLOCK) {
+      const cx = a0 + (<f64>j + <f64>(BLOCK - 1) * 0.5) * a1 + <f64>r * a2;
+      for (let p = REC; p < eA; p += REC_SIZE) store<f32>(p, <f32>(load<f64>(p) - cx), 32);
+      for (let v = 0; v < BLOCK; v += 8) {
+        const lanes = min(8, width - j - v);
+        if (lanes <= 0) break;
+        const base = r * width + j + v;
+        const zp = Z + (<usize>base << 2);
+        const k = <f32>v - <f32>(BLOCK - 1) * 0.5;
+        const offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
+        const offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        const vz0 = v128.load(zp), vz1 = v128.load(zp, 16);
+        let sw0 = f32x4.splat(0), sx0 = sw0, sy0 = sw0, sz0 = sw0, sw1 = sw0, sx1 = sw0, sy1 = sw0, sz1 = sw0;
+        let p = REC;
+        for (; p < eH; p += REC_SIZE) {
+          const px = v128.load32_splat(p, 32);
+          const ey2 = v128.load32_splat(p, 8), pz = v128.load32_splat(p, 12), pzl = v128.load32_splat(p, 16);
+          const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
+          const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
+          const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+          const ddx = v128.load32_splat(p, 20), ddy = v128.load32_splat(p, 24), ddz = v128.load32_splat(p, 28);
+          sw0 = f32x4.add(sw0, w0); sx0 = f32x4.add(sx0, f32x4.mul(w0, ddx));
+          sy0 = f32x4.add(sy0, f32x4.mul(w0, ddy)); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
+          sw1 = f32x4.add(sw1, w1); sx1 = f32x4.add(sx1, f32x4.mul(w1, ddx));
+          sy1 = f32x4.add(sy1, f32x4.mul(w1, ddy)); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
+        }
+        const dh0 = f32x4.max(f32x4.add(sw0, cw), tiny), dh1 = f32x4.max(f32x4.add(sw1, cw), tiny);
+        // Vertical handles: only the vertical component.
+        for (; p < eA; p += REC_SIZE) {
+          const px = v128.load32_splat(p, 32);
+          const ey2 = v128.load32_splat(p, 8), pz = v128.load32_splat(p, 12), pzl = v128.load32_splat(p, 16);
+          const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
+          const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
+          const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+          const ddz = v128.load32_splat(p, 28);
+          sw0 = f32x4.add(sw0, w0); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
+          sw1 = f32x4.add(sw1, w1); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
+        }
+        const ob = <usize>base << 2;
+        RDX = f32x4.div(sx0, dh0); RDY = f32x4.div(sy0, dh0);
+        if (nR > 0) radial(offx0);
+        storeVector(nanWhere(RDX, vz0), OX + ob, lanes); storeVector(nanWhere(RDY, vz0), OY + ob, lanes);
+        RDX = f32x4.div(sx1, dh1); RDY = f32x4.div(sy1, dh1);
+        if (nR > 0) radial(offx1);
+        storeVector(nanWhere(RDX, vz1), OX + ob + 16, lanes - 4); storeVector(nanWhere(RDY, vz1), OY + ob + 16, lanes - 4);
+        storeVector(nanWhere(f32x4.div(sz0, f32x4.max(f32x4.add(sw0, cw), tiny)), vz0), OZ + ob, lanes);
+        storeVector(nanWhere(f32x4.div(sz1, f32x4.max(f32x4.add(sw1, cw), tiny)), vz1), OZ + ob + 16, lanes - 4);
+        flagLanes(candidate(sw0, thr, vz0), base, FL, lanes);
+        flagLanes(candidate(sw1, thr, vz1), base + 4, FL, lanes - 4);
       }
-      const dh0 = f32x4.max(f32x4.add(sw0, cw), tiny), dh1 = f32x4.max(f32x4.add(sw1, cw), tiny);
-      // Vertical handles: only the vertical component.
-      for (let i = nH; i < nA; i++) {
-        const o = <usize>i << 2;
-        const px = f32x4.splat(<f32>(load<f64>(HX + (<usize>i << 3)) - cx));
-        const pz = v128.load32_splat(ZH + o), pzl = v128.load32_splat(ZL + o);
-        const ey2 = v128.load32_splat(SY2 + o);
-        const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
-        const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
-        const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
-        const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
-        const ddz = v128.load32_splat(DZ + o);
-        sw0 = f32x4.add(sw0, w0); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
-        sw1 = f32x4.add(sw1, w1); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
-      }
-      const ob = <usize>base << 2;
-      RDX = f32x4.div(sx0, dh0); RDY = f32x4.div(sy0, dh0);
-      if (nR > 0) radial(offx0);
-      storeVector(nanWhere(RDX, vz0), OX + ob, lanes); storeVector(nanWhere(RDY, vz0), OY + ob, lanes);
-      RDX = f32x4.div(sx1, dh1); RDY = f32x4.div(sy1, dh1);
-      if (nR > 0) radial(offx1);
-      storeVector(nanWhere(RDX, vz1), OX + ob + 16, lanes - 4); storeVector(nanWhere(RDY, vz1), OY + ob + 16, lanes - 4);
-      storeVector(nanWhere(f32x4.div(sz0, f32x4.max(f32x4.add(sw0, cw), tiny)), vz0), OZ + ob, lanes);
-      storeVector(nanWhere(f32x4.div(sz1, f32x4.max(f32x4.add(sw1, cw), tiny)), vz1), OZ + ob + 16, lanes - 4);
-      flagLanes(candidate(sw0, thr, vz0), base, FL, lanes);
-      flagLanes(candidate(sw1, thr, vz1), base + 4, FL, lanes - 4);
     }
   }
 }
@@ -281,11 +283,12 @@ const CONDITION_LIMIT: f32 = 8000;
   if (pre) {
     W = PW; Scx = PScx; Scy = PScy; Sdx = PSdx; Sdy = PSdy; Sa = PSa; Sb = PSb; swz = Pswz; sz = Psz;
   } else {
-  for (let i = 0; i < nH; i++) {
-    const o = <usize>i << 2;
-    const ex = f32x4.sub(v128.load32_splat(SX + o), offx);
-    const ez = f32x4.add(f32x4.sub(v128.load32_splat(ZH + o), vz), v128.load32_splat(ZL + o));
-    const d2h = f32x4.add(f32x4.mul(ex, ex), v128.load32_splat(SY2 + o));
+  const eH = REC + <usize>nH * REC_SIZE, eA = REC + <usize>nA * REC_SIZE;
+  let p = REC, t = TAB;
+  for (; p < eH; p += REC_SIZE, t += TAB_SIZE) {
+    const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
+    const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
+    const d2h = f32x4.add(f32x4.mul(ex, ex), v128.load32_splat(p, 8));
     const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
     let m: v128, wz: v128;
     if (hm == 0 && zm == 0) {
@@ -295,23 +298,22 @@ const CONDITION_LIMIT: f32 = 8000;
       wz = weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
     }
     W = f32x4.add(W, m);
-    Scx = f32x4.add(Scx, f32x4.mul(m, v128.load32_splat(CX + o)));
-    Scy = f32x4.add(Scy, f32x4.mul(m, v128.load32_splat(CY + o)));
-    Sdx = f32x4.add(Sdx, f32x4.mul(m, v128.load32_splat(DX + o)));
-    Sdy = f32x4.add(Sdy, f32x4.mul(m, v128.load32_splat(DY + o)));
-    Sa = f32x4.add(Sa, f32x4.mul(m, v128.load32_splat(CA + o)));
-    Sb = f32x4.add(Sb, f32x4.mul(m, v128.load32_splat(CB + o)));
+    Scx = f32x4.add(Scx, f32x4.mul(m, v128.load32_splat(t, 0)));
+    Scy = f32x4.add(Scy, f32x4.mul(m, v128.load32_splat(t, 4)));
+    Sdx = f32x4.add(Sdx, f32x4.mul(m, v128.load32_splat(p, 20)));
+    Sdy = f32x4.add(Sdy, f32x4.mul(m, v128.load32_splat(p, 24)));
+    Sa = f32x4.add(Sa, f32x4.mul(m, v128.load32_splat(t, 8)));
+    Sb = f32x4.add(Sb, f32x4.mul(m, v128.load32_splat(t, 12)));
     swz = f32x4.add(swz, wz);
-    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(DZ + o)));
+    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
-  for (let i = nH; i < nA; i++) {
-    const o = <usize>i << 2;
-    const ex = f32x4.sub(v128.load32_splat(SX + o), offx);
-    const ez = f32x4.add(f32x4.sub(v128.load32_splat(ZH + o), vz), v128.load32_splat(ZL + o));
-    const d2 = f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(SY2 + o));
+  for (; p < eA; p += REC_SIZE) {
+    const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
+    const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
+    const d2 = f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(p, 8));
     const wz = weight(zm, d2, zinvR, ze, zlogL2, zl, zLinvR);
     swz = f32x4.add(swz, wz);
-    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(DZ + o)));
+    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
   }
   const some = f32x4.gt(W, zero);
@@ -367,35 +369,54 @@ let QW: v128 = i32x4(0, 0, 0, 0); let QScx: v128 = i32x4(0, 0, 0, 0); let QScy: 
 let QSdx: v128 = i32x4(0, 0, 0, 0); let QSdy: v128 = i32x4(0, 0, 0, 0); let QSa: v128 = i32x4(0, 0, 0, 0);
 let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: v128 = i32x4(0, 0, 0, 0);
 
-// The common case (α = 1, t = 2, no radius, no vertical handles): two vectors per pass, sharing the handle loads.
+// The common case (α = 1, t = 2, no radius), two vectors at once, in two passes over the handles so that the
+// accumulators stay in registers: the seven horizontal sums (2D weights), then the vertical IDW (3D weights).
 @inline function mlsPair(offx0: v128, offx1: v128, vz0: v128, vz1: v128): void {
   const zero = f32x4.splat(0), one = f32x4.splat(1);
-  let W0 = zero, Scx0 = zero, Scy0 = zero, Sdx0 = zero, Sdy0 = zero, Sa0 = zero, Sb0 = zero, swz0 = zero, sz0 = zero;
-  let W1 = zero, Scx1 = zero, Scy1 = zero, Sdx1 = zero, Sdy1 = zero, Sa1 = zero, Sb1 = zero, swz1 = zero, sz1 = zero;
-  for (let i = 0; i < nH; i++) {
-    const o = <usize>i << 2;
-    const sx = v128.load32_splat(SX + o), zh = v128.load32_splat(ZH + o), zl = v128.load32_splat(ZL + o);
-    const sy2 = v128.load32_splat(SY2 + o);
+  const eH = REC + <usize>nH * REC_SIZE, eA = REC + <usize>nA * REC_SIZE;
+  let W0 = zero, Scx0 = zero, Scy0 = zero, Sdx0 = zero, Sdy0 = zero, Sa0 = zero, Sb0 = zero;
+  let W1 = zero, Scx1 = zero, Scy1 = zero, Sdx1 = zero, Sdy1 = zero, Sa1 = zero, Sb1 = zero;
+  let w = WB;
+  for (let p = REC, t = TAB; p < eH; p += REC_SIZE, t += TAB_SIZE) {
+    const sx = v128.load32_splat(p, 32), sy2 = v128.load32_splat(p, 8);
     const ex0 = f32x4.sub(sx, offx0), ex1 = f32x4.sub(sx, offx1);
-    const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
     const d2h0 = f32x4.add(f32x4.mul(ex0, ex0), sy2), d2h1 = f32x4.add(f32x4.mul(ex1, ex1), sy2);
-    const d230 = f32x4.add(d2h0, f32x4.mul(ez0, ez0)), d231 = f32x4.add(d2h1, f32x4.mul(ez1, ez1));
-    const m0 = f32x4.div(one, d2h0), wz0 = f32x4.div(one, d230);
-    const m1 = f32x4.div(one, d2h1), wz1 = f32x4.div(one, d231);
+    v128.store(w, d2h0); v128.store(w, d2h1, 16); w += 32;
+    const m0 = f32x4.div(one, d2h0), m1 = f32x4.div(one, d2h1);
     W0 = f32x4.add(W0, m0); W1 = f32x4.add(W1, m1);
-    let c = v128.load32_splat(CX + o);
+    let c = v128.load32_splat(t, 0);
     Scx0 = f32x4.add(Scx0, f32x4.mul(m0, c)); Scx1 = f32x4.add(Scx1, f32x4.mul(m1, c));
-    c = v128.load32_splat(CY + o);
+    c = v128.load32_splat(t, 4);
     Scy0 = f32x4.add(Scy0, f32x4.mul(m0, c)); Scy1 = f32x4.add(Scy1, f32x4.mul(m1, c));
-    c = v128.load32_splat(DX + o);
+    c = v128.load32_splat(p, 20);
     Sdx0 = f32x4.add(Sdx0, f32x4.mul(m0, c)); Sdx1 = f32x4.add(Sdx1, f32x4.mul(m1, c));
-    c = v128.load32_splat(DY + o);
+    c = v128.load32_splat(p, 24);
     Sdy0 = f32x4.add(Sdy0, f32x4.mul(m0, c)); Sdy1 = f32x4.add(Sdy1, f32x4.mul(m1, c));
-    c = v128.load32_splat(CA + o);
+    c = v128.load32_splat(t, 8);
     Sa0 = f32x4.add(Sa0, f32x4.mul(m0, c)); Sa1 = f32x4.add(Sa1, f32x4.mul(m1, c));
-    c = v128.load32_splat(CB + o);
+    c = v128.load32_splat(t, 12);
     Sb0 = f32x4.add(Sb0, f32x4.mul(m0, c)); Sb1 = f32x4.add(Sb1, f32x4.mul(m1, c));
-    c = v128.load32_splat(DZ + o);
+  }
+  let swz0 = zero, sz0 = zero, swz1 = zero, sz1 = zero;
+  w = WB;
+  let p = REC;
+  for (; p < eH; p += REC_SIZE, w += 32) {
+    const zh = v128.load32_splat(p, 12), zl = v128.load32_splat(p, 16);
+    const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
+    const wz0 = f32x4.div(one, f32x4.add(v128.load(w), f32x4.mul(ez0, ez0)));
+    const wz1 = f32x4.div(one, f32x4.add(v128.load(w, 16), f32x4.mul(ez1, ez1)));
+    const c = v128.load32_splat(p, 28);
+    swz0 = f32x4.add(swz0, wz0); swz1 = f32x4.add(swz1, wz1);
+    sz0 = f32x4.add(sz0, f32x4.mul(wz0, c)); sz1 = f32x4.add(sz1, f32x4.mul(wz1, c));
+  }
+  for (; p < eA; p += REC_SIZE) {
+    const sx = v128.load32_splat(p, 32), sy2 = v128.load32_splat(p, 8), zh = v128.load32_splat(p, 12);
+    const ex0 = f32x4.sub(sx, offx0), ex1 = f32x4.sub(sx, offx1);
+    const zl = v128.load32_splat(p, 16);
+    const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
+    const wz0 = f32x4.div(one, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), sy2), f32x4.mul(ez0, ez0)));
+    const wz1 = f32x4.div(one, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), sy2), f32x4.mul(ez1, ez1)));
+    const c = v128.load32_splat(p, 28);
     swz0 = f32x4.add(swz0, wz0); swz1 = f32x4.add(swz1, wz1);
     sz0 = f32x4.add(sz0, f32x4.mul(wz0, c)); sz1 = f32x4.add(sz1, f32x4.mul(wz1, c));
   }
@@ -405,7 +426,7 @@ let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: 
 
 // Blocks of MLS_BLOCK grid points (vectors of 4 one at a time: 9 accumulators each), so that the per-block
 // preparation (x re-centring, the origin o and its moments) is shared widely.
-const MLS_BLOCK: i32 = 16;
+const MLS_BLOCK: i32 = BLOCK;
 @inline function mlsRows(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize,
   width: i32, rows: i32, a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
   for (let r = 0; r < rows; r++) {
@@ -424,7 +445,7 @@ const MLS_BLOCK: i32 = 16;
         const offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
         const offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
         const vz0 = v128.load(zp + (<usize>v << 2)), vz1 = v128.load(zp + (<usize>v << 2), 16);
-        const paired = hm == 0 && zm == 0 && nA == nH;
+        const paired = hm == 0 && zm == 0;
         if (paired) mlsPair(offx0, offx1, vz0, vz1);
         mlsVector(hm, zm, offx0, vz0, base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ, paired);
         if (lanes - v > 4) {

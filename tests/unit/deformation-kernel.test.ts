@@ -85,7 +85,7 @@ describe('deformGrid (fast path) against the reference on a real DEM crop', () =
       for (const influenceRadius of [null, 2500]) cases.push([`${method} t=${exponent} α=${alpha} R=${influenceRadius}`, { method, exponent, alpha, influenceRadius }, ALL]);
     }
   }
-  // Without vertical handles the kernel takes its paired two-vector MLS path.
+  // t = 2, α = 1, no radius: the kernel's two-pass MLS path, with and without vertical handles.
   cases.push(['mls t=2 α=1 R=null, point and radial handles only', { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null }, ['point', 'radial', 'point']]);
   cases.push(['idw t=2 R=null, point handles only', { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null }, ['point']]);
   it.each(cases)('%s: max |fast − reference| ≤ 1e-3 m and ≤ 1e-3 × max displacement', (_name, params, kinds) => {
@@ -97,6 +97,17 @@ describe('deformGrid (fast path) against the reference on a real DEM crop', () =
     expect(maxDisp).toBeGreaterThan(50);
     expect(maxDiff).toBeLessThanOrEqual(1e-3);
     expect(maxDiff).toBeLessThanOrEqual(1e-3 * maxDisp);
+  });
+
+  // More horizontal handles than the wrapper precomputes origin tables for (256): the kernel recomputes the moments
+  // about each block's origin instead.
+  it.each(['idw', 'mls'] as const)('%s with 340 handles, 272 of them horizontal (MLS without origin tables) matches the reference', (method) => {
+    const params: DeformationParams = { method, exponent: 2, alpha: 1, influenceRadius: null };
+    const cps = randomHandles(grid, 340, 41, ALL);
+    const { maxDiff, maxDisp, nanMismatch } = compare(deformGrid(grid, cps, params), deformGridReference(grid, cps, params));
+    expect(nanMismatch).toBe(0);
+    expect(maxDisp).toBeGreaterThan(50);
+    expect(maxDiff).toBeLessThanOrEqual(1e-3);
   });
 
   it('gives exactly q − p at a grid point that coincides with a handle, and NaN where the elevation is NaN', () => {

@@ -13,7 +13,6 @@ interface KernelExports {
   heapBase(): number;
   setLayout(...a: number[]): void;
   setWeights(...a: number[]): void;
-  setOriginTables(cx: number, cy: number, ca: number, cb: number, on: boolean | number): void;
   idw(mode: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
   mls(hm: number, zm: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
@@ -26,7 +25,9 @@ const CANDIDATE_EPS2 = 1e-6;
 /** Most horizontal handles for which MLS precomputes its per-origin moment tables (4 × 256² floats = 1 MiB). */
 const MAX_TABLE_HANDLES = 256;
 /** Rows per kernel call: bounds the WASM memory to a few MB whatever the grid size. */
-const CHUNK_POINTS = 1 << 18;
+const CHUNK_POINTS = 1 << 15;
+/** Bytes of one handle record and of one MLS moment record (wasm/deform.ts). */
+const REC_SIZE = 48, TAB_SIZE = 16;
 /** Thresholds beyond this are clamped: the kernel clamps weights at 2^126, and anything above is a candidate. */
 const MAX_THRESHOLD = 2 ** 100;
 
@@ -125,18 +126,14 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
   const chunkRows = Math.max(1, Math.min(row1 - row0, Math.floor(CHUNK_POINTS / W)));
   const chunkPts = chunkRows * W + 32;
 
-  // Layout, 16-byte aligned blocks.
+  // Layout (wasm/deform.ts): 16-byte aligned blocks.
   let p = (k.heapBase() + 15) & ~15;
   const take = (bytes: number) => { const at = p; p = (p + bytes + 15) & ~15; return at; };
-  const HX = take(8 * nA), HY = take(8 * nA), ZH = take(4 * nA), ZL = take(4 * nA);
-  const DX = take(4 * nA), DY = take(4 * nA), DZ = take(4 * nA);
-  const SX = take(4 * nA), SY = take(4 * nA), SY2 = take(4 * nA);
-  const CX = take(4 * nA), CY = take(4 * nA), CA = take(4 * nA), CB = take(4 * nA);
-  const RI = take(4 * nR), RK = take(4 * nR), RS = take(4 * nR), TMP = take(4 * 16);
-  // MLS moments about every possible origin handle, when that table is small (nH² entries per array).
+  const REC = take(REC_SIZE * nA);
+  const RI = take(4 * nR), RK = take(4 * nR), RS = take(4 * nR), TMP = take(4 * 16), WB = take(32 * nH);
+  // MLS moments about every possible origin handle, when that table is small (nH² records); else scratch for nH.
   const tables = params.method === 'mls' && nH <= MAX_TABLE_HANDLES;
-  const T = tables ? 4 * nH * nH : 0;
-  const CXT = take(T), CYT = take(T), CAT = take(T), CBT = take(T);
+  const TABS = take(TAB_SIZE * (tables ? nH * nH : nH));
   const Z = take(4 * chunkPts), OX = take(4 * chunkPts), OY = take(4 * chunkPts), OZ = take(4 * chunkPts);
   const FL = take(4 * chunkPts);
   const need = p + 64;
@@ -146,27 +143,27 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
 
   order.forEach((ci, pos) => {
     const c = cps[ci];
-    f64[HX / 8 + pos] = c.p[0]; f64[HY / 8 + pos] = c.p[1];
+    const r8 = (REC + REC_SIZE * pos) / 8, r4 = r8 * 2;
+    f64[r8] = c.p[0]; f64[r8 + 5] = c.p[1];
     const hi = Math.fround(c.p[2]);
-    f32[ZH / 4 + pos] = hi; f32[ZL / 4 + pos] = c.p[2] - hi;
-    f32[DX / 4 + pos] = c.q[0] - c.p[0]; f32[DY / 4 + pos] = c.q[1] - c.p[1]; f32[DZ / 4 + pos] = c.q[2] - c.p[2];
+    f32[r4 + 3] = hi; f32[r4 + 4] = c.p[2] - hi;
+    f32[r4 + 5] = c.q[0] - c.p[0]; f32[r4 + 6] = c.q[1] - c.p[1]; f32[r4 + 7] = c.q[2] - c.p[2];
   });
   if (tables) {
-    const hx = f64.subarray(HX / 8, HX / 8 + nH), hy = f64.subarray(HY / 8, HY / 8 + nH);
-    for (let k2 = 0; k2 < nH; k2++) {
+    for (let o = 0; o < nH; o++) {
+      const ox = f64[(REC + REC_SIZE * o) / 8], oy = f64[(REC + REC_SIZE * o) / 8 + 5];
       for (let i = 0; i < nH; i++) {
-        const x = hx[i] - hx[k2], y = hy[i] - hy[k2], dx = f32[DX / 4 + i], dy = f32[DY / 4 + i], e = k2 * nH + i;
-        f32[CXT / 4 + e] = x; f32[CYT / 4 + e] = y;
-        f32[CAT / 4 + e] = x * (x + dx) + y * (y + dy); f32[CBT / 4 + e] = x * dy - y * dx;
+        const r8 = (REC + REC_SIZE * i) / 8, t4 = (TABS + TAB_SIZE * (o * nH + i)) / 4;
+        const x = f64[r8] - ox, y = f64[r8 + 5] - oy, dx = f32[r8 * 2 + 5], dy = f32[r8 * 2 + 6];
+        f32[t4] = x; f32[t4 + 1] = y; f32[t4 + 2] = x * (x + dx) + y * (y + dy); f32[t4 + 3] = x * dy - y * dx;
       }
     }
   }
-  k.setOriginTables(CXT, CYT, CAT, CBT, tables ? 1 : 0);
   radials.forEach(([ci, pos], r) => {
     const c = cps[ci];
     i32[RI / 4 + r] = pos; f32[RK / 4 + r] = c.strength; f32[RS / 4 + r] = 1 / (c.radius * c.radius);
   });
-  k.setLayout(HX, HY, ZH, ZL, DX, DY, DZ, SX, SY, SY2, CX, CY, CA, CB, RI, RK, RS, TMP, nH, nA, nR);
+  k.setLayout(REC, TABS, tables ? 1 : 0, RI, RK, RS, TMP, WB, nH, nA, nR);
 
   const a = g.transform;
   const R = params.influenceRadius;
