@@ -20,7 +20,7 @@ import type { ControlPoint } from '../src/core/handle';
 import { makeFuji71 } from './fuji-71';
 
 const BARS = { idwPairsPerSecond: 1e9, mlsPairsPerSecond: 6e8, fujiExportSeconds: 3 };
-const SIZE = 1025, HANDLES = 64, RUNS = 5, EXPORT_RUNS = 3;
+const SIZE = 1025, HANDLES = 64, RUNS = 9, EXPORT_RUNS = 3;
 
 const median = (a: number[]) => { const s = [...a].sort((x, y) => x - y); const m = s.length >> 1; return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2; };
 
@@ -33,19 +33,31 @@ function crop(dem: Dem, c0: number, r0: number, w: number, h: number): Dem {
 
 interface Timing { wallMs: number[]; cpuMs: number[]; medianWallMs: number; medianCpuMs: number; pairsPerSecond: number; pairsPerCpuSecond: number; fixedUp: number }
 
-async function time(fn: () => unknown | Promise<unknown>, pairs: number): Promise<Timing> {
-  await fn(); // warm-up: compiles the kernel, starts the worker pool
-  const wallMs: number[] = [], cpuMs: number[] = [];
-  kernelStats.flagged = 0;
+/** Times every case RUNS times in interleaved rounds (case 1, case 2, …, then again), so that a slow spell of this
+ *  shared machine falls on all cases alike instead of on whichever ran at that moment. */
+async function timeInterleaved<K extends string>(cases: Record<K, () => unknown | Promise<unknown>>, pairs: number): Promise<Record<K, Timing>> {
+  const keys = Object.keys(cases) as K[];
+  for (const k of keys) await cases[k](); // warm-up: compiles and tiers up the kernel, starts the worker pool
+  const wallMs = {} as Record<K, number[]>, cpuMs = {} as Record<K, number[]>, flagged = {} as Record<K, number>;
+  for (const k of keys) { wallMs[k] = []; cpuMs[k] = []; flagged[k] = 0; }
   for (let i = 0; i < RUNS; i++) {
-    const c0 = process.cpuUsage(), t0 = performance.now();
-    await fn();
-    wallMs.push(performance.now() - t0);
-    const c = process.cpuUsage(c0);
-    cpuMs.push((c.user + c.system) / 1000);
+    for (const k of keys) {
+      kernelStats.flagged = 0;
+      const c0 = process.cpuUsage(), t0 = performance.now();
+      await cases[k]();
+      wallMs[k].push(performance.now() - t0);
+      const c = process.cpuUsage(c0);
+      cpuMs[k].push((c.user + c.system) / 1000);
+      flagged[k] += kernelStats.flagged;
+    }
   }
-  const medianWallMs = median(wallMs), medianCpuMs = median(cpuMs);
-  return { wallMs, cpuMs, medianWallMs, medianCpuMs, pairsPerSecond: pairs / (medianWallMs / 1000), pairsPerCpuSecond: pairs / (medianCpuMs / 1000), fixedUp: kernelStats.flagged / RUNS };
+  const out = {} as Record<K, Timing>;
+  for (const k of keys) {
+    const medianWallMs = median(wallMs[k]), medianCpuMs = median(cpuMs[k]);
+    out[k] = { wallMs: wallMs[k], cpuMs: cpuMs[k], medianWallMs, medianCpuMs, pairsPerSecond: pairs / (medianWallMs / 1000),
+      pairsPerCpuSecond: pairs / (medianCpuMs / 1000), fixedUp: flagged[k] / RUNS };
+  }
+  return out;
 }
 
 interface ExportResult { available: boolean; error?: string; wallMs?: number[]; medianSeconds?: number; maxRssMiB?: number | null; glbBytes?: number }
@@ -108,11 +120,13 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
   const mls: DeformationParams = { ...idw, method: 'mls' };
   const load0 = loadavg()[0];
   console.log(`throughput: ${SIZE}² points × ${HANDLES} handles, ${RUNS} runs each (kernel: ${kernelAvailable() ? 'WASM SIMD' : 'reference'})`);
+  // One thread and all threads in separate groups: the parallel runs' shared buffers would otherwise put their
+  // garbage collection into the single-thread timings.
   const r = {
-    idw1: await time(() => deformGrid(grid, cps, idw), pairs),
-    mls1: await time(() => deformGrid(grid, cps, mls), pairs),
-    idwN: await time(() => deformGridParallel(grid, cps, idw, threads), pairs),
-    mlsN: await time(() => deformGridParallel(grid, cps, mls, threads), pairs),
+    ...await timeInterleaved({ idw1: () => deformGrid(grid, cps, idw), mls1: () => deformGrid(grid, cps, mls) }, pairs),
+    ...await timeInterleaved({
+      idwN: () => deformGridParallel(grid, cps, idw, threads), mlsN: () => deformGridParallel(grid, cps, mls, threads),
+    }, pairs),
   };
   for (const [k, v] of Object.entries(r)) console.log(`  ${k}: median ${v.medianWallMs.toFixed(1)} ms wall (${(v.pairsPerSecond / 1e9).toFixed(3)} G pairs/s), ${v.medianCpuMs.toFixed(1)} ms CPU`);
   console.log('export: berann export fuji_srtm1_cog.tif --project bench/fuji-71.json → GLB');
@@ -143,7 +157,8 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
 ${result.date} · Node ${result.node} · ${result.cpu} · ${threads} threads · load average ${load0.toFixed(1)} → ${load1.toFixed(1)}
 
 Deformation of ${SIZE}² = ${(SIZE * SIZE).toLocaleString('en')} grid points of the Fuji DEM × ${HANDLES} point handles
-(48 moved, 16 counterweights), exponent 2 / α = 1, no influence radius; median of ${RUNS} runs after a warm-up.
+(48 moved, 16 counterweights), exponent 2 / α = 1, no influence radius; median of ${RUNS} runs after a warm-up,
+the cases interleaved run by run.
 Pairs/s = grid points × handles / median wall time. CPU time is given because this machine is shared.
 
 | case | median wall | G pairs/s | median CPU | G pairs/CPU-s |
