@@ -140,3 +140,27 @@ test('an ESRI grid opened with its .prj reopens with its CRS after a reload', as
   expect((await shown(page)).handles).toEqual(handles);
   await ctx.close();
 });
+
+test('opening another DEM starts a new project and leaves the previous one as it was, handles included', async ({ page }) => {
+  await openProjectsApp(page);
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 800));
+  await moveCamera(page);
+  await flush(page);
+  const first = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  const stored = (id: string) => page.evaluate(async (id) => {
+    const p = (await window.berannProjects!.storage.getProject(id))!.project;
+    return { dem: p.dem.name, handles: p.handles.map((h) => h.id) };
+  }, id);
+  expect(await stored(first)).toEqual({ dem: 'fuji.tif', handles: ['h1', 'h2'] });
+
+  // Through the "Open DEM" file input, as a cartographer does; the view, its camera and the undo history all react.
+  await page.locator('#open-dem-input').setInputFiles(testData('eudem_subset_N2000000E4000000_epsg3035.tif'));
+  await expect(page.locator('#status[role=status]')).toContainText('eudem_subset');
+  await page.evaluate(() => window.berann.whenReady());
+  await moveCamera(page);
+  await flush(page);
+  const second = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  expect(second).not.toBe(first);
+  expect(await stored(second)).toEqual({ dem: 'eudem_subset_N2000000E4000000_epsg3035.tif', handles: [] });
+  expect(await stored(first)).toEqual({ dem: 'fuji.tif', handles: ['h1', 'h2'] });
+});

@@ -70,7 +70,16 @@ export class ProjectSession {
     flushOnHide(this.saver);
     this.watchOrigins();
     api.store.subscribe((s, prev, a) => {
-      if (a.type === 'demLoaded') { this.shownSha = null; if (!this.restoring) this.adopting = this.adoptShownDem(s).catch(() => undefined); return; }
+      if (a.type === 'demLoaded') {
+        this.shownSha = null;
+        if (this.restoring) return;
+        // From here on the state on screen is the new DEM's: the open project lets go of it at once, so that no
+        // save (a camera move, a level change) writes the new terrain's empty work over the old project. A save
+        // already scheduled still holds the old project's own state and is written by adoptShownDem's flush.
+        this.meta = null;
+        this.adopting = this.adoptShownDem(s).catch(() => undefined);
+        return;
+      }
       if (this.restoring || !this.meta) return;
       if (a.type === 'setDrape') void this.drapeChanged(s);
       if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
@@ -110,9 +119,15 @@ export class ProjectSession {
   }
 
   schedule(): void {
-    if (!this.meta) return;
+    // Only while the terrain on screen is the open project's: between another DEM's arrival and its adoption as a
+    // new project, listeners that react to the arrival (the undo history starting over, a camera move) would
+    // otherwise save the new terrain's empty work over the old project.
+    if (!this.meta || this.api.store.getState().fullDem !== this.metaDem) return;
     this.saver.schedule({ meta: this.meta, project: this.buildProject() });
   }
+
+  /** The DEM (the store's fullDem) that `meta` describes. */
+  private metaDem: AppState['fullDem'] = null;
 
   private async write(meta: ProjectMeta, project: Project): Promise<void> {
     let thumbnail: string | undefined;
@@ -213,6 +228,7 @@ export class ProjectSession {
     if (this.api.store.getState().fullDem !== s.fullDem) return;
     this.shownSha = dem.sha256;
     this.meta = { id: null, dem, prjSha256 };
+    this.metaDem = s.fullDem;
     this.edits.reset();
     this.schedule();
   }
@@ -296,6 +312,7 @@ export class ProjectSession {
         id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined,
         prjSha256: typeof prjSha === 'string' ? prjSha : undefined,
       };
+      this.metaDem = this.api.store.getState().fullDem;
     } finally {
       this.restoring = false;
     }
