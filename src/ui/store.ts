@@ -127,8 +127,9 @@ export function nextHandleId(handles: readonly Handle[]): string {
 export function reduce(s: AppState, a: Action): AppState {
   switch (a.type) {
     case 'demLoaded':
-      // A new terrain starts a new piece of work: the old handles meant places on the old terrain.
-      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null };
+      // A new terrain starts a new piece of work: the old handles meant places on the old terrain, and the old
+      // bending's distances were measured along the old terrain's extent.
+      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null, bending: DEFAULT_BENDING };
     case 'levelChanged':
       return { ...s, dem: a.dem, level: a.level };
     case 'addHandle':

@@ -1,6 +1,6 @@
 /**
  * The bending as part of the project: it survives a reload (autosave), travels in a copied link to a fresh profile,
- * and a bending edit is one undo step.
+ * and a bending edit is one undo step; another DEM starts unbent.
  */
 import { test, expect, type Page } from '@playwright/test';
 import { readFile } from 'node:fs/promises';
@@ -90,4 +90,30 @@ test('"Download glTF" exports the bent terrain', async () => {
   // Berann bends the background down by about 0.175 of the extent's length (kilometres here).
   expect(flatLo - bentLo, `lowest point: flat ${flatLo.toFixed(0)}, bent ${bentLo.toFixed(0)} (relief ${(flatHi - flatLo).toFixed(0)})`).toBeGreaterThan(1000);
   await ctx.close();
+});
+
+test('another DEM starts unbent, and reopening the bent project brings its bending back', async ({ page }) => {
+  await openProjectsApp(page);
+  await page.getByRole('button', { name: 'Berann', exact: true }).click();
+  await page.evaluate(() => window.berann.whenReady());
+  expect(await bentBy(page)).toBeGreaterThan(1000);
+  await flush(page);
+  const bentId = await page.evaluate(() => window.berannProjects!.session.meta!.id);
+  const berann = await bending(page);
+
+  const bytes = [...await readFile(new URL('../../../shared/data/test/eudem_subset_N2000000E4000000_epsg3035.tif', import.meta.url))];
+  await page.evaluate((b) => window.berann.loadDemBytes(new Uint8Array(b), 'eudem.tif'), bytes);
+  await page.evaluate(() => window.berann.whenReady());
+  await expect(page.locator('#status[role=status]')).toContainText('eudem.tif');
+  expect((await bending(page)).curve).toEqual([]);
+  expect(await bentBy(page)).toBe(0);
+
+  // As the Projects dialog's "Open" does.
+  await page.evaluate(async (id) => {
+    const stored = (await window.berannProjects!.storage.getProject(id!))!;
+    await window.berannProjects!.session.open(stored.project, { id: stored.id, history: stored.project.history ?? stored.history });
+  }, bentId);
+  await page.evaluate(() => window.berann.whenReady());
+  expect(await bending(page)).toEqual(berann);
+  expect(await bentBy(page)).toBeGreaterThan(1000);
 });
