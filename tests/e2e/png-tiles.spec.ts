@@ -1,7 +1,7 @@
 /**
  * Download PNG in tiles (src/ui/downloads/png.ts, TerrainView.renderTile): a 2× PNG stitched from 512-pixel tiles
  * equals the same size rendered in one piece, in the perspective and in the side-by-side view; 1× equals the canvas
- * on screen.
+ * on screen. A 4× PNG is encoded in a worker: the page stays responsive meanwhile, and Cancel stops it.
  */
 import { test, expect, type Page } from '@playwright/test';
 import { decode } from 'fast-png';
@@ -78,4 +78,47 @@ test('a 2× PNG stitched from 512-pixel tiles equals the one-piece render; 1× e
   });
   expect(screen.size).toEqual(canvas); // the canvas is back at its own size
   expect(screen.differing / screen.n).toBeLessThan(0.001);
+});
+
+test.describe('a large window', () => {
+  test.use({ viewport: { width: 1600, height: 1000 } });
+
+  test('a 4× PNG is encoded in a worker: the page stays responsive, and Cancel stops it', async ({ page }) => {
+    test.setTimeout(300_000);
+    await openProjectsApp(page);
+    let downloaded = false;
+    page.on('download', () => { downloaded = true; });
+    const canvasSize = () => page.locator('#viewport canvas').evaluate((c: HTMLCanvasElement) => [c.width, c.height]);
+    const before = await canvasSize();
+    await page.getByLabel('PNG size').selectOption('4');
+    await page.getByRole('button', { name: 'Download PNG', exact: true }).click();
+    const encoding = page.getByRole('progressbar', { name: /Rendering fuji\.png: encoding/ });
+    await expect(encoding).toBeVisible({ timeout: 240_000 });
+    // The progress bar and its Cancel button take no room from the terrain view.
+    expect(await canvasSize()).toEqual(before);
+    // The page's thread stays free: timers fire every few milliseconds. Encoding on that thread would hold this
+    // evaluation until it ended (and the bar with it), and then the timers would fire late, a few times at most.
+    const ticks = await page.evaluate(async () => {
+      let n = 0;
+      const end = performance.now() + 300;
+      await new Promise<void>((resolve) => {
+        const tick = () => { n++; if (performance.now() < end) setTimeout(tick, 10); else resolve(); };
+        setTimeout(tick, 10);
+      });
+      return n;
+    });
+    expect(ticks).toBeGreaterThanOrEqual(5);
+    await expect(encoding).toBeVisible(); // still encoding
+    await page.getByRole('button', { name: 'Cancel', exact: true }).click();
+    await expect(encoding).toBeHidden();
+    await expect(page.getByRole('status')).toContainText('Cancelled the PNG');
+    await page.waitForTimeout(1000);
+    expect(downloaded).toBe(false);
+    // The next PNG is made as before.
+    await page.getByLabel('PNG size').selectOption('1');
+    const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name: 'Download PNG', exact: true }).click()]);
+    const img = decode(readFileSync((await d.path())!));
+    expect([img.width, img.height]).toEqual(before);
+    expect(await canvasSize()).toEqual(before);
+  });
 });

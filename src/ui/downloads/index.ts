@@ -14,7 +14,7 @@ import { button, el, toolbarGroup } from '../projects/dom';
 import { askForLinkedFile } from '../projects/link-file';
 import type { ProjectsApi } from '../projects';
 import type { DownloadRequest } from './protocol';
-import { PNG_SCALES, captureView } from './png';
+import { PNG_SCALES, captureView, type RgbaImage } from './png';
 
 const FORMATS: Record<ExportFormat, { suffix: string; type: string; what: string }> = {
   glb: { suffix: '.glb', type: 'model/gltf-binary', what: 'glTF' },
@@ -122,22 +122,32 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
   pngBtn.addEventListener('click', async () => {
     const s = store.getState();
     const container = document.getElementById('viewport');
-    if (!s.fullDem || !container) return;
+    if (!s.fullDem || !container || running) return;
     const fileName = `${baseName(s.fullDem.name)}.png`;
     label.textContent = `Rendering ${fileName}`;
     bar.value = 0;
-    cancelBtn.hidden = true; // tiles are quick; the whole image is needed before anything can be saved
+    cancelBtn.hidden = true; // tiles are quick and need the view; Cancel appears once the encoding runs in its worker
     box.hidden = false;
     pngBtn.disabled = true;
+    // The encoding (seconds at 4×) runs in a worker, so the page stays responsive and the export can be cancelled.
+    const encodeInWorker = (img: RgbaImage) => new Promise<Uint8Array | null>((resolve, reject) => {
+      const worker = new Worker(new URL('./png-worker.ts', import.meta.url), { type: 'module' });
+      running = { worker, cancel: () => { worker.terminate(); resolve(null); } };
+      setDisabled();
+      cancelBtn.hidden = false;
+      runWorker<Uint8Array>(worker, img, [img.data.buffer as ArrayBuffer]).then(resolve, reject);
+    });
     try {
       const blob = await captureView(api.view, container, Number(pngSize.value), {
         tileSide: window.berannPng?.tileSide,
         onProgress: (fraction, l) => { bar.value = fraction; label.textContent = `Rendering ${fileName}: ${l}`; },
-      });
-      triggerDownload(new Uint8Array(await blob.arrayBuffer()), fileName, 'image/png');
+      }, encodeInWorker);
+      if (blob) triggerDownload(new Uint8Array(await blob.arrayBuffer()), fileName, 'image/png');
+      else store.dispatch({ type: 'status', text: 'Cancelled the PNG.' });
     } catch (e) {
       alert((e as Error).message);
     } finally {
+      running = null;
       box.hidden = true;
       cancelBtn.hidden = false;
       setDisabled();

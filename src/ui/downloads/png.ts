@@ -1,7 +1,8 @@
 /**
  * The terrain view as a PNG at a multiple of its size on screen, up to 4×. Every size is rendered in tiles
  * (TerrainView.renderTile: camera view offsets), at most the GPU's one-piece limit and 4096 pixels a side, stitched
- * into one RGBA buffer and encoded with fast-png — a 2D canvas that large may exceed the browser's canvas limit.
+ * into one RGBA buffer and encoded with fast-png (in a worker: png-worker.ts) — a 2D canvas that large may exceed the
+ * browser's canvas limit.
  * One code path for all sizes: 1× is the picture on screen, and a size that fits in one tile is one render.
  */
 import { encode } from 'fast-png';
@@ -65,11 +66,21 @@ export async function renderView(view: TerrainView, container: HTMLElement, scal
   return { width, height, data };
 }
 
-export async function captureView(view: TerrainView, container: HTMLElement, scale: number, o: PngOptions = {}): Promise<Blob> {
+/** Encodes an image on this thread (the fallback where no worker is given). */
+export function encodeHere(img: RgbaImage): Uint8Array {
+  return encode({ width: img.width, height: img.height, data: img.data, depth: 8, channels: 4 });
+}
+
+/**
+ * The view as a PNG, or null when `encodeImage` gave up (cancelled). `encodeImage` may hand the pixels to a worker
+ * (src/ui/downloads/png-worker.ts) and so take ownership of their buffer.
+ */
+export async function captureView(view: TerrainView, container: HTMLElement, scale: number, o: PngOptions = {},
+  encodeImage: (img: RgbaImage) => Promise<Uint8Array | null> = async (img) => encodeHere(img)): Promise<Blob | null> {
   let fraction = 0;
   const img = await renderView(view, container, scale, { ...o, onProgress: (f, l) => { fraction = f; o.onProgress?.(f, l); } });
   o.onProgress?.(fraction, 'encoding');
   await new Promise((resolve) => setTimeout(resolve, 0));
-  const bytes = encode({ width: img.width, height: img.height, data: img.data, depth: 8, channels: 4 });
-  return new Blob([bytes as Uint8Array<ArrayBuffer>], { type: 'image/png' });
+  const bytes = await encodeImage(img);
+  return bytes ? new Blob([bytes as Uint8Array<ArrayBuffer>], { type: 'image/png' }) : null;
 }
