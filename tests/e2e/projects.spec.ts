@@ -164,3 +164,59 @@ test('opening another DEM starts a new project and leaves the previous one as it
   expect(await stored(second)).toEqual({ dem: 'eudem_subset_N2000000E4000000_epsg3035.tif', handles: [] });
   expect(await stored(first)).toEqual({ dem: 'fuji.tif', handles: ['h1', 'h2'] });
 });
+
+test('a project whose DEM cannot be read is refused, and the project on screen stays open and goes on saving', async ({ page }) => {
+  await openProjectsApp(page);
+  const hs = await centreHandles(page, 800);
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
+  await flush(page);
+  const id = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  const error = await page.evaluate(async () => {
+    const p = window.berannProjects!.session.buildProject();
+    const missing = { ...p, dem: { name: 'missing.tif', sha256: 'a'.repeat(64), source: 'https://127.0.0.1:9/missing.tif' }, handles: [] };
+    try { await window.berannProjects!.openProject(missing); return null; } catch (e) { return (e as Error).message; }
+  });
+  expect(error).toContain('missing.tif');
+  await page.evaluate(() => window.berann.whenReady());
+  expect(await page.evaluate(() => window.berannProjects!.session.meta?.id)).toBe(id);
+  // An edit after the refusal is saved into the same project.
+  await page.evaluate(async (hs) => window.berann.setHandles([...hs, { ...hs[1], id: 'h3' }]), hs);
+  await flush(page);
+  const saved = await page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))!.project.handles.map((h) => h.id), id);
+  expect(saved).toEqual(['h1', 'h2', 'h3']);
+});
+
+test('a project open in another tab is not saved over: the second tab works on a copy', async ({ page }) => {
+  await openProjectsApp(page);
+  const hs = await centreHandles(page, 800);
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
+  await flush(page);
+  const id = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  const handlesOf = (p: typeof page, id: string) => p.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.handles.map((h) => h.id), id);
+
+  // The second tab reopens the last project, as every start does, and finds it open here.
+  const other = await page.context().newPage();
+  await openProjectsApp(other);
+  await expect(other.getByRole('alert')).toContainText('open in another tab');
+  await flush(other);
+  const copy = await other.evaluate(() => window.berannProjects!.session.meta!.id!);
+  expect(copy).not.toBe(id);
+  expect(await handlesOf(other, copy)).toEqual(['h1', 'h2']);
+  expect(await other.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))!.project.name, copy)).toContain('(copy)');
+
+  // Edits in either tab land in that tab's own project.
+  await other.evaluate(async (hs) => window.berann.setHandles([hs[0]]), hs);
+  await flush(other);
+  await page.evaluate(async (hs) => window.berann.setHandles([...hs, { ...hs[1], id: 'h3' }]), hs);
+  await flush(page);
+  expect(await handlesOf(page, id)).toEqual(['h1', 'h2', 'h3']);
+  expect(await handlesOf(page, copy)).toEqual(['h1']);
+
+  // Once the first tab is closed its project can be opened here again, itself and not a copy.
+  await page.close();
+  await other.evaluate(async (id) => {
+    const stored = (await window.berannProjects!.storage.getProject(id))!;
+    await window.berannProjects!.session.open(stored.project, { id: stored.id });
+  }, id);
+  expect(await other.evaluate(() => window.berannProjects!.session.meta!.id)).toBe(id);
+});

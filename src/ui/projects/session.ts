@@ -15,6 +15,7 @@ import type { AppState } from '../store';
 import { Autosaver, flushOnHide } from '../persistence/autosave';
 import type { ProjectStorage } from '../persistence/storage';
 import type { EditHistory } from './edit-history';
+import { ProjectLock } from './lock';
 
 export const SAMPLE_SOURCE = 'sample:fuji';
 const THUMB_EVERY_MS = 4000;
@@ -128,6 +129,8 @@ export class ProjectSession {
 
   /** The DEM (the store's fullDem) that `meta` describes. */
   private metaDem: AppState['fullDem'] = null;
+  /** The lock on the open project, so that no other tab saves over it (lock.ts). */
+  readonly lock = new ProjectLock();
 
   private async write(meta: ProjectMeta, project: Project): Promise<void> {
     let thumbnail: string | undefined;
@@ -138,7 +141,10 @@ export class ProjectSession {
     const first = meta.id === null;
     const summary = await this.storage.saveProject({ id: meta.id ?? undefined, project, history: null, thumbnail });
     meta.id = summary.id;
-    if (first && this.meta === meta) await this.storage.setLastProjectId(summary.id);
+    if (first && this.meta === meta) {
+      await this.lock.take(summary.id); // a new id: no other tab can hold it
+      await this.storage.setLastProjectId(summary.id);
+    }
     for (const l of this.savedListeners) l();
   }
 
@@ -229,6 +235,7 @@ export class ProjectSession {
     this.shownSha = dem.sha256;
     this.meta = { id: null, dem, prjSha256 };
     this.metaDem = s.fullDem;
+    this.lock.release();
     this.edits.reset();
     this.schedule();
   }
@@ -266,6 +273,7 @@ export class ProjectSession {
   async open(project: Project, opts: { id: string | null; demBytes?: ArrayBuffer; history?: unknown }): Promise<string | null> {
     await this.saver.flush();
     const notes: string[] = [];
+    const before = { meta: this.meta, dem: this.metaDem };
     this.restoring = true;
     this.meta = null;
     try {
@@ -308,11 +316,25 @@ export class ProjectSession {
       this.lastCamera = JSON.stringify(this.api.view.getCamera());
       const tex = project.texture as TextureRef | undefined;
       const prjSha = (project.view as ViewSection | undefined)?.demPrjSha256;
+      let id = opts.id, name = project.name;
+      if (id === null) this.lock.release();
+      else if (!(await this.lock.take(id))) {
+        // Open in another tab: saving here would overwrite that tab's work (and it ours). Work on a copy instead.
+        name = `${project.name ?? project.dem.name} (copy)`;
+        notes.push(`This project is open in another tab; here you work on a copy, saved as "${name}".`);
+        id = null;
+        this.lock.release();
+      }
       this.meta = {
-        id: opts.id, name: project.name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined,
+        id, name, dem: { ...project.dem }, texture: tex && this.textureShown ? { ...tex } : undefined,
         prjSha256: typeof prjSha === 'string' ? prjSha : undefined,
       };
       this.metaDem = this.api.store.getState().fullDem;
+      if (id === null && opts.id !== null) this.schedule(); // the copy exists at once, not only after an edit
+    } catch (e) {
+      // The project could not be shown (its DEM is missing or unreadable): the one on screen stays open and saved.
+      if (before.meta && this.api.store.getState().fullDem === before.dem) { this.meta = before.meta; this.metaDem = before.dem; }
+      throw e;
     } finally {
       this.restoring = false;
     }
