@@ -92,6 +92,10 @@ test.describe('a large window', () => {
     const before = await canvasSize();
     await page.getByLabel('PNG size').selectOption('4');
     await page.getByRole('button', { name: 'Download PNG', exact: true }).click();
+    // One download at a time: while the tiles render, the other downloads wait.
+    await expect(page.getByRole('progressbar', { name: /^Rendering fuji\.png/ })).toBeVisible();
+    await expect(page.getByRole('button', { name: 'Download deformed DEM' })).toBeDisabled();
+    await expect(page.getByRole('button', { name: 'Download PNG', exact: true })).toBeDisabled();
     const encoding = page.getByRole('progressbar', { name: /Rendering fuji\.png: encoding/ });
     await expect(encoding).toBeVisible({ timeout: 240_000 });
     // The progress bar and its Cancel button take no room from the terrain view.

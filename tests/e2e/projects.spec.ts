@@ -220,3 +220,36 @@ test('a project open in another tab is not saved over: the second tab works on a
   }, id);
   expect(await other.evaluate(() => window.berannProjects!.session.meta!.id)).toBe(id);
 });
+
+test('undoing the delete of the open project after opening another DEM restores it without taking the new one over', async ({ page }) => {
+  await openProjectsApp(page);
+  const hs = await centreHandles(page, 800);
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
+  await flush(page);
+  const first = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  const handlesOf = (id: string) => page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.handles.map((h) => h.id), id);
+
+  await page.getByRole('button', { name: 'Projects' }).click();
+  const dialog = page.getByRole('dialog', { name: 'Projects' });
+  const row = dialog.getByRole('listitem').first();
+  await row.getByRole('button', { name: 'Delete' }).click();
+  await row.getByRole('button', { name: 'Delete project' }).click();
+  await expect(dialog.getByRole('listitem')).toContainText('No saved projects yet');
+  await dialog.getByRole('button', { name: 'Close' }).click();
+
+  await page.locator('#open-dem-input').setInputFiles(testData('eudem_subset_N2000000E4000000_epsg3035.tif'));
+  await expect(page.locator('#status[role=status]')).toContainText('eudem_subset');
+  await page.evaluate(() => window.berann.whenReady());
+  await flush(page);
+  const second = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  expect(second).not.toBe(first);
+
+  await page.getByRole('button', { name: 'Undo delete' }).click();
+  await expect.poll(() => handlesOf(first)).toEqual(['h1', 'h2']);
+  expect(await page.evaluate(() => window.berannProjects!.session.meta!.id)).toBe(second);
+  // Work on the new DEM still goes to its own project.
+  await moveCamera(page);
+  await flush(page);
+  expect(await handlesOf(first)).toEqual(['h1', 'h2']);
+  expect(await page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.dem.name, second)).toBe('eudem_subset_N2000000E4000000_epsg3035.tif');
+});

@@ -54,7 +54,8 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
   box.hidden = true;
   (document.querySelector('footer.statusbar') ?? document.body).append(box);
 
-  let running: { worker: Worker; cancel: () => void } | null = null;
+  // The download in progress (one at a time); its cancel stops it where it can be stopped.
+  let running: { cancel: () => void } | null = null;
   const setDisabled = () => {
     const s = store.getState();
     for (const b of [dispBtn, demBtn, projBtn, pngBtn]) b.disabled = !s.dem || running !== null;
@@ -82,7 +83,7 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     box.hidden = false;
     try {
       const bytes = await new Promise<Uint8Array | null>((resolve, reject) => {
-        running = { worker, cancel: () => { worker.terminate(); resolve(null); } };
+        running = { cancel: () => { worker.terminate(); resolve(null); } };
         setDisabled();
         runWorker<Uint8Array>(worker, req, 'dem' in req.source ? [req.source.dem.elevations.buffer as ArrayBuffer] : [req.source.bytes], (fraction, l) => {
           bar.value = fraction;
@@ -128,12 +129,12 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     bar.value = 0;
     cancelBtn.hidden = true; // tiles are quick and need the view; Cancel appears once the encoding runs in its worker
     box.hidden = false;
-    pngBtn.disabled = true;
+    running = { cancel: () => undefined };
+    setDisabled();
     // The encoding (seconds at 4×) runs in a worker, so the page stays responsive and the export can be cancelled.
     const encodeInWorker = (img: RgbaImage) => new Promise<Uint8Array | null>((resolve, reject) => {
       const worker = new Worker(new URL('./png-worker.ts', import.meta.url), { type: 'module' });
-      running = { worker, cancel: () => { worker.terminate(); resolve(null); } };
-      setDisabled();
+      running = { cancel: () => { worker.terminate(); resolve(null); } };
       cancelBtn.hidden = false;
       runWorker<Uint8Array>(worker, img, [img.data.buffer as ArrayBuffer]).then(resolve, reject);
     });

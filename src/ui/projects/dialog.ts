@@ -1,7 +1,7 @@
 /** The "Projects" dialog: the saved projects with thumbnail, name, date and DEM; open, rename, duplicate, delete. */
 import type { ProjectSummary } from '../persistence/storage';
 import { button, el, formatBytes } from './dom';
-import type { ProjectSession } from './session';
+import type { ProjectMeta, ProjectSession } from './session';
 
 const TOAST_MS = 30_000;
 
@@ -91,19 +91,19 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
       yes.focus();
       no.addEventListener('click', () => void render());
       yes.addEventListener('click', async () => {
-        const wasOpen = session.meta?.id === p.id;
-        if (wasOpen) await session.saver.flush();
+        const openMeta = session.meta?.id === p.id ? session.meta : null;
+        if (openMeta) await session.saver.flush();
         await storage.deleteProject(p.id);
         // The open project stays on screen; its next edit saves it as a new project rather than reviving this one.
-        if (wasOpen && session.meta) session.meta.id = null;
-        showUndo(p, wasOpen);
+        if (openMeta) openMeta.id = null;
+        showUndo(p, openMeta);
         await render();
       });
     });
     return li;
   };
 
-  const showUndo = (p: ProjectSummary, wasOpen: boolean) => {
+  const showUndo = (p: ProjectSummary, openMeta: ProjectMeta | null) => {
     const undo = button('Undo delete', `Restore ${p.name}`);
     toast.replaceChildren(el('span', { text: `Deleted ${p.name}. ` }), undo);
     toast.hidden = false;
@@ -112,7 +112,9 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
     undo.addEventListener('click', async () => {
       toast.hidden = true;
       if (!(await storage.undeleteProject(p.id))) { alert(`${p.name} can no longer be restored.`); return; }
-      if (wasOpen && session.meta && session.meta.id === null) session.meta.id = p.id;
+      // Only if the same project is still open and not saved anew meanwhile (another DEM or project opened since
+      // has a meta of its own, which must not take over the restored id).
+      if (openMeta && session.meta === openMeta && openMeta.id === null) { openMeta.id = p.id; void session.lock.take(p.id); }
       if (!overlay.hidden) await render();
     });
   };

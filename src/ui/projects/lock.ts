@@ -1,13 +1,13 @@
 /**
  * One tab per saved project. Every tab autosaves the whole project, so two tabs on one project would overwrite each
  * other's work, the last write winning. A tab holds a Web Lock named after the project it has open; a second tab
- * that opens the same project finds the lock taken and works on a copy instead. Without Web Locks (old browsers)
- * every request succeeds, as before.
+ * that opens the same project finds the lock taken and works on a copy instead. Without Web Locks (old browsers), or
+ * where the browser refuses them, every request succeeds, as before.
  */
 export class ProjectLock {
   private held: { id: string; release: () => void } | null = null;
 
-  constructor(private readonly locks: LockManager | undefined = globalThis.navigator?.locks) {}
+  constructor(private readonly locks: LockManager | null = globalThis.navigator?.locks ?? null) {}
 
   /** The project whose lock this tab holds, if any. */
   get id(): string | null { return this.held?.id ?? null; }
@@ -21,7 +21,7 @@ export class ProjectLock {
         if (!lock) { resolve(null); return undefined; }
         // The lock is held until this promise settles.
         return new Promise<void>((done) => resolve(done));
-      }).catch(() => resolve(null));
+      }).catch(() => resolve(() => undefined)); // refused (e.g. a sandboxed frame): as without Web Locks
     });
     if (!release) return false;
     this.release();

@@ -142,7 +142,9 @@ export class ProjectSession {
     const summary = await this.storage.saveProject({ id: meta.id ?? undefined, project, history: null, thumbnail });
     meta.id = summary.id;
     if (first && this.meta === meta) {
-      await this.lock.take(summary.id); // a new id: no other tab can hold it
+      // A new id, so normally free; should another tab have opened it in the instant since, the next save here
+      // makes a project of its own rather than share it.
+      if (!(await this.lock.take(summary.id))) { meta.id = null; return; }
       await this.storage.setLastProjectId(summary.id);
     }
     for (const l of this.savedListeners) l();
@@ -274,11 +276,13 @@ export class ProjectSession {
     await this.saver.flush();
     const notes: string[] = [];
     const before = { meta: this.meta, dem: this.metaDem };
+    let demBefore = this.api.store.getState().fullDem, shown = false; // the DEM on screen; whether the rest is
     this.restoring = true;
     this.meta = null;
     try {
       await this.settled();
       const st = this.api.store.getState();
+      demBefore = st.fullDem;
       const src = project.dem.source;
       if (this.shownSha !== project.dem.sha256 || !st.fullDem) {
         if (opts.demBytes) await this.rawLoadBytes(opts.demBytes, project.dem.name, await this.storedPrj(project));
@@ -296,6 +300,7 @@ export class ProjectSession {
       this.shownSha = project.dem.sha256;
       const view = (project.view ?? {}) as ViewSection;
       const store = this.api.store;
+      shown = true;
       this.edits.quietly(() => {
         store.dispatch({ type: 'setParams', params: paramsOf(project) });
         store.dispatch({ type: 'setHandles', handles: handlesOf(project) });
@@ -332,8 +337,17 @@ export class ProjectSession {
       this.metaDem = this.api.store.getState().fullDem;
       if (id === null && opts.id !== null) this.schedule(); // the copy exists at once, not only after an edit
     } catch (e) {
-      // The project could not be shown (its DEM is missing or unreadable): the one on screen stays open and saved.
-      if (before.meta && this.api.store.getState().fullDem === before.dem) { this.meta = before.meta; this.metaDem = before.dem; }
+      const fullDem = this.api.store.getState().fullDem;
+      if (!shown && fullDem === before.dem) {
+        // The project could not be shown (its DEM is missing or unreadable): the one on screen stays open and saved.
+        if (before.meta) { this.meta = before.meta; this.metaDem = before.dem; }
+      } else if (fullDem && (shown || fullDem !== demBefore)) {
+        // Part of it is on screen: keep that as a new project, so that it overwrites neither this one nor the last.
+        this.meta = { id: null, name: project.name, dem: { ...project.dem } };
+        this.metaDem = fullDem;
+        this.lock.release();
+        this.lastCamera = JSON.stringify(this.api.view.getCamera());
+      }
       throw e;
     } finally {
       this.restoring = false;
