@@ -276,7 +276,8 @@ export class ProjectSession {
     await this.saver.flush();
     const notes: string[] = [];
     const before = { meta: this.meta, dem: this.metaDem };
-    let demBefore = this.api.store.getState().fullDem, shown = false; // the DEM on screen; whether the rest is
+    let demBefore: AppState['fullDem'] = null; // the DEM on screen when this began
+    let shown = false; // whether anything of the project has been put on screen
     this.restoring = true;
     this.meta = null;
     try {
