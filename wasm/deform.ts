@@ -185,6 +185,14 @@ let flagCount: i32 = 0;
 /** Start of the memory the wrapper may lay out (this module allocates nothing itself). */
 export function heapBase(): usize { return __heap_base; }
 
+// Squared 3D distance from 4 grid points (x offsets offx from the block centre, elevations vz) to the handle of
+// record p: ex² + ez² + ey², with ez = (z hi − elevation) + z lo.
+@inline function distance3(p: usize, offx: v128, vz: v128): v128 {
+  const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
+  const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
+  return f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(p, 8));
+}
+
 // Grid points per block: x is re-centred (in float64) on each block's centre.
 const BLOCK: i32 = 16;
 
@@ -213,12 +221,8 @@ const BLOCK: i32 = 16;
         let sw0 = f32x4.splat(0), sx0 = sw0, sy0 = sw0, sz0 = sw0, sw1 = sw0, sx1 = sw0, sy1 = sw0, sz1 = sw0;
         let p = REC;
         for (; p < eH; p += REC_SIZE) {
-          const px = v128.load32_splat(p, 32);
-          const ey2 = v128.load32_splat(p, 8), pz = v128.load32_splat(p, 12), pzl = v128.load32_splat(p, 16);
-          const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
-          const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
-          const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
-          const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+          const w0 = weight(mode, distance3(p, offx0, vz0), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, distance3(p, offx1, vz1), invR, e, logL2, L, LinvR);
           const ddx = v128.load32_splat(p, 20), ddy = v128.load32_splat(p, 24), ddz = v128.load32_splat(p, 28);
           sw0 = f32x4.add(sw0, w0); sx0 = f32x4.add(sx0, f32x4.mul(w0, ddx));
           sy0 = f32x4.add(sy0, f32x4.mul(w0, ddy)); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
@@ -228,12 +232,8 @@ const BLOCK: i32 = 16;
         const dh0 = f32x4.max(f32x4.add(sw0, cw), tiny), dh1 = f32x4.max(f32x4.add(sw1, cw), tiny);
         // Vertical handles: only the vertical component.
         for (; p < eA; p += REC_SIZE) {
-          const px = v128.load32_splat(p, 32);
-          const ey2 = v128.load32_splat(p, 8), pz = v128.load32_splat(p, 12), pzl = v128.load32_splat(p, 16);
-          const ex0 = f32x4.sub(px, offx0), ez0 = f32x4.add(f32x4.sub(pz, vz0), pzl);
-          const ex1 = f32x4.sub(px, offx1), ez1 = f32x4.add(f32x4.sub(pz, vz1), pzl);
-          const w0 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ez0, ez0)), ey2), invR, e, logL2, L, LinvR);
-          const w1 = weight(mode, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ez1, ez1)), ey2), invR, e, logL2, L, LinvR);
+          const w0 = weight(mode, distance3(p, offx0, vz0), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, distance3(p, offx1, vz1), invR, e, logL2, L, LinvR);
           const ddz = v128.load32_splat(p, 28);
           sw0 = f32x4.add(sw0, w0); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
           sw1 = f32x4.add(sw1, w1); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
@@ -308,10 +308,7 @@ const CONDITION_LIMIT: f32 = 8000;
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
   for (; p < eA; p += REC_SIZE) {
-    const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
-    const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
-    const d2 = f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(p, 8));
-    const wz = weight(zm, d2, zinvR, ze, zlogL2, zl, zLinvR);
+    const wz = weight(zm, distance3(p, offx, vz), zinvR, ze, zlogL2, zl, zLinvR);
     swz = f32x4.add(swz, wz);
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
@@ -409,13 +406,8 @@ let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: 
     swz0 = f32x4.add(swz0, wz0); swz1 = f32x4.add(swz1, wz1);
     sz0 = f32x4.add(sz0, f32x4.mul(wz0, c)); sz1 = f32x4.add(sz1, f32x4.mul(wz1, c));
   }
-  for (; p < eA; p += REC_SIZE) {
-    const sx = v128.load32_splat(p, 32), sy2 = v128.load32_splat(p, 8), zh = v128.load32_splat(p, 12);
-    const ex0 = f32x4.sub(sx, offx0), ex1 = f32x4.sub(sx, offx1);
-    const zl = v128.load32_splat(p, 16);
-    const ez0 = f32x4.add(f32x4.sub(zh, vz0), zl), ez1 = f32x4.add(f32x4.sub(zh, vz1), zl);
-    const wz0 = f32x4.div(one, f32x4.add(f32x4.add(f32x4.mul(ex0, ex0), sy2), f32x4.mul(ez0, ez0)));
-    const wz1 = f32x4.div(one, f32x4.add(f32x4.add(f32x4.mul(ex1, ex1), sy2), f32x4.mul(ez1, ez1)));
+  for (; p < eA; p += REC_SIZE) { // vertical handles: no 2D distances from the first pass
+    const wz0 = f32x4.div(one, distance3(p, offx0, vz0)), wz1 = f32x4.div(one, distance3(p, offx1, vz1));
     const c = v128.load32_splat(p, 28);
     swz0 = f32x4.add(swz0, wz0); swz1 = f32x4.add(swz1, wz1);
     sz0 = f32x4.add(sz0, f32x4.mul(wz0, c)); sz1 = f32x4.add(sz1, f32x4.mul(wz1, c));
