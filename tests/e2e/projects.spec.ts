@@ -3,7 +3,7 @@
  * browser; the dialog lists the project and renames, duplicates and deletes (with undo) it; a browser that refuses
  * IndexedDB shows a warning and the work goes on in memory.
  */
-import { test, expect } from '@playwright/test';
+import { test, expect, type Page } from '@playwright/test';
 import { encode } from 'fast-png';
 import { testData } from './app-helpers';
 import { BASE_URL, centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
@@ -166,11 +166,7 @@ test('opening another DEM starts a new project and leaves the previous one as it
 });
 
 test('a project whose DEM cannot be read is refused, and the project on screen stays open and goes on saving', async ({ page }) => {
-  await openProjectsApp(page);
-  const hs = await centreHandles(page, 800);
-  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
-  await flush(page);
-  const id = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
+  const { hs, id } = await startWithTwoHandles(page);
   const error = await page.evaluate(async () => {
     const p = window.berannProjects!.session.buildProject();
     const missing = { ...p, dem: { name: 'missing.tif', sha256: 'a'.repeat(64), source: 'https://127.0.0.1:9/missing.tif' }, handles: [] };
@@ -182,17 +178,11 @@ test('a project whose DEM cannot be read is refused, and the project on screen s
   // An edit after the refusal is saved into the same project.
   await page.evaluate(async (hs) => window.berann.setHandles([...hs, { ...hs[1], id: 'h3' }]), hs);
   await flush(page);
-  const saved = await page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))!.project.handles.map((h) => h.id), id);
-  expect(saved).toEqual(['h1', 'h2', 'h3']);
+  expect(await storedHandles(page, id)).toEqual(['h1', 'h2', 'h3']);
 });
 
 test('a project open in another tab is not saved over: the second tab works on a copy', async ({ page }) => {
-  await openProjectsApp(page);
-  const hs = await centreHandles(page, 800);
-  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
-  await flush(page);
-  const id = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
-  const handlesOf = (p: typeof page, id: string) => p.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.handles.map((h) => h.id), id);
+  const { hs, id } = await startWithTwoHandles(page);
 
   // The second tab reopens the last project, as every start does, and finds it open here.
   const other = await page.context().newPage();
@@ -201,7 +191,7 @@ test('a project open in another tab is not saved over: the second tab works on a
   await flush(other);
   const copy = await other.evaluate(() => window.berannProjects!.session.meta!.id!);
   expect(copy).not.toBe(id);
-  expect(await handlesOf(other, copy)).toEqual(['h1', 'h2']);
+  expect(await storedHandles(other, copy)).toEqual(['h1', 'h2']);
   expect(await other.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))!.project.name, copy)).toContain('(copy)');
 
   // Edits in either tab land in that tab's own project.
@@ -209,8 +199,8 @@ test('a project open in another tab is not saved over: the second tab works on a
   await flush(other);
   await page.evaluate(async (hs) => window.berann.setHandles([...hs, { ...hs[1], id: 'h3' }]), hs);
   await flush(page);
-  expect(await handlesOf(page, id)).toEqual(['h1', 'h2', 'h3']);
-  expect(await handlesOf(page, copy)).toEqual(['h1']);
+  expect(await storedHandles(page, id)).toEqual(['h1', 'h2', 'h3']);
+  expect(await storedHandles(page, copy)).toEqual(['h1']);
 
   // Once the first tab is closed its project can be opened here again, itself and not a copy.
   await page.close();
@@ -222,12 +212,7 @@ test('a project open in another tab is not saved over: the second tab works on a
 });
 
 test('undoing the delete of the open project after opening another DEM restores it without taking the new one over', async ({ page }) => {
-  await openProjectsApp(page);
-  const hs = await centreHandles(page, 800);
-  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
-  await flush(page);
-  const first = await page.evaluate(() => window.berannProjects!.session.meta!.id!);
-  const handlesOf = (id: string) => page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.handles.map((h) => h.id), id);
+  const { id: first } = await startWithTwoHandles(page);
 
   await page.getByRole('button', { name: 'Projects' }).click();
   const dialog = page.getByRole('dialog', { name: 'Projects' });
@@ -245,11 +230,25 @@ test('undoing the delete of the open project after opening another DEM restores 
   expect(second).not.toBe(first);
 
   await page.getByRole('button', { name: 'Undo delete' }).click();
-  await expect.poll(() => handlesOf(first)).toEqual(['h1', 'h2']);
+  await expect.poll(() => storedHandles(page, first)).toEqual(['h1', 'h2']);
   expect(await page.evaluate(() => window.berannProjects!.session.meta!.id)).toBe(second);
   // Work on the new DEM still goes to its own project.
   await moveCamera(page);
   await flush(page);
-  expect(await handlesOf(first)).toEqual(['h1', 'h2']);
+  expect(await storedHandles(page, first)).toEqual(['h1', 'h2']);
   expect(await page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.dem.name, second)).toBe('eudem_subset_N2000000E4000000_epsg3035.tif');
 });
+
+/** The app with two handles (centreHandles), saved: the handles and the project's storage id. */
+async function startWithTwoHandles(page: Page): Promise<{ hs: Awaited<ReturnType<typeof centreHandles>>; id: string }> {
+  await openProjectsApp(page);
+  const hs = await centreHandles(page, 800);
+  await page.evaluate(async (hs) => window.berann.setHandles(hs), hs);
+  await flush(page);
+  return { hs, id: await page.evaluate(() => window.berannProjects!.session.meta!.id!) };
+}
+
+/** The handle ids of a stored project (undefined when it is not stored). */
+function storedHandles(page: Page, id: string): Promise<string[] | undefined> {
+  return page.evaluate(async (id) => (await window.berannProjects!.storage.getProject(id))?.project.handles.map((h) => h.id), id);
+}

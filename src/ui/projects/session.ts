@@ -74,8 +74,8 @@ export class ProjectSession {
       if (a.type === 'demLoaded') {
         this.shownSha = null;
         if (this.restoring) return;
-        // From here on the state on screen is the new DEM's: the open project lets go of it at once, so that no
-        // save (a camera move, a level change) writes the new terrain's empty work over the old project. A save
+        // From here on the state on screen is the new DEM's, so no project is open until adoptShownDem makes one
+        // (schedule() refuses saves meanwhile: listeners called before this one may already have asked). A save
         // already scheduled still holds the old project's own state and is written by adoptShownDem's flush.
         this.meta = null;
         this.adopting = this.adoptShownDem(s).catch(() => undefined);
