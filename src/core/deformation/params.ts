@@ -11,6 +11,9 @@ export interface DeformationParams {
   alpha: number;
   /** Maximum influence radius in metres (localised Shepard weights, Franke & Nielson), or null for global weights. */
   influenceRadius: number | null;
+  /** Compose the deformation from K small steps so that the horizontal map is one-to-one (docs/deformation.md
+   *  §Fold-free). Absent or false: the plain one-step deformation. */
+  preventFolds?: boolean;
 }
 
 export const DEFAULT_PARAMS: DeformationParams = {
