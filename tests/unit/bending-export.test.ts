@@ -49,7 +49,7 @@ function positions(g: ParsedGlb): { pos: Float32Array; uv: Float32Array } {
   return { pos: accessor(g, p.attributes.POSITION) as Float32Array, uv: accessor(g, p.attributes.TEXCOORD_0) as Float32Array };
 }
 
-/** Mean glTF-y (elevation) change of the vertices whose uv v (row / (h − 1), 0 = north) lies in [v0, v1]. */
+/** Mean glTF-y (elevation) change of the vertices whose uv v ((row + ½) / h, 0 = north) lies in [v0, v1]. */
 function meanRise(a: ParsedGlb, b: ParsedGlb, v0: number, v1: number): { mean: number; maxAbs: number } {
   const A = positions(a), B = positions(b);
   expect(B.pos.length).toBe(A.pos.length);
@@ -93,7 +93,7 @@ describe('exports with the project\'s bending (Front Range, level 1)', () => {
         far: meanRise(plain, g, 0, 0.1).mean,
         mid: meanRise(plain, g, 0.45, 0.55).mean,
         near: meanRise(plain, g, 0.9, 1).mean,
-        edge: meanRise(plain, g, 1, 1).maxAbs,
+        edge: meanRise(plain, g, 1 - 1 / g.json.asset.extras.grid.height, 1).maxAbs, // the southern row
       };
     }
     const L = bendingFrame(gridPointsFor(dem), { axis: { direction: DIRECTION } }).length;

@@ -6,7 +6,9 @@
  * glTF (x, y, z) = (model x, elevation, −model y) in metres; the origin is the model-space origin (the DEM extent
  * centre) at elevation 0. Each grid cell is two triangles split along the diagonal from (col+1, row) to (col, row+1),
  * the same split the deformed-DEM export rasterises; a triangle with a nodata corner is dropped, and so is every
- * vertex no triangle uses. TEXCOORD_0 is the vertex's ORIGINAL grid position, so a draped image follows the terrain.
+ * vertex no triangle uses. TEXCOORD_0 is the vertex's ORIGINAL grid position, so a draped image follows the terrain:
+ * u = (col + ½)/width, v = (row + ½)/height, the cell centre in an image that covers the DEM's extent (the app's
+ * preview samples its drape at the same point, shaders/terrain.vert.glsl).
  */
 import { type Dem, DemError } from '../dem';
 import type { Displacement } from '../deformation/reference';
@@ -29,6 +31,9 @@ export interface GlbInput {
 
 export const GLB_AXES = '+X east, +Y up, −Z north, metres';
 export const MAX_TILE_VERTICES = 65535;
+/** asset.extras.texcoord: the UV convention (docs/gltf.md). */
+export const GLB_TEXCOORD =
+  'u = (col + 0.5)/width, v = (row + 0.5)/height of the undeformed grid (cell centres in an image covering the DEM\'s extent, as the app\'s preview drapes it); v = 0 is the top edge of row 0 (north for a north-up DEM)';
 
 const GL = {
   FLOAT: 5126, UNSIGNED_SHORT: 5123, UNSIGNED_INT: 5125,
@@ -228,7 +233,6 @@ function writeBlock(b: Block, pos: Float32Array, nrm: Float32Array, valid: Uint8
   const N = new Float32Array(out.buffer, binStart + v.normal, 3 * V);
   const T = new Float32Array(out.buffer, binStart + v.uv, 2 * V);
   const bw = b.c1 - b.c0 + 1, bh = b.r1 - b.r0 + 1;
-  const su = 1 / (w - 1), sv = 1 / (h - 1);
   const remap = b.remap;
   // Used vertices of a block row that are adjacent in the grid are adjacent in the compacted arrays too (indices are
   // assigned row-major), so positions and normals are copied run by run.
@@ -242,8 +246,9 @@ function writeBlock(b: Block, pos: Float32Array, nrm: Float32Array, valid: Uint8
       const k0 = remap[l] - 1, g0 = row * w + b.c0 + c, g1 = row * w + b.c0 + e;
       P.set(pos.subarray(3 * g0, 3 * g1), 3 * k0);
       N.set(nrm.subarray(3 * g0, 3 * g1), 3 * k0);
-      const v = row * sv;
-      for (let col = b.c0 + c, k = 2 * k0; col < b.c0 + e; col++, k += 2) { T[k] = col * su; T[k + 1] = v; }
+      // The cell centre in an image covering the DEM's extent: the image's edges are the grid's outer cell edges.
+      const v = (row + 0.5) / h;
+      for (let col = b.c0 + c, k = 2 * k0; col < b.c0 + e; col++, k += 2) { T[k] = (col + 0.5) / w; T[k + 1] = v; }
       c = e;
     }
   }
@@ -347,7 +352,7 @@ function buildJson(input: GlbInput, blocks: Block[], index16: boolean, a: readon
     modelSpace: { kind: ms.kind, origin: [ms.origin[0], ms.origin[1]], scale: [ms.scale[0], ms.scale[1]] },
     axes: GLB_AXES,
     grid: { width: dem.width, height: dem.height, geotransform: g.transform, modelTransform: [...a] },
-    texcoord: 'u = col/(width−1), v = row/(height−1) of the undeformed grid; v = 0 is row 0 (north)',
+    texcoord: GLB_TEXCOORD,
   };
   Object.assign(doc, {
     asset: { version: '2.0', generator: 'Berann', extras },

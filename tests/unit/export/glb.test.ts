@@ -1,4 +1,6 @@
 import { describe, it, expect } from 'vitest';
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
 import { encode } from 'fast-png';
 import { exportGlb } from '../../../src/core/export/glb';
 import { gridToModelTransform, gridToModel, modelSpaceFor } from '../../../src/core/model-space';
@@ -39,10 +41,10 @@ function primitive(g: ParsedGlb, mesh = 0): { pos: Float32Array; nrm: Float32Arr
   };
 }
 
-/** Index of the vertex whose uv is the grid position (col, row), or −1. */
+/** Index of the vertex whose uv is that of grid cell (col, row), u = (col + ½)/w, v = (row + ½)/h, or −1. */
 function vertexAt(uv: Float32Array, w: number, h: number, col: number, row: number): number {
   for (let k = 0; k < uv.length / 2; k++) {
-    if (Math.abs(uv[2 * k] - col / (w - 1)) < 1e-7 && Math.abs(uv[2 * k + 1] - row / (h - 1)) < 1e-7) return k;
+    if (Math.abs(uv[2 * k] - (col + 0.5) / w) < 1e-7 && Math.abs(uv[2 * k + 1] - (row + 0.5) / h) < 1e-7) return k;
   }
   return -1;
 }
@@ -90,7 +92,7 @@ describe('exportGlb geometry', () => {
     expect(pos[3 * k]).toBeCloseTo(mx + 7.5, 4);
     expect(pos[3 * k + 1]).toBeCloseTo(dem.elevations[moved] + 12, 4);
     expect(pos[3 * k + 2]).toBeCloseTo(-(my - 4.25), 4);
-    expect([uv[2 * k], uv[2 * k + 1]]).toEqual([Math.fround(2 / (w - 1)), Math.fround(1 / (h - 1))]);
+    expect([uv[2 * k], uv[2 * k + 1]]).toEqual([Math.fround(2.5 / w), Math.fround(1.5 / h)]);
     await expectValid(glb);
   });
 
@@ -228,7 +230,7 @@ describe('exportGlb tiles', () => {
       expect(idx).toBeInstanceOf(Uint16Array);
       triangles += idx.length / 3;
       for (let k = 0; k < pos.length / 3; k++) {
-        const key = `${Math.round(uv[2 * k] * (w - 1))},${Math.round(uv[2 * k + 1] * (h - 1))}`;
+        const key = `${Math.round(uv[2 * k] * w - 0.5)},${Math.round(uv[2 * k + 1] * h - 0.5)}`;
         const v = [pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], nrm[3 * k], nrm[3 * k + 1], nrm[3 * k + 2]];
         const prev = seen.get(key);
         if (prev) expect(v).toEqual(prev); // a border vertex is the same in both tiles
@@ -294,6 +296,64 @@ describe('exportGlb textures', () => {
     expect(m.pbrMetallicRoughness.metallicFactor).toBe(0);
     expect(m.pbrMetallicRoughness.roughnessFactor).toBe(1);
     expect(m.doubleSided).toBe(false);
+  });
+});
+
+describe('exportGlb texture coordinates', () => {
+  /** For every vertex: its uv, and the fraction of the DEM's extent (west→east, north→south) where its undeformed
+   *  CRS position lies, recovered from the positions and asset.extras alone (docs/gltf.md). */
+  function uvAndExtentFraction(dem: Dem): Array<{ u: number; v: number; fx: number; fy: number }> {
+    const g = parseGlb(exportGlb({ dem, displacement: zeroDisplacement(dem.width, dem.height), modelSpace: modelSpaceFor(dem) }));
+    const { pos, uv } = primitive(g);
+    const x = g.json.asset.extras;
+    const t = dem.georef.transform;
+    const west = t[0], north = t[3], east = t[0] + dem.width * t[1], south = t[3] + dem.height * t[5];
+    const out = [];
+    for (let k = 0; k < pos.length / 3; k++) {
+      const X = pos[3 * k] / x.modelSpace.scale[0] + x.origin.crs[0];
+      const Y = -pos[3 * k + 2] / x.modelSpace.scale[1] + x.origin.crs[1];
+      out.push({ u: uv[2 * k], v: uv[2 * k + 1], fx: (X - west) / (east - west), fy: (north - Y) / (north - south) });
+    }
+    return out;
+  }
+
+  it('puts each vertex where an image covering the DEM\'s extent shows its cell centre (the preview\'s (col + ½)/width)', () => {
+    const w = 5, h = 4;
+    const dem = syntheticDem(w, h, (c, r) => 100 + c + r);
+    const pts = uvAndExtentFraction(dem);
+    expect(pts.length).toBe(w * h);
+    for (const p of pts) {
+      expect(p.u).toBeCloseTo(p.fx, 6);
+      expect(p.v).toBeCloseTo(p.fy, 6); // v = 0 is the north edge: glTF's uv origin is the image's top-left
+    }
+    // The NW vertex is half a cell in from the image's corner, not on it; the SE one half a cell short of the other.
+    const nw = pts.find((p) => p.fx < 0.5 / w + 1e-9 && p.fy < 0.5 / h + 1e-9)!;
+    expect([nw.u, nw.v]).toEqual([Math.fround(0.5 / w), Math.fround(0.5 / h)]);
+    const u = pts.map((p) => p.u), v = pts.map((p) => p.v);
+    expect(Math.max(...u)).toBe(Math.fround((w - 0.5) / w));
+    expect(Math.max(...v)).toBe(Math.fround((h - 0.5) / h));
+    // In an image of the DEM's size, the vertex of cell (col, row) sits on the centre of pixel (col, row).
+    for (const p of pts) {
+      expect(Math.abs(p.u * w - 0.5 - Math.round(p.u * w - 0.5))).toBeLessThan(1e-5);
+      expect(Math.abs(p.v * h - 0.5 - Math.round(p.v * h - 0.5))).toBeLessThan(1e-5);
+    }
+  });
+
+  it('does the same on a real UTM DEM crop with voids, and says so in asset.extras', async () => {
+    const dem = await readTiffDem('test/srtm3_N00E010_utm32n.tif', [100, 200, 190, 260]);
+    for (const p of uvAndExtentFraction(dem)) {
+      expect(Math.abs(p.u - p.fx)).toBeLessThan(1e-6);
+      expect(Math.abs(p.v - p.fy)).toBeLessThan(1e-6);
+    }
+    const g = parseGlb(exportGlb({ dem, displacement: zeroDisplacement(dem.width, dem.height), modelSpace: modelSpaceFor(dem) }));
+    expect(g.json.asset.extras.texcoord).toMatch(/^u = \(col \+ 0\.5\)\/width, v = \(row \+ 0\.5\)\/height/);
+  });
+
+  it('matches the app preview\'s drape coordinates (shaders/terrain.vert.glsl, image row 0 at v = 0)', () => {
+    const vert = readFileSync(fileURLToPath(new URL('../../../shaders/terrain.vert.glsl', import.meta.url)), 'utf8');
+    expect(vert).toContain('vUv = (grid + 0.5) / uGridSize;');
+    const render = readFileSync(fileURLToPath(new URL('../../../src/render/index.ts', import.meta.url)), 'utf8');
+    expect(render).toMatch(/flipY = false/);
   });
 });
 
