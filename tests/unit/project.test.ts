@@ -104,7 +104,7 @@ describe('parseProject: valid projects', () => {
     expect(hs[2]).toMatchObject({ radius: 500, strength: 0.3 });
     hs[0].from[0] = 0; // a copy: the project is untouched
     expect(p.handles[0].from[0]).toBe(138.7274);
-    expect(paramsOf(p)).toEqual({ method: 'idw', exponent: 2, alpha: 1, influenceRadius: null });
+    expect(paramsOf(p)).toEqual({ method: 'idw', exponent: 2, alpha: 1, influenceRadius: null, preventFolds: false });
     const np = withHandles(newProject(p.dem, 'x'), handlesOf(p));
     expect(parseProject(serializeProject(np)).handles).toEqual(p.handles);
     expect(newProject(p.dem).handles).toEqual([]);

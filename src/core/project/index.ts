@@ -70,7 +70,10 @@ function ordered(p: Project): Record<string, unknown> {
   if (p.name !== undefined) out.name = p.name;
   out.dem = { name: p.dem.name, sha256: p.dem.sha256, source: p.dem.source };
   const d = p.deformation;
-  out.deformation = { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius };
+  const deformation: Record<string, unknown> = { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius };
+  // Written only when on, so a project that never used it keeps the bytes it had before the field existed.
+  if (d.preventFolds === true) deformation.preventFolds = true;
+  out.deformation = deformation;
   out.handles = p.handles.map((h) => {
     const o: Record<string, unknown> = { id: h.id, kind: h.kind, from: [...h.from], to: [...h.to] };
     if (h.kind === 'radial') { o.radius = h.radius; o.strength = h.strength; }
@@ -99,10 +102,11 @@ export function handlesOf(p: Project): Handle[] {
   });
 }
 
-/** The project's deformation parameters. */
+/** The project's deformation parameters. `preventFolds` is always set (false when the project has none), so
+ *  merging them into other parameters never keeps an earlier project's setting. */
 export function paramsOf(p: Project): DeformationParams {
   const d = p.deformation;
-  return { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius };
+  return { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius, preventFolds: d.preventFolds === true };
 }
 
 /** The project's bending: its `bending` section, or DEFAULT_BENDING (unbent) when it has none. */

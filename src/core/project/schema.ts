@@ -57,6 +57,10 @@ const deformation = z.strictObject({
   exponent: finite.min(1),
   alpha: finite.positive(),
   influenceRadius: finite.positive().nullable(),
+  preventFolds: z
+    .boolean()
+    .optional()
+    .describe('Compose the deformation from small steps so the terrain never folds over itself (docs/deformation.md); absent = false'),
 });
 
 const handleId = z.string().min(1).max(MAX_ID_LENGTH);
