@@ -11,6 +11,7 @@ export const HINTS = {
   exponent: 'How quickly a handle\'s pull fades with distance (IDW exponent). Higher values keep each change close to its handle; lower values spread it over the whole terrain. 2 is a good start.',
   alpha: 'For MLS: how strongly the nearest handles dominate the rigid motion of the land around them. Higher values make the change more local.',
   radius: 'Limit the reach of every handle to this distance, in metres. Terrain farther than this from all handles stays exactly in place. Off: every handle influences the whole terrain a little.',
+  preventFolds: 'Compose the deformation from small steps so the terrain never folds over itself; slower.',
   radiusValue: 'The reach of every handle in metres, when the influence radius is on.',
   exaggeration: 'Stretches the elevations in the view, as panorama painters do to give mountains presence. It changes only what you see, not the deformation.',
   level: 'Resolution of the interactive preview. Level 0 is the DEM at full resolution; each further level halves it. Coarser levels keep the view responsive on big DEMs; handles keep their places across levels.',
@@ -48,6 +49,9 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
   radiusOn.addEventListener('change', applyRadius);
   radius.addEventListener('input', applyRadius);
 
+  const preventFolds = h('input', { id: 'p-prevent-folds' });
+  preventFolds.addEventListener('change', () => store.dispatch({ type: 'setParams', params: { preventFolds: preventFolds.checked } }));
+
   const exaggeration = numberInput({ min: 0.1, max: 20, step: 0.1, value: s0.exaggeration });
   exaggeration.id = 'p-exaggeration';
   exaggeration.addEventListener('input', () => { const v = readNumber(exaggeration); if (v !== null) store.dispatch({ type: 'setExaggeration', value: v }); });
@@ -66,6 +70,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     field('Alpha α', HINTS.alpha, alpha),
     radiusField,
     field('Influence radius in metres', HINTS.radiusValue, radius),
+    checkField('Prevent folds', HINTS.preventFolds, preventFolds),
     field('Vertical exaggeration', HINTS.exaggeration, exaggeration),
     field('Pyramid level', HINTS.level, level),
     field('Field of view', HINTS.fov, fov),
@@ -86,6 +91,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     radiusOn.checked = s.params.influenceRadius !== null;
     radius.disabled = s.params.influenceRadius === null;
     if (s.params.influenceRadius !== null) syncValue(radius, String(s.params.influenceRadius));
+    preventFolds.checked = s.params.preventFolds === true;
     syncValue(exaggeration, String(s.exaggeration));
     syncValue(fov, String(s.fov));
     vectors.checked = s.overlays.vectors;

@@ -46,7 +46,10 @@ export function parseEditState(v: unknown): EditState {
   if (!p || (p.method !== 'idw' && p.method !== 'mls') || typeof p.exponent !== 'number' || typeof p.alpha !== 'number'
     || !(p.influenceRadius === null || typeof p.influenceRadius === 'number')) throw new Error('"params" is not a set of deformation parameters');
   const bending = o.bending === undefined ? DEFAULT_BENDING : bendingSchema.parse(o.bending) as Bending;
-  return { handles, params: { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null }, bending };
+  if (p.preventFolds !== undefined && typeof p.preventFolds !== 'boolean') throw new Error('"params.preventFolds" must be true or false');
+  // Histories saved before "Prevent folds" existed have no preventFolds: they read as off.
+  const params: DeformationParams = { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null, preventFolds: p.preventFolds === true };
+  return { handles, params, bending };
 }
 
 export interface EditHistory {
@@ -77,7 +80,9 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
     if (!s) return;
     quiet++;
     try {
-      store.dispatch({ type: 'setParams', params: { ...s.params } });
+      // preventFolds is spelt out: a snapshot taken before it was ever set has no such key, and merging it would
+      // keep the present setting instead of restoring "off".
+      store.dispatch({ type: 'setParams', params: { ...s.params, preventFolds: s.params.preventFolds === true } });
       store.dispatch({ type: 'setHandles', handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })) });
       if (s.bending !== store.getState().bending) store.dispatch({ type: 'setBending', bending: s.bending });
     } finally {
@@ -160,7 +165,7 @@ function sameState(a: EditState, b: EditState): boolean {
 
 function normal(s: EditState): unknown {
   return {
-    params: [s.params.method, s.params.exponent, s.params.alpha, s.params.influenceRadius],
+    params: [s.params.method, s.params.exponent, s.params.alpha, s.params.influenceRadius, s.params.preventFolds === true],
     handles: s.handles.map((h) => [h.id, h.kind, h.from, h.to, h.radius ?? null, h.strength ?? null]),
     bending: [s.bending.axis.direction, s.bending.curve.map((p) => [p.distance, p.angle]), s.bending.exaggeration.foreground,
       s.bending.exaggeration.background, s.bending.horizon.radius],
