@@ -280,6 +280,9 @@ const CONDITION_LIMIT: f32 = 8000;
   const zLinvR = f32x4.splat(zLInvR);
   const zero = f32x4.splat(0), one = f32x4.splat(1);
   let W = zero, Scx = zero, Scy = zero, Sdx = zero, Sdy = zero, Sa = zero, Sb = zero, swz = zero, sz = zero;
+  // The strongest handle's weight and the sum of all the others (summed directly: W − m_max would cancel in float32
+  // where one handle dominates), for the rotation's share; the pre path has no radius and needs neither.
+  let mMax = zero, rest = zero;
   if (pre) {
     W = PW; Scx = PScx; Scy = PScy; Sdx = PSdx; Sdy = PSdy; Sa = PSa; Sb = PSb; swz = Pswz; sz = Psz;
   } else {
@@ -298,6 +301,8 @@ const CONDITION_LIMIT: f32 = 8000;
       wz = weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
     }
     W = f32x4.add(W, m);
+    rest = f32x4.add(rest, f32x4.min(m, mMax));
+    mMax = f32x4.max(mMax, m);
     Scx = f32x4.add(Scx, f32x4.mul(m, v128.load32_splat(t, 0)));
     Scy = f32x4.add(Scy, f32x4.mul(m, v128.load32_splat(t, 4)));
     Sdx = f32x4.add(Sdx, f32x4.mul(m, v128.load32_splat(p, 20)));
@@ -332,8 +337,15 @@ const CONDITION_LIMIT: f32 = 8000;
   // of km-sized terms (|g| can be many km, and float32 would lose millimetres there).
   const omc = v128.bitselect(f32x4.div(f32x4.mul(b, b), f32x4.mul(mu, f32x4.add(mu, a))), f32x4.sub(one, cos),
     v128.and(f32x4.gt(a, zero), has));
-  const fx = f32x4.add(f32x4.add(f32x4.mul(omc, gx), f32x4.mul(sin, gy)), dcx);
-  const fy = f32x4.add(f32x4.sub(f32x4.mul(omc, gy), f32x4.mul(sin, gx)), dcy);
+  // The rotation's share σ = (W − m_max)/(W − m_max + w₀) (reference.ts rotationShare). Without a radius (and on the
+  // pre path, which has none) it is 1: a single handle gives a = b = 0 there exactly (c = 0 about o = that handle).
+  let turn = one;
+  if (hCw > 0) {
+    turn = v128.and(f32x4.div(rest, f32x4.max(f32x4.add(rest, f32x4.splat(hCw)), f32x4.splat(1.1754944e-38))),
+      f32x4.gt(rest, zero));
+  }
+  const fx = f32x4.add(f32x4.mul(turn, f32x4.add(f32x4.mul(omc, gx), f32x4.mul(sin, gy))), dcx);
+  const fy = f32x4.add(f32x4.mul(turn, f32x4.sub(f32x4.mul(omc, gy), f32x4.mul(sin, gx))), dcy);
   RDX = f32x4.mul(fx, blend);
   RDY = f32x4.mul(fy, blend);
   if (nR > 0) radial(offx);

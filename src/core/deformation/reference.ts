@@ -40,17 +40,20 @@ function idw(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): Vec3 
 }
 
 /** Rigid MLS (Schaefer et al. 2006; paper eqs. 2–6) in the plane: the horizontal displacement of v.
- *  f(v) = R(θ)(v − p*) + q*, where θ is the weighted Procrustes angle between the centred p̂ᵢ and q̂ᵢ. */
+ *  f(v) = R(θ)(v − p*) + q*, where θ is the weighted Procrustes angle between the centred p̂ᵢ and q̂ᵢ.
+ *  With an influence radius the rotation fades in with the weights (docs/deformation.md, "Rigid MLS with an influence
+ *  radius"), so the field stays continuous where a handle leaves reach. */
 function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): [number, number] {
   const R = p.influenceRadius;
   const e = 2 * p.alpha;
-  let W = 0, px = 0, py = 0, qx = 0, qy = 0, reached = 0;
+  let W = 0, mMax = 0, rest = 0, px = 0, py = 0, qx = 0, qy = 0;
   for (const c of cps) {
     const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
     const d2 = ex * ex + ey * ey;
     if (d2 < COINCIDENCE_EPS2) return [c.q[0] - c.p[0], c.q[1] - c.p[1]];
     const m = weight(d2, e, R); // eq. 3
-    if (m > 0) reached++;
+    rest += Math.min(m, mMax); // Σ of all weights but the largest, without the cancellation of W − m_max
+    mMax = Math.max(m, mMax);
     W += m; px += m * c.p[0]; py += m * c.p[1]; qx += m * c.q[0]; qy += m * c.q[1];
   }
   if (W === 0) return [0, 0];
@@ -64,14 +67,25 @@ function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): 
     a += m * (hx * kx + hy * ky);
     b += m * (hx * ky - hy * kx);
   }
-  // With a single handle in reach p̂ = q̂ = 0, so a = b = 0 and there is no rotation; rounding leaves a, b at noise
-  // level instead, which would give an arbitrary angle (the implementations must agree here).
-  const n = reached > 1 ? Math.hypot(a, b) : 0;
+  const w0 = implicitCounterweight(e, R);
+  const turn = rotationShare(rest, w0);
+  const n = turn > 0 ? Math.hypot(a, b) : 0;
   const cos = n > 0 ? a / n : 1, sin = n > 0 ? b / n : 0;
+  // f(v) − v = (R(θ) − I)(v − p*) + (q* − p*): the rotational part scaled by its share, then both blended with the
+  // implicit counterweight.
   const rx = v[0] - px, ry = v[1] - py;
-  const fx = cos * rx - sin * ry + qx, fy = sin * rx + cos * ry + qy;
-  const blend = W / (W + implicitCounterweight(e, R));
-  return [(fx - v[0]) * blend, (fy - v[1]) * blend];
+  const fx = turn * ((cos - 1) * rx - sin * ry) + (qx - px), fy = turn * (sin * rx + (cos - 1) * ry) + (qy - py);
+  const blend = W / (W + w0);
+  return [fx * blend, fy * blend];
+}
+
+/** The share σ ∈ [0, 1] of the MLS rotation: σ = (W − m_max) / (W − m_max + w₀). A rotation needs a second handle;
+ *  the weight beyond the strongest handle's, W − m_max (passed as `rest`), competes with the implicit counterweight w₀ as W does in the
+ *  translation's blend. Without a radius (w₀ = 0) it is 1 with two or more handles in reach and 0 with one (where
+ *  p̂ = q̂ = 0 and rounding would leave an arbitrary angle); with a radius it goes to 0 continuously as the
+ *  second-strongest handle leaves reach, instead of the pair's full angle switching off at once. */
+export function rotationShare(rest: number, w0: number): number {
+  return rest > 0 ? rest / (rest + w0) : 0;
 }
 
 /** Radial attract/repel field of one radial handle: (v − c)·k·(1 − u²)² for u = |v − c|/radius < 1, else 0. */
