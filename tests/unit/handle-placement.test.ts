@@ -1,0 +1,138 @@
+import { describe, expect, it } from 'vitest';
+import type { ControlPoint, HandleKind, Vec3 } from '../../src/core/handle';
+import { DEFAULT_PARAMS, type DeformationParams } from '../../src/core/deformation/params';
+import { displacementAt, radialField } from '../../src/core/deformation/reference';
+import { deformedControlPoints, deformedPoint, placeControlPoint, preimageOf } from '../../src/core/handle-placement';
+
+const cp = (kind: HandleKind, p: Vec3, q: Vec3, radius = 0, strength = 0): ControlPoint => ({ kind, p, q, radius, strength });
+const dist = (a: Vec3, b: Vec3) => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
+
+/** A seeded generator, so a failure can be replayed. */
+function rng(seed: number): () => number {
+  let s = seed >>> 0;
+  return () => { s = (s * 1664525 + 1013904223) >>> 0; return s / 2 ** 32; };
+}
+
+// A moved point handle, an unmoved counterweight, a radial handle whose disc covers part of the scene, a raised
+// vertical handle: every kind and every term of the deformation.
+const scene: ControlPoint[] = [
+  cp('point', [0, 0, 1200], [1500, 300, 1250]),
+  cp('point', [-6000, 2000, 900], [-6000, 2000, 900]),
+  cp('radial', [3500, -2500, 1000], [3500, -2500, 1000], 4000, 0.6),
+  cp('vertical', [-2000, -3000, 800], [-2000, -3000, 1300]),
+];
+
+const configs: Array<[string, DeformationParams]> = [
+  ['IDW', { ...DEFAULT_PARAMS }],
+  ['IDW with an influence radius', { ...DEFAULT_PARAMS, influenceRadius: 9000 }],
+  ['MLS', { ...DEFAULT_PARAMS, method: 'mls' }],
+  ['MLS with an influence radius', { ...DEFAULT_PARAMS, method: 'mls', influenceRadius: 9000 }],
+  ['IDW, t = 3', { ...DEFAULT_PARAMS, exponent: 3 }],
+];
+
+/** Terrain points spread over the scene (some inside the radial disc), as undeformed (x, y, elevation). */
+function terrainPoints(n: number, seed: number): Vec3[] {
+  const r = rng(seed);
+  return Array.from({ length: n }, () => [(r() - 0.5) * 16000, (r() - 0.5) * 16000, 600 + r() * 1200] as Vec3);
+}
+
+describe('deformedControlPoints', () => {
+  it('is q for point handles outside every radial disc, and p + d(p) in general', () => {
+    const at = deformedControlPoints(scene, DEFAULT_PARAMS);
+    expect(at[0]).toEqual(scene[0].q);
+    expect(at[1]).toEqual(scene[1].q);
+    // The radial handle's centre: its own field vanishes there.
+    const d2 = displacementAt(scene[2].p, scene, DEFAULT_PARAMS);
+    expect(at[2]).toEqual([scene[2].p[0] + d2[0], scene[2].p[1] + d2[1], scene[2].p[2] + d2[2]]);
+    // The vertical handle: at its q's height, but moved sideways with the others' horizontal displacement.
+    expect(at[3][2]).toBe(scene[3].q[2]);
+    expect(Math.hypot(at[3][0] - scene[3].q[0], at[3][1] - scene[3].q[1])).toBeGreaterThan(100);
+  });
+
+  it('adds the radial push to a point handle inside the disc', () => {
+    const inside = cp('point', [4500, -2000, 1000], [4600, -2000, 1000]);
+    const cps = [...scene, inside];
+    const [rx, ry] = radialField(inside.p, scene[2]);
+    expect(Math.hypot(rx, ry)).toBeGreaterThan(100);
+    const at = deformedControlPoints(cps, DEFAULT_PARAMS)[4];
+    expect(dist(at, [inside.q[0] + rx, inside.q[1] + ry, inside.q[2]])).toBeLessThan(1e-9);
+  });
+});
+
+describe('preimageOf', () => {
+  it('is the identity without handles', () => {
+    expect(preimageOf([1, 2, 3], [], DEFAULT_PARAMS)).toEqual([1, 2, 3]);
+  });
+
+  for (const [name, params] of configs) {
+    it(`inverts the deformation (${name})`, () => {
+      for (const v of terrainPoints(40, 7)) {
+        const x = deformedPoint(v, scene, params);
+        // From x itself (no pick to start from) and from a start near the answer.
+        for (const start of [x, [v[0] + 3, v[1] - 2, v[2] + 1] as Vec3]) {
+          const p = preimageOf(x, scene, params, start);
+          expect(dist(deformedPoint(p, scene, params), x), `${name}: image of the pre-image of ${x}`).toBeLessThan(1e-6);
+          expect(dist(p, v), `${name}: the pre-image of ${x}`).toBeLessThan(1e-3);
+        }
+      }
+    });
+  }
+});
+
+describe('placeControlPoint', () => {
+  for (const [name, params] of configs) {
+    it(`a new handle of any kind leaves the clicked point where it was (${name})`, () => {
+      for (const [i, v] of terrainPoints(25, 11).entries()) {
+        const x = deformedPoint(v, scene, params);
+        for (const kind of ['point', 'vertical', 'radial'] as const) {
+          const c = placeControlPoint({ kind, radius: 2000, strength: 0.3 }, x, scene, params, v);
+          const all = [...scene, c];
+          const label = `${name}, ${kind} handle at point ${i}`;
+          expect(dist(c.p, v), `${label}: p is the pre-image`).toBeLessThan(1e-3);
+          expect(dist(deformedPoint(c.p, all, params), x), `${label}: the terrain at p stays at x`).toBeLessThan(1e-6);
+          // And that is where its glyph goes.
+          expect(dist(deformedControlPoints(all, params)[all.length - 1], x), `${label}: glyph`).toBeLessThan(1e-6);
+          if (kind === 'vertical') { expect(c.q[0]).toBe(c.p[0]); expect(c.q[1]).toBe(c.p[1]); }
+          if (kind === 'radial') { expect(c.radius).toBe(2000); expect(c.strength).toBe(0.3); } else expect(c.radius).toBe(0);
+        }
+      }
+    });
+  }
+
+  it('inside a radial disc, q leaves room for the radial push (q − p = x − p − ρ(p))', () => {
+    const v: Vec3 = [4500, -2000, 1000];
+    const x = deformedPoint(v, scene, DEFAULT_PARAMS);
+    const c = placeControlPoint({ kind: 'point' }, x, scene, DEFAULT_PARAMS, v);
+    const [rx, ry] = radialField(c.p, scene[2]);
+    expect(Math.hypot(rx, ry)).toBeGreaterThan(100);
+    expect(Math.abs(c.q[0] - (x[0] - rx))).toBeLessThan(1e-6);
+    expect(Math.abs(c.q[1] - (x[1] - ry))).toBeLessThan(1e-6);
+    expect(Math.abs(c.q[2] - x[2])).toBeLessThan(1e-6);
+  });
+
+  it('a vertical handle on terrain moved sideways gets the pre-image, not the clicked x, y', () => {
+    const v: Vec3 = [400, 200, 1100];
+    const x = deformedPoint(v, scene, DEFAULT_PARAMS);
+    expect(Math.hypot(x[0] - v[0], x[1] - v[1])).toBeGreaterThan(1000);
+    const c = placeControlPoint({ kind: 'vertical' }, x, scene, DEFAULT_PARAMS, x);
+    expect(dist(c.p, v)).toBeLessThan(1e-3);
+    expect(c.q[0]).toBe(c.p[0]);
+    expect(c.q[1]).toBe(c.p[1]);
+    expect(Math.abs(c.q[2] - x[2])).toBeLessThan(1e-6);
+  });
+
+  it('without handles, p = q = the clicked point', () => {
+    const c = placeControlPoint({ kind: 'point' }, [10, 20, 30], [], DEFAULT_PARAMS);
+    expect(c.p).toEqual([10, 20, 30]);
+    expect(c.q).toEqual([10, 20, 30]);
+  });
+
+  it('with fold prevention, still through displacementAt', () => {
+    const params = { ...DEFAULT_PARAMS, preventFolds: true } as DeformationParams;
+    for (const [i, v] of terrainPoints(8, 5).entries()) {
+      const x = deformedPoint(v, scene, params);
+      const c = placeControlPoint({ kind: 'point' }, x, scene, params, v);
+      expect(dist(deformedPoint(c.p, [...scene, c], params), x), `point ${i}`).toBeLessThan(1e-5);
+    }
+  });
+});
