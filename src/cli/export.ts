@@ -4,18 +4,19 @@ import { availableParallelism } from 'node:os';
 import { parseProject } from '../core/project';
 import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
-import { AtomicOutput, CliError, readInput, readText, sha256Hex } from './files';
+import { AtomicOutput, CliError, readInput, readText, sha256Hex, siblingPrjPath } from './files';
 import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { cliDeform } from './backends';
+import { analyseDeformation, checkReportPath, foldWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
 
 const SPEC = {
   project: { value: true }, out: { value: true }, format: { value: true }, level: { value: true },
   texture: { value: true }, 'fill-voids': { value: false }, 'tile-vertices': { value: true },
-  threads: { value: true }, 'no-bending': { value: false }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
+  threads: { value: true }, 'no-bending': { value: false }, 'prevent-folds': { value: false }, report: { value: true }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
 } as const;
 
 /** The format an output name implies when --format is not given. */
@@ -63,23 +64,38 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   const tile = tileOption('export', a.values.get('tile'));
   const encoding = encodingOption('export', a.values.get('encoding'));
   const progress: Progress = createProgress(a.flags.has('quiet'));
+  const timer = new PhaseTimer();
+  const reportPath = a.values.get('report');
+  if (reportPath !== undefined) {
+    checkReportPath(reportPath, [
+      { role: 'DEM', path: demPath }, { role: 'project file', path: projectPath }, { role: 'texture', path: texturePath },
+      { role: '.prj beside the DEM', path: siblingPrjPath(demPath) }, { role: 'output (--out)', path: out },
+    ]);
+  }
 
   // Everything cheap is checked before the DEM is read, so mistakes fail fast.
-  const project = parseProject(readText(projectPath), basename(projectPath));
+  const parsed = parseProject(readText(projectPath), basename(projectPath));
+  // --prevent-folds turns the project's deformation.preventFolds on for this export only.
+  const preventFoldsFlag = a.flags.has('prevent-folds');
+  const project = preventFoldsFlag ? { ...parsed, deformation: { ...parsed.deformation, preventFolds: true } } : parsed;
   const texture = texturePath !== undefined ? (() => {
     const bytes = readInput(texturePath);
     return { bytes, mimeType: textureMime(texturePath, bytes) };
   })() : undefined;
   const output = new AtomicOutput(out);
+  const reportOutput = reportPath !== undefined ? new AtomicOutput(reportPath) : null;
   try {
     const { dem, bytes } = await loadDem(demPath, { tile, encoding }, progress);
     await checkpoint();
-    const mismatch = demHashWarning(project, sha256Hex(bytes), basename(demPath));
+    const demSha256 = sha256Hex(bytes);
+    const mismatch = demHashWarning(project, demSha256, basename(demPath));
     if (mismatch) { progress.done(); warn(mismatch); }
+    timer.lap('read');
 
     const bending = !a.flags.has('no-bending');
     const opts = { level, fillVoids: a.flags.has('fill-voids'), bending };
     const prepared = prepareDeformation(dem, project, opts);
+    timer.lap('prepare');
     progress.done();
     for (const w of prepared.warnings) warn(w);
     const points = prepared.dem.width * prepared.dem.height;
@@ -88,11 +104,18 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
         `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}…`,
     );
     const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
+    timer.lap('deform');
+    // Fold-over of the exported level's local deformation: a warning whenever it folds, and the --report numbers.
+    const analysis = analyseDeformation(deformed.grid, deformed.displacement, deformed.modelSpace, project.handles, deformed.controlPoints, deformed.params);
+    const folded = foldWarning(analysis.folds, deformed.params.preventFolds === true);
+    if (folded) { progress.done(); warn(folded); }
+    timer.lap('analyse');
 
     await checkpoint();
     // The displacement GeoTIFF is the local deformation alone (docs/cli.md), so only the other formats bend.
     if (deformed.bending !== null && format !== 'displacement') progress.stage(`bending ${count(points)} points…`);
     const displacement = displacementFor(format, deformed, (x) => progress.fraction(x));
+    timer.lap('bend');
     await checkpoint();
     progress.stage(`writing ${basename(out)} (${format})…`);
     const result = exportBytes(format, {
@@ -106,11 +129,25 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     });
     await checkpoint();
     output.commit(result);
+    timer.lap('write');
+    if (reportOutput) {
+      reportOutput.commit(new TextEncoder().encode(reportText({
+        generator: `berann ${version}`,
+        dem: { file: demPath, name: basename(demPath), sha256: demSha256 },
+        project: { file: projectPath, name: project.name ?? null, demSha256: project.dem.sha256, handles: project.handles.length },
+        output: { file: out, format, bytes: result.byteLength },
+        level, grid: deformed.grid, params: deformed.params, preventFoldsFlag,
+        fillVoids: opts.fillVoids, filledVoids: deformed.filledVoids, bending: deformed.bending !== null && format !== 'displacement',
+        analysis, timings: timer,
+      })));
+    }
     progress.done();
     if (!a.flags.has('quiet')) process.stderr.write(`wrote ${out} (${count(result.byteLength)} bytes)\n`);
+    if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${reportPath} (report)\n`);
     return 0;
   } catch (e) {
     output.discard();
+    reportOutput?.discard();
     progress.done();
     throw e;
   }

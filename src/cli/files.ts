@@ -48,12 +48,17 @@ export function sha256Hex(bytes: Uint8Array): string {
   return createHash('sha256').update(bytes).digest('hex');
 }
 
+/** The path of the .prj beside an ESRI ASCII grid (x.asc → x.prj or x.PRJ) when there is one. */
+export function siblingPrjPath(demPath: string): string | undefined {
+  if (extname(demPath).toLowerCase() !== '.asc') return undefined;
+  const stem = demPath.slice(0, -extname(demPath).length);
+  return [`${stem}.prj`, `${stem}.PRJ`].find((p) => existsSync(p));
+}
+
 /** The .prj beside an ESRI ASCII grid (x.asc → x.prj or x.PRJ), or null. */
 export function siblingPrj(demPath: string): string | null {
-  if (extname(demPath).toLowerCase() !== '.asc') return null;
-  const stem = demPath.slice(0, -extname(demPath).length);
-  for (const p of [`${stem}.prj`, `${stem}.PRJ`]) if (existsSync(p)) return readText(p);
-  return null;
+  const p = siblingPrjPath(demPath);
+  return p === undefined ? null : readText(p);
 }
 
 /**
