@@ -1,7 +1,7 @@
 /** `berann export <dem> --project <file.json> --out <file> …`. */
 import { basename, extname } from 'node:path';
 import { availableParallelism } from 'node:os';
-import { parseProject } from '../core/project';
+import { fillVoidsOf, parseProject } from '../core/project';
 import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
 import { AtomicOutput, CliError, readInput, readText, sha256Hex, siblingPrjPath } from './files';
@@ -93,7 +93,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     timer.lap('read');
 
     const bending = !a.flags.has('no-bending');
-    const opts = { level, fillVoids: a.flags.has('fill-voids'), bending };
+    // Interior voids are always filled; --fill-voids (or the project's dem.fillVoids) fills those at the edge too.
+    const opts = { level, fillVoids: a.flags.has('fill-voids') ? 'all' as const : fillVoidsOf(project), bending };
     const prepared = prepareDeformation(dem, project, opts);
     timer.lap('prepare');
     progress.done();
@@ -101,7 +102,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const points = prepared.dem.width * prepared.dem.height;
     progress.stage(
       `deforming ${count(points)} points × ${count(prepared.controlPoints.length)} handle${prepared.controlPoints.length === 1 ? '' : 's'}` +
-        `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}…`,
+        `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}` +
+        `${prepared.emptyVoids ? `, ${count(prepared.emptyVoids)} voids at the edge left empty` : ''}…`,
     );
     const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
     timer.lap('deform');

@@ -40,7 +40,9 @@ options:
   --format <f>         glb (textured mesh), displacement (GeoTIFF dx, dy, dz) or dem (deformed DEM GeoTIFF);
                        default: dem for a .tif/.tiff output, glb otherwise
   --level <n>          pyramid level to export: 0 full resolution (default), each level halves it
-  --fill-voids         fill void (nodata) cells before deforming
+  --fill-voids         fill ALL void (nodata) cells, also those that reach the DEM's edge (a nodata collar);
+                       without it only voids enclosed by data are filled (unless the project's dem.fillVoids
+                       is true) and edge voids stay holes in the GLB and nodata in the GeoTIFFs
   --texture <image>    GLB: drape a PNG or JPEG image over the terrain
   --tile-vertices <n>  GLB: at most n vertices per mesh primitive (e.g. 65535 for 16-bit indices)
   --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)

@@ -19,8 +19,8 @@ import { deformGrid, preloadKernel } from './deformation';
 import type { DeformationParams } from './deformation/params';
 import { bendingOf, handlesOf, orderedBending, paramsOf, type Project } from './project';
 import { applyBendingRowsInto, bendingFrame, compileBending, isFlatBending, type Bending, type BendingTable } from './bending';
-import { fillVoids } from './voids';
-import { levelCount, pyramidLevel } from './pyramid';
+import { DEFAULT_VOID_FILL, filledLevel, type VoidFill } from './voids';
+import { levelCount } from './pyramid';
 import { exportGlb, type GlbInput } from './export/glb';
 import { exportDisplacementTiff } from './export/displacement-tiff';
 import { exportDeformedDem } from './export/deformed-dem';
@@ -32,21 +32,25 @@ export type DeformFn = (grid: GridPoints, cps: readonly ControlPoint[], params: 
 export interface PrepareOptions {
   /** Pyramid level: 0 is the full-resolution DEM, each level halves it. */
   level?: number;
-  /** Fill nodata cells (on a copy) before deforming. */
-  fillVoids?: boolean;
+  /** Which nodata cells to fill (on a copy) before deforming: 'interior' (the default) the void regions enclosed by
+   *  data, 'all' every one (`--fill-voids`). Voids left unfilled are holes in the GLB and nodata in the GeoTIFFs.
+   *  See fillVoidsOf for a project's own choice. */
+  fillVoids?: VoidFill;
   /** Apply the project's bending section (default true); false exports the unbent model (`--no-bending`). */
   bending?: boolean;
 }
 
 export interface PreparedDeformation {
-  /** The DEM at the requested level, voids filled if asked (a copy: the input DEM is never changed). */
+  /** The DEM at the requested level, voids filled as asked (a copy: the input DEM is never changed). */
   dem: Dem;
   modelSpace: ModelSpace;
   controlPoints: ControlPoint[];
   params: DeformationParams;
   grid: GridPoints;
-  /** Void cells filled (0 unless fillVoids). */
+  /** Void cells filled. */
   filledVoids: number;
+  /** Void cells left empty (NaN): those reaching the DEM's edge, unless fillVoids is 'all'. */
+  emptyVoids: number;
   /** Things the user should know (handles outside the DEM, …); one sentence each. */
   warnings: string[];
   /** The bending the GLB and deformed-DEM exports apply, compiled from the finest level's frame; null when the
@@ -66,18 +70,16 @@ export function prepareDeformation(dem: Dem, project: Project, opts: PrepareOpti
   // Down to 2 × 2 cells, the smallest grid every export accepts.
   const count = levelCount(dem, 2);
   if (level >= count) throw new DemError(`${dem.name} has pyramid levels 0 to ${count - 1}; level ${level} does not exist.`);
-  let d = pyramidLevel(dem, level);
-  let filledVoids = 0;
-  if (opts.fillVoids) {
-    d = { ...d, elevations: d.elevations.slice(), notices: [...d.notices] };
-    filledVoids = fillVoids(d);
-  }
+  // The app's preview prepares its grid with the same call (src/ui/loading.ts), so preview and export agree.
+  const { dem: d, filled: filledVoids } = filledLevel(dem, level, opts.fillVoids ?? DEFAULT_VOID_FILL);
+  let emptyVoids = 0;
+  for (let i = 0; i < d.elevations.length; i++) if (d.elevations[i] !== d.elevations[i]) emptyVoids++;
   const modelSpace = modelSpaceFor(d);
   const handles = handlesOf(project);
   const controlPoints = toControlPoints(handles, modelSpace);
   const warnings = handlesOutside(d, handles.map((h) => [h.id, h.from[0], h.from[1]] as const));
   const bending = opts.bending === false ? null : exportBending(dem, bendingOf(project), modelSpace);
-  return { dem: d, modelSpace, controlPoints, params: paramsOf(project), grid: gridPointsFor(d, modelSpace), filledVoids, warnings, bending };
+  return { dem: d, modelSpace, controlPoints, params: paramsOf(project), grid: gridPointsFor(d, modelSpace), filledVoids, emptyVoids, warnings, bending };
 }
 
 /**

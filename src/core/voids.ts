@@ -1,34 +1,97 @@
 /**
  * Void filling: NaN holes (SRTM voids, nodata) get smooth elevations so that the terrain mesh does not tear.
  *
+ * Which voids: by default only the INTERIOR ones, the void regions enclosed by data. A void region is a connected
+ * component of NaN cells, 8-connected (cells that touch at a corner belong together), so a region that does not
+ * reach the raster's border is enclosed by a 4-connected ring of data cells. Regions that reach the border (the
+ * nodata collar a reprojected DEM has, the sea outside a coastline) are left NaN: filling them would invent terrain
+ * that no data constrains, so they stay holes in the app and the GLB and nodata in the GeoTIFFs. 'all' fills every
+ * void, the border ones included (`berann export --fill-voids`, the app's "Fill voids at the edges too").
+ *
  * Push–pull: a pyramid of 2×2 averages of the valid cells is built (pull), then every void takes the bilinear
  * interpolation of the next coarser level, coarsest first (push). That gives each hole a plausible surface from its
  * surroundings in O(n). A few Gauss–Seidel sweeps of the Laplace equation, over the filled cells only, then remove
  * the remaining pyramid creases; each update is an average of neighbours, so values stay within the range around.
  */
 import type { Dem } from './dem';
+import { pyramidLevel } from './pyramid';
 
 const RELAXATION_SWEEPS = 48;
 
-/** Fills NaN holes smoothly in place; returns the number of cells filled and adds a notice to dem.notices. */
-export function fillVoids(dem: Dem): number {
+/** Which voids to fill: 'interior' (the default) those enclosed by data, 'all' every one. */
+export type VoidFill = 'interior' | 'all';
+export const DEFAULT_VOID_FILL: VoidFill = 'interior';
+
+const pctText = (k: number, n: number) => {
+  const pct = (100 * k) / n;
+  return pct < 0.1 ? pct.toFixed(2) : pct.toFixed(1);
+};
+
+/**
+ * Fills NaN holes smoothly in place: the interior ones, or all of them with `which = 'all'`. Returns the number of
+ * cells filled and adds a notice to dem.notices (one for the cells filled, one for border voids left empty).
+ * Valid cells never change. A DEM without any valid cell is left as it is.
+ */
+export function fillVoids(dem: Dem, which: VoidFill = DEFAULT_VOID_FILL): number {
   const { width: w, height: h, elevations: z } = dem;
   const n = w * h;
   let voids = 0;
   for (let i = 0; i < n; i++) if (z[i] !== z[i]) voids++;
   if (voids === 0 || voids === n) return 0;
 
-  const holes = new Int32Array(voids);
-  for (let i = 0, k = 0; i < n; i++) if (z[i] !== z[i]) holes[k++] = i;
+  const border = which === 'all' ? null : borderVoids(z, w, h);
+  let left = 0;
+  if (border) for (let i = 0; i < n; i++) left += border[i];
+  const count = voids - left;
+  if (count > 0) {
+    const holes = new Int32Array(count);
+    for (let i = 0, k = 0; i < n; i++) if (z[i] !== z[i] && !(border && border[i])) holes[k++] = i;
+    pushPull(z, w, h, holes);
+    relax(z, w, h, holes);
+    dem.notices.push(
+      `${count.toLocaleString('en-US')} cells without data (${pctText(count, n)}%) were filled by smooth interpolation from their surroundings.`,
+    );
+  }
+  if (left > 0) {
+    dem.notices.push(
+      `${left.toLocaleString('en-US')} cells without data (${pctText(left, n)}%) reach the DEM's edge and were left empty.`,
+    );
+  }
+  return count;
+}
 
-  pushPull(z, w, h, holes);
-  relax(z, w, h, holes);
+/** 1 for every NaN cell whose 8-connected void region reaches the raster's border: a flood fill from the border. */
+export function borderVoids(z: Float32Array, w: number, h: number): Uint8Array {
+  const mark = new Uint8Array(w * h);
+  const stack: number[] = [];
+  const seed = (i: number) => {
+    if (mark[i] === 0 && z[i] !== z[i]) { mark[i] = 1; stack.push(i); }
+  };
+  for (let c = 0; c < w; c++) { seed(c); seed((h - 1) * w + c); }
+  for (let r = 0; r < h; r++) { seed(r * w); seed(r * w + w - 1); }
+  while (stack.length > 0) {
+    const i = stack.pop()!;
+    const r = (i / w) | 0, c = i - r * w;
+    const r0 = r > 0 ? r - 1 : r, r1 = r < h - 1 ? r + 1 : r;
+    const c0 = c > 0 ? c - 1 : c, c1 = c < w - 1 ? c + 1 : c;
+    for (let rr = r0; rr <= r1; rr++) for (let cc = c0; cc <= c1; cc++) seed(rr * w + cc);
+  }
+  return mark;
+}
 
-  const pct = (100 * voids) / n;
-  dem.notices.push(
-    `${voids.toLocaleString('en-US')} cells without data (${pct < 0.1 ? pct.toFixed(2) : pct.toFixed(1)}%) were filled by smooth interpolation from their surroundings.`,
-  );
-  return voids;
+/**
+ * The DEM at pyramid level `level` with its voids filled as `which` says, on a copy (the input DEM and its cached
+ * levels never change; a level without voids is returned as it is), and the number of cells filled. The app's preview and every export (app and CLI, through
+ * src/core/pipeline.ts) prepare their grid with this one function, so the terrain shown is the terrain exported.
+ */
+export function filledLevel(dem: Dem, level: number, which: VoidFill = DEFAULT_VOID_FILL): { dem: Dem; filled: number } {
+  const d = pyramidLevel(dem, level);
+  let any = false;
+  for (let i = 0; i < d.elevations.length && !any; i++) any = d.elevations[i] !== d.elevations[i];
+  if (!any) return { dem: d, filled: 0 };
+  const copy: Dem = { ...d, elevations: d.elevations.slice(), notices: [...d.notices] };
+  const filled = fillVoids(copy, which);
+  return { dem: copy, filled };
 }
 
 interface Level {
@@ -40,8 +103,9 @@ interface Level {
 }
 
 function pushPull(z: Float32Array, w: number, h: number, holes: Int32Array): void {
-  const base: Level = { w, h, v: z, m: new Uint8Array(w * h).fill(1) };
-  for (let k = 0; k < holes.length; k++) base.m[holes[k]] = 0;
+  // Every void is excluded from the averages (border voids that stay NaN included); only `holes` are written.
+  const base: Level = { w, h, v: z, m: new Uint8Array(w * h) };
+  for (let i = 0; i < w * h; i++) base.m[i] = z[i] === z[i] ? 1 : 0;
   const levels: Level[] = [base];
   // Pull: average the valid cells of each 2×2 block, until a level has no void left.
   for (let L = base; (L === base || hasVoid(L)) && (L.w > 1 || L.h > 1); ) {

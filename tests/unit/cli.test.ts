@@ -342,7 +342,7 @@ describe('berann export', () => {
     const projectPath = await projectFile(EVEREST);
     const project = parseProject(readFileSync(projectPath, 'utf8'));
     const dem = await readDem(new Uint8Array(readFileSync(EVEREST)), { name: basename(EVEREST) });
-    const r = await deformForProject(dem, project, { level: 2, fillVoids: true });
+    const r = await deformForProject(dem, project, { level: 2, fillVoids: 'all' });
     const input = { dem: r.dem, displacement: r.displacement, modelSpace: r.modelSpace };
     for (const format of ['glb', 'dem'] as const) {
       const out = join(dir, `same.${format}`);
@@ -473,7 +473,7 @@ describe('berann export', () => {
     expectNoOutput(join(dir, 'fr-l30.glb'));
   });
 
-  it('--fill-voids on Everest gives a mesh without holes', async () => {
+  it('--fill-voids on Everest gives a mesh without holes; without it the voids at the edges stay holes', async () => {
     const j = await info(EVEREST);
     const project = await projectFile(EVEREST);
     const holes = join(dir, 'ev-holes.glb'), filled = join(dir, 'ev-filled.glb');
@@ -486,7 +486,10 @@ describe('berann export', () => {
     expect(b.stderr).toMatch(/voids filled…/);
     const full = Math.floor(j.width / 2) * Math.floor(j.height / 2);
     expect(vertexCount(await validGlb(filled))).toBe(full);
-    expect(vertexCount(await validGlb(holes))).toBeLessThan(0.97 * full);
+    // Everest's interior voids are filled either way; some 2 % of its cells are voids that reach the tile's edges.
+    expect(vertexCount(await validGlb(holes))).toBeLessThan(0.99 * full);
+    const c = await berann(['export', EVEREST, '--project', project, '--out', holes, '--level', '1']);
+    expect(c.stderr).toMatch(/[0-9,]+ voids filled, [0-9,]+ voids at the edge left empty…/);
   });
 
   it('--tile-vertices 65535 splits the mesh into 16-bit tiles', async () => {

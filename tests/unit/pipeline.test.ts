@@ -64,18 +64,23 @@ describe('deformForProject', () => {
     expect(r.displacement.dz[0]).toBe(7);
   });
 
-  it('fills voids on a copy when asked, and only then', async () => {
-    const voids = [3, 4, 5 * W + 9, 5 * W + 10];
-    const dem = terrain(voids);
+  it('fills the interior voids on a copy by default, and the ones at the border too with fillVoids: \'all\'', async () => {
+    const border = [3, 4], interior = [5 * W + 9, 5 * W + 10];
+    const dem = terrain([...border, ...interior]);
     const plain = await deformForProject(dem, p);
-    expect(Number.isNaN(plain.displacement.dz[3])).toBe(true);
-    expect(plain.filledVoids).toBe(0);
-    const filled = await deformForProject(dem, p, { fillVoids: true });
-    expect(filled.filledVoids).toBe(voids.length);
+    expect(plain.filledVoids).toBe(interior.length);
+    expect(plain.emptyVoids).toBe(border.length);
+    for (const i of border) expect(Number.isNaN(plain.displacement.dz[i])).toBe(true);
+    for (const i of interior) expect(Number.isNaN(plain.displacement.dz[i])).toBe(false);
+    expect(plain.dem.notices.length).toBe(2); // the cells filled, the cells left empty
+    const filled = await deformForProject(dem, p, { fillVoids: 'all' });
+    expect(filled.filledVoids).toBe(border.length + interior.length);
+    expect(filled.emptyVoids).toBe(0);
     expect(filled.dem.elevations.some((z) => Number.isNaN(z))).toBe(false);
     expect(filled.displacement.dz.some((z) => Number.isNaN(z))).toBe(false);
     // The caller's DEM is untouched.
     expect(Number.isNaN(dem.elevations[3])).toBe(true);
+    expect(Number.isNaN(dem.elevations[interior[0]])).toBe(true);
     expect(dem.notices).toEqual([]);
     expect(filled.dem.notices.length).toBe(1);
   });

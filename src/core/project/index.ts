@@ -6,6 +6,7 @@ import type { Handle } from '../handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../deformation/params';
 import { DEFAULT_BENDING } from '../bending/schema';
 import type { Bending } from '../bending/types';
+import type { VoidFill } from '../voids';
 import { ProjectError, describeIssue } from './errors';
 import {
   PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema,
@@ -68,7 +69,10 @@ export function orderedBending(b: Bending): Bending {
 function ordered(p: Project): Record<string, unknown> {
   const out: Record<string, unknown> = { format: PROJECT_FORMAT, version: PROJECT_VERSION };
   if (p.name !== undefined) out.name = p.name;
-  out.dem = { name: p.dem.name, sha256: p.dem.sha256, source: p.dem.source };
+  const dem: Record<string, unknown> = { name: p.dem.name, sha256: p.dem.sha256, source: p.dem.source };
+  // Written only when on, like deformation.preventFolds.
+  if (p.dem.fillVoids === true) dem.fillVoids = true;
+  out.dem = dem;
   const d = p.deformation;
   const deformation: Record<string, unknown> = { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius };
   // Written only when on, so a project that never used it keeps the bytes it had before the field existed.
@@ -107,6 +111,17 @@ export function handlesOf(p: Project): Handle[] {
 export function paramsOf(p: Project): DeformationParams {
   const d = p.deformation;
   return { method: d.method, exponent: d.exponent, alpha: d.alpha, influenceRadius: d.influenceRadius, preventFolds: d.preventFolds === true };
+}
+
+/** Which voids the project fills: 'all' when `dem.fillVoids` is true, else 'interior' (those enclosed by data). */
+export function fillVoidsOf(p: Project): VoidFill {
+  return p.dem.fillVoids === true ? 'all' : 'interior';
+}
+
+/** The void choice back into a project; 'interior' (the default) removes the field. */
+export function withFillVoids(p: Project, which: VoidFill): Project {
+  const { fillVoids: _old, ...dem } = p.dem;
+  return { ...p, dem: which === 'all' ? { ...dem, fillVoids: true } : dem };
 }
 
 /** The project's bending: its `bending` section, or DEFAULT_BENDING (unbent) when it has none. */

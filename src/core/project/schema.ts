@@ -50,6 +50,10 @@ const demRef = z.strictObject({
     })
     .describe('Where the DEM came from: "file", "sample:<id>" or an https:// URL')
     .meta({ pattern: `^(file|${SAMPLE_SOURCE.source.slice(1, -1)}|${HTTPS_SOURCE.source.slice(1, -1)})$` }),
+  fillVoids: z
+    .boolean()
+    .optional()
+    .describe('Fill every void, also those that reach the DEM\'s edge (docs/formats.md, Void filling); absent = false: only the voids enclosed by data are filled'),
 });
 
 const deformation = z.strictObject({

@@ -4,6 +4,7 @@
 import { DemError, type Dem } from '../../core/dem';
 import { readDem } from '../../core/readers/index';
 import { deformForProject, displacementFor, exportBytes, projectExtras } from '../../core/pipeline';
+import { fillVoidsOf } from '../../core/project';
 import type { WorkerReply } from '../workers/protocol';
 import type { DownloadRequest } from './protocol';
 
@@ -14,11 +15,11 @@ self.onmessage = async (ev: MessageEvent<DownloadRequest>) => {
   const name = 'dem' in source ? source.dem.name : source.name;
   try {
     post({ type: 'progress', fraction: 0.02, label: 'Reading the DEM' });
-    // The app shows the DEM with voids filled at full resolution; the CLI fills them at the exported level, so read
-    // the file again and fill as it does.
+    // The DEM as read, voids unfilled (the file again, or the page's copy of it): the pipeline fills them at the
+    // exported level as the project's dem.fillVoids says, as the CLI does and as the app prepared its preview.
     const dem: Dem = 'dem' in source ? source.dem : await readDem(new Uint8Array(source.bytes), { name });
     post({ type: 'progress', fraction: 0.1, label: 'Deforming the terrain' });
-    const d = await deformForProject(dem, project, { level, fillVoids: true });
+    const d = await deformForProject(dem, project, { level, fillVoids: fillVoidsOf(project) });
     post({ type: 'progress', fraction: 0.6, label: 'Writing the file' });
     const bytes = exportBytes(format, {
       // The GLB and the deformed DEM are bent as the project's bending says; the displacement GeoTIFF stays local.

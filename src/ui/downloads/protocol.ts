@@ -6,7 +6,8 @@ import type { ExportFormat } from '../../core/pipeline';
 export interface DownloadRequest {
   format: ExportFormat;
   /** The DEM file's own bytes when the page has them (sample, local file): the worker reads them as the CLI does,
-   *  voids unfilled, so the export equals `berann export --fill-voids` exactly. Otherwise the DEM as shown. */
+   *  so the export equals `berann export` with the same project exactly. Otherwise the page's DEM as read (its
+   *  fullDem, voids unfilled). Either way voids are filled as the project's dem.fillVoids says. */
   source: { bytes: ArrayBuffer; name: string } | { dem: Dem };
   project: Project;
   level: number;
