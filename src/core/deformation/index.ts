@@ -6,6 +6,8 @@ import type { ControlPoint } from '../handle';
 import { deformGridReference, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
+import { FOLD_FREE_MAX_STEPS, foldFreeHorizontal, foldFreePlan, foldFreeStepCount } from './fold-free';
+import { detectFoldOver } from '../foldover';
 
 export type { Displacement, GridPoints } from './reference';
 export { displacementAt, deformGridReference } from './reference';
@@ -21,7 +23,8 @@ export function emptyDisplacement(width: number, height: number, make: (n: numbe
  * no WASM SIMD, a browser main thread before preloadKernel(), or a rotated grid — the float64 reference.
  */
 export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
-  row0: number, row1: number): void {
+  row0: number, row1: number, steps?: number): void {
+  if (params.preventFolds && cps.length > 0) { foldFreeRowsInto(g, cps, params, out, row0, row1, steps); return; }
   const W = g.width;
   if (cps.length === 0) {
     for (let i = row0 * W; i < row1 * W; i++) {
@@ -40,9 +43,61 @@ export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], para
   out.dx.set(d.dx, row0 * W); out.dy.set(d.dy, row0 * W); out.dz.set(d.dz, row0 * W);
 }
 
-/** The displacement of every grid point, single thread. Matches deformGridReference to float32 accuracy. */
+/** Rows [row0, row1) of the fold-free composition (fold-free.ts) with K = steps: dz as usual, then the horizontal
+ *  displacement point by point. */
+function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
+  row0: number, row1: number, steps = foldFreeStepCount(cps, params)): void {
+  deformRowsInto(g, cps, { ...params, preventFolds: false }, out, row0, row1);
+  const plan = foldFreePlan(cps, params, steps);
+  const W = g.width, a = g.transform;
+  for (let row = row0; row < row1; row++) {
+    for (let col = 0; col < W; col++) {
+      const i = row * W + col, z = g.elevations[i];
+      if (z !== z) continue; // NaN already
+      const [dx, dy] = foldFreeHorizontal([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z], plan, params);
+      out.dx[i] = dx; out.dy[i] = dy;
+    }
+  }
+}
+
+/**
+ * The fold-free evaluation of a whole grid: foldFreeStepCount's estimate K, doubled (up to FOLD_FREE_MAX_STEPS) while
+ * the result still folds cells and doubling still removes most of them (a fold the mesh cannot resolve, where the
+ * steps squeeze cells into slivers, stays however many steps are taken; docs/deformation.md §7). Returns the result
+ * with the fewest folded cells, with its `steps`. `evaluate(K)` fills the displacement with K steps.
+ */
+export async function foldFreeGrid(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
+  evaluate: (steps: number) => Displacement | Promise<Displacement>): Promise<Displacement> {
+  const search = stepSearch(grid, cps, params);
+  for (let K = search.first; K > 0; K = search.next(K, await evaluate(K)));
+  return search.best();
+}
+
+function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) {
+  let best: Displacement | null = null, bestFolds = Infinity;
+  return {
+    first: foldFreeStepCount(cps, params),
+    /** Records the result of K steps; the next K to try, or 0 to stop. */
+    next(K: number, d: Displacement): number {
+      const folds = detectFoldOver(grid, d).foldedCells;
+      const improved = folds < 0.8 * bestFolds;
+      if (folds < bestFolds) { best = { ...d, steps: K }; bestFolds = folds; }
+      return folds === 0 || K >= FOLD_FREE_MAX_STEPS || !improved ? 0 : Math.min(FOLD_FREE_MAX_STEPS, 2 * K);
+    },
+    best: (): Displacement => best!,
+  };
+}
+
+/** The displacement of every grid point, single thread. Matches deformGridReference to float32 accuracy. With
+ *  params.preventFolds, the fold-free composition with foldFreeGrid's step count (returned as `steps`). */
 export function deformGrid(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams): Displacement {
-  const out = emptyDisplacement(grid.width, grid.height);
-  deformRowsInto(grid, cps, params, out, 0, grid.height);
-  return out;
+  const once = (steps?: number) => {
+    const out = emptyDisplacement(grid.width, grid.height);
+    deformRowsInto(grid, cps, params, out, 0, grid.height, steps);
+    return out;
+  };
+  if (!params.preventFolds || cps.length === 0) return once();
+  const search = stepSearch(grid, cps, params); // foldFreeGrid, synchronously
+  for (let K = search.first; K > 0; K = search.next(K, once(K)));
+  return search.best();
 }

@@ -9,7 +9,7 @@ import { fileURLToPath } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import type { ControlPoint } from '../handle';
 import type { DeformationParams } from './params';
-import { deformGrid, type Displacement, type GridPoints } from './index';
+import { deformGrid, foldFreeGrid, type Displacement, type GridPoints } from './index';
 
 export interface DeformJob {
   id: number;
@@ -24,6 +24,8 @@ export interface DeformJob {
   params: DeformationParams;
   row0: number;
   row1: number;
+  /** With params.preventFolds: the step count K (foldFreeGrid's). */
+  steps?: number;
 }
 
 export type DeformReply = { id: number; error?: string };
@@ -71,6 +73,12 @@ export async function deformGridParallel(grid: GridPoints, cps: readonly Control
   const path = workerPath();
   const n = Math.max(1, Math.min(threads, Math.floor(grid.height / 8)));
   if (!path || n <= 1 || cps.length === 0) return deformGrid(grid, cps, params);
+  if (params.preventFolds) return foldFreeGrid(grid, cps, params, (steps) => inBands(path, n, grid, cps, params, steps));
+  return inBands(path, n, grid, cps, params);
+}
+
+async function inBands(path: string, n: number, grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
+  steps?: number): Promise<Displacement> {
   const N = grid.width * grid.height;
   const sab = () => new SharedArrayBuffer(4 * N);
   const el = sab();
@@ -82,7 +90,7 @@ export async function deformGridParallel(grid: GridPoints, cps: readonly Control
   const rows = Math.ceil(grid.height / bands);
   const queue: [number, number][] = [];
   for (let r = 0; r < grid.height; r += rows) queue.push([r, Math.min(grid.height, r + rows)]);
-  const base = { width: grid.width, height: grid.height, transform: grid.transform, elevations: el, dx, dy, dz, cps: [...cps], params };
+  const base = { width: grid.width, height: grid.height, transform: grid.transform, elevations: el, dx, dy, dz, cps: [...cps], params, steps };
   await Promise.all(workers(n, path).map(async (w) => {
     for (let band = queue.shift(); band; band = queue.shift()) {
       await run(w, { ...base, id: nextId++, row0: band[0], row1: band[1] });

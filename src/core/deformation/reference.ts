@@ -7,6 +7,7 @@ import type { ControlPoint, Vec3 } from '../handle';
 import { COINCIDENCE_EPS2 } from './constants';
 import type { DeformationParams } from './params';
 import type { GridTransform } from '../model-space';
+import { foldFreeDisplacementAt } from './fold-free';
 
 /** Inverse-distance weight for squared distance d2, exponent e (weight ∝ 1/dᵉ), optional influence radius R:
  *  global: 1/dᵉ;  localised (Franke & Nielson): ((R − d)₊ / (R·d))ᵉ. */
@@ -98,17 +99,28 @@ export function radialField(v: Vec3, c: ControlPoint): [number, number] {
   return [ex * f, ey * f];
 }
 
-/** Displacement (dx, dy, dz) in metres of model space of the grid point v (model x, y, elevation). */
-export function displacementAt(v: Vec3, cps: readonly ControlPoint[], params: DeformationParams): Vec3 {
+/** The horizontal IDW (3D distances) or rigid-MLS displacement of v over non-vertical control points, without the
+ *  radial fields. */
+export function horizontalDisplacement(v: Vec3, horizontal: readonly ControlPoint[], params: DeformationParams): [number, number] {
+  if (horizontal.length === 0) return [0, 0];
+  if (params.method === 'mls') return mlsRigid(v, horizontal, params);
+  const d = idw(v, horizontal, params);
+  return [d[0], d[1]];
+}
+
+/** The vertical displacement dz of v: IDW over all control points, 3D distances. */
+export function verticalDisplacement(v: Vec3, cps: readonly ControlPoint[], params: DeformationParams): number {
+  return idw(v, cps, params)[2];
+}
+
+/** Displacement (dx, dy, dz) in metres of model space of the grid point v (model x, y, elevation). With
+ *  params.preventFolds, the fold-free composition of fold-free.ts (`steps` steps; foldFreeStepCount's when absent). */
+export function displacementAt(v: Vec3, cps: readonly ControlPoint[], params: DeformationParams, steps?: number): Vec3 {
   if (cps.length === 0) return [0, 0, 0];
+  if (params.preventFolds) return foldFreeDisplacementAt(v, cps, params, steps);
   // Vertical handles are no horizontal counterweights: they take no part in the horizontal displacement.
-  const horizontal = cps.filter((c) => c.kind !== 'vertical');
-  let dx = 0, dy = 0;
-  if (horizontal.length > 0) {
-    if (params.method === 'mls') [dx, dy] = mlsRigid(v, horizontal, params);
-    else [dx, dy] = idw(v, horizontal, params);
-  }
-  const dz = idw(v, cps, params)[2];
+  let [dx, dy] = horizontalDisplacement(v, cps.filter((c) => c.kind !== 'vertical'), params);
+  const dz = verticalDisplacement(v, cps, params);
   for (const c of cps) {
     if (c.kind !== 'radial') continue;
     const [rx, ry] = radialField(v, c);
@@ -132,10 +144,12 @@ export interface Displacement {
   dx: Float32Array;
   dy: Float32Array;
   dz: Float32Array;
+  /** With params.preventFolds: the step count K the grid was evaluated with (docs/deformation.md §7). */
+  steps?: number;
 }
 
 /** The reference displacement of every grid point. Slow; for tests and small grids. */
-export function deformGridReference(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams): Displacement {
+export function deformGridReference(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, steps?: number): Displacement {
   const n = g.width * g.height;
   const out: Displacement = { width: g.width, height: g.height, dx: new Float32Array(n), dy: new Float32Array(n), dz: new Float32Array(n) };
   const a = g.transform;
@@ -144,7 +158,7 @@ export function deformGridReference(g: GridPoints, cps: readonly ControlPoint[],
       const i = row * g.width + col;
       const z = g.elevations[i];
       if (z !== z) { out.dx[i] = NaN; out.dy[i] = NaN; out.dz[i] = NaN; continue; }
-      const d = displacementAt([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z], cps, params);
+      const d = displacementAt([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z], cps, params, steps);
       out.dx[i] = d[0]; out.dy[i] = d[1]; out.dz[i] = d[2];
     }
   }

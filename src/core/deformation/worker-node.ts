@@ -8,7 +8,7 @@ parentPort?.on('message', (job: DeformJob) => {
   try {
     const grid = { width: job.width, height: job.height, transform: job.transform, elevations: new Float32Array(job.elevations) };
     const out = { width: job.width, height: job.height, dx: new Float32Array(job.dx), dy: new Float32Array(job.dy), dz: new Float32Array(job.dz) };
-    deformRowsInto(grid, job.cps, job.params, out, job.row0, job.row1);
+    deformRowsInto(grid, job.cps, job.params, out, job.row0, job.row1, job.steps);
   } catch (e) {
     reply = { id: job.id, error: e instanceof Error ? e.message : String(e) };
   }

@@ -1,0 +1,161 @@
+/** params.preventFolds (src/core/deformation/fold-free.ts, docs/deformation.md §7): no folded cell, handles on target. */
+import { describe, it, expect } from 'vitest';
+import fc from 'fast-check';
+import { deformGrid, deformGridReference, displacementAt, type GridPoints } from '../../src/core/deformation';
+import { foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
+import { detectFoldOver } from '../../src/core/foldover';
+import type { DeformationParams } from '../../src/core/deformation/params';
+import type { ControlPoint, Vec3 } from '../../src/core/handle';
+
+/** A w × h grid of `cell` m, north-up, centred on the origin, on a gentle slope (so 3D distances matter). */
+function grid(w: number, h: number, cell: number): GridPoints {
+  const el = new Float32Array(w * h);
+  for (let r = 0; r < h; r++) for (let c = 0; c < w; c++) el[r * w + c] = 1000 + 0.1 * c * cell + 50 * Math.sin(r / 7);
+  return { width: w, height: h, elevations: el, transform: [-((w - 1) / 2) * cell, cell, 0, ((h - 1) / 2) * cell, 0, -cell] };
+}
+const point = (p: Vec3, q: Vec3): ControlPoint => ({ kind: 'point', p, q, radius: 0, strength: 0 });
+
+/** Six handles on a ring of radius r around (cx, cy), turned by `deg`, and six unmoved counterweights outside. */
+function rotation(deg: number, r = 900, cx = 0, cy = 0): ControlPoint[] {
+  const t = (deg * Math.PI) / 180, cps: ControlPoint[] = [];
+  for (let i = 0; i < 6; i++) {
+    const a = (i * Math.PI) / 3 + 0.2;
+    const p: Vec3 = [cx + r * Math.cos(a), cy + r * Math.sin(a), 1000];
+    cps.push(point(p, [cx + r * Math.cos(a + t), cy + r * Math.sin(a + t), 1000]));
+    const o: Vec3 = [cx + 2.2 * r * Math.cos(a + 0.5), cy + 2.2 * r * Math.sin(a + 0.5), 1000];
+    cps.push(point(o, o));
+  }
+  return cps;
+}
+
+/** Largest distance of a handle's deformed position from its target (vertical handles: in z only, since the other
+ *  handles move the terrain under them sideways by design). */
+function worstResidual(cps: readonly ControlPoint[], prm: DeformationParams, steps?: number): number {
+  let worst = 0;
+  for (const c of cps) {
+    const d = displacementAt(c.p, cps, prm, steps);
+    const h = c.kind === 'vertical' ? 0 : Math.hypot(c.p[0] + d[0] - c.q[0], c.p[1] + d[1] - c.q[1]);
+    worst = Math.max(worst, Math.hypot(h, c.p[2] + d[2] - c.q[2]));
+  }
+  return worst;
+}
+
+const IDW3: DeformationParams = { method: 'idw', exponent: 3, alpha: 1, influenceRadius: null };
+const MLS: DeformationParams = { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null };
+
+describe('Prevent folds', () => {
+  const g = grid(97, 97, 40); // 3.84 km square
+
+  // Plain IDW/MLS fold every one of these. At 55° the steps leave no fold at all; at 90° and 120° IDW (t = 3) and MLS
+  // at 120° squeeze a few cells between the turning ring and the fixed counterweights into slivers, which the 40 m mesh
+  // cannot resolve however many steps are taken (docs/deformation.md §7): what is left is bounded here.
+  const bound: Record<string, number> = { 'idw 90': 0.1, 'idw 120': 0.2, 'mls 120': 0.25 };
+  for (const deg of [55, 90, 120]) {
+    for (const base of [IDW3, MLS, { ...IDW3, influenceRadius: 2500 }, { ...MLS, influenceRadius: 2500 }]) {
+      const share = deg === 55 ? 0 : bound[`${base.method} ${deg}`] ?? 0;
+      it(`rotating a ring of six handles by ${deg}°, ${base.method} t=${base.exponent} R=${base.influenceRadius}: ${share ? `folds cut to < ${share * 100}%` : 'no fold'}, handles on target`, () => {
+        const cps = rotation(deg);
+        const plain = detectFoldOver(g, deformGrid(g, cps, base)).foldedCells;
+        expect(plain).toBeGreaterThan(50);
+        const prm = { ...base, preventFolds: true };
+        const d = deformGrid(g, cps, prm);
+        const folds = detectFoldOver(g, d).foldedCells;
+        if (share === 0) expect(folds).toBe(0);
+        else expect(folds).toBeLessThan(share * plain);
+        expect(d.steps).toBeGreaterThanOrEqual(1);
+        expect(worstResidual(cps, prm, d.steps)).toBeLessThan(1e-3);
+      });
+    }
+  }
+
+  it('property: random handles and turns, every method: never more folds than plain, most of them gone, every handle within 1 mm of its target', () => {
+    const totals = { plain: 0, free: 0 };
+    const small = grid(41, 41, 50); // 2 km square
+    // Handles in distinct cells of a 5 × 5 lattice of 400 m (jittered ±100 m, so at least 200 m apart); the moved ones
+    // turn together about a random pivot by up to ±150° (plus up to 200 m each), which folds plain IDW/MLS often.
+    const h = fc.record({
+      cell: fc.integer({ min: 0, max: 24 }),
+      jx: fc.double({ min: -100, max: 100, noNaN: true }), jy: fc.double({ min: -100, max: 100, noNaN: true }),
+      nx: fc.double({ min: -200, max: 200, noNaN: true }), ny: fc.double({ min: -200, max: 200, noNaN: true }),
+      dz: fc.double({ min: -200, max: 200, noNaN: true }), moved: fc.integer({ min: 0, max: 3 }).map((k) => k > 0),
+      vertical: fc.integer({ min: 0, max: 4 }).map((k) => k === 0),
+    });
+    const turn = fc.record({
+      deg: fc.double({ min: -150, max: 150, noNaN: true }),
+      cx: fc.double({ min: -600, max: 600, noNaN: true }), cy: fc.double({ min: -600, max: 600, noNaN: true }),
+    });
+    const configuration = fc.tuple(fc.uniqueArray(h, { minLength: 2, maxLength: 6, selector: (c) => c.cell }), turn)
+      .map(([hs, { deg, cx, cy }]) => hs.map(({ cell, jx, jy, nx, ny, dz, moved, vertical }): ControlPoint => {
+        const x = ((cell % 5) - 2) * 400 + jx, y = (Math.floor(cell / 5) - 2) * 400 + jy;
+        const p: Vec3 = [x, y, 1000];
+        if (vertical) return { kind: 'vertical', p, q: [x, y, 1000 + dz], radius: 0, strength: 0 };
+        const t = (deg * Math.PI) / 180, ex = x - cx, ey = y - cy;
+        const q: Vec3 = [cx + Math.cos(t) * ex - Math.sin(t) * ey + nx, cy + Math.sin(t) * ex + Math.cos(t) * ey + ny, 1000 + dz];
+        return point(p, moved ? q : p);
+      }));
+    const params = fc.record({
+      method: fc.constantFrom('idw' as const, 'mls' as const), exponent: fc.constantFrom(1.5, 2, 3),
+      alpha: fc.constantFrom(0.75, 1, 1.5), influenceRadius: fc.constantFrom(null, 800, 2000),
+    });
+    fc.assert(fc.property(configuration, params, (cps, base: DeformationParams) => {
+      // Distinct targets, and paths that do not meet (the guarantee's condition; meeting paths take the most steps).
+      const hs = cps.filter((c) => c.kind !== 'vertical');
+      for (let i = 0; i < hs.length; i++) for (let j = i + 1; j < hs.length; j++) {
+        if (Math.hypot(hs[i].q[0] - hs[j].q[0], hs[i].q[1] - hs[j].q[1]) < 100) return;
+      }
+      if (foldFreeStepCount(cps, { ...base, preventFolds: true }) >= FOLD_FREE_MAX_STEPS) return;
+      const prm = { ...base, preventFolds: true };
+      const d = deformGrid(small, cps, prm);
+      const plain = detectFoldOver(small, deformGrid(small, cps, base)).foldedCells;
+      const folds = detectFoldOver(small, d).foldedCells;
+      expect(folds).toBeLessThanOrEqual(plain);
+      totals.plain += plain; totals.free += folds;
+      expect(worstResidual(cps, prm, d.steps)).toBeLessThan(1e-3);
+    }), { numRuns: 200, seed: 61 });
+    // Measured: 4137 folded cells plain, 1113 with the option, over these runs (the rest are twists at the handles
+    // finer than the 50 m mesh; docs/deformation.md §7).
+    expect(totals.plain).toBeGreaterThan(1000);
+    expect(totals.free).toBeLessThan(0.35 * totals.plain);
+  });
+
+  it('the fast path equals the reference with the option on (same step count)', () => {
+    const small = grid(33, 29, 60);
+    const cps = rotation(90, 500);
+    for (const base of [IDW3, MLS, { ...MLS, influenceRadius: 1500 }]) {
+      const prm = { ...base, preventFolds: true };
+      const fast = deformGrid(small, cps, prm);
+      const ref = deformGridReference(small, cps, prm, fast.steps);
+      let worst = 0;
+      for (let i = 0; i < ref.dx.length; i++) {
+        worst = Math.max(worst, Math.abs(fast.dx[i] - ref.dx[i]), Math.abs(fast.dy[i] - ref.dy[i]), Math.abs(fast.dz[i] - ref.dz[i]));
+      }
+      expect(worst).toBeLessThan(1e-3);
+    }
+  });
+
+  it('needs one step where nothing can fold, and is then the plain deformation (no radial handles)', () => {
+    const small = grid(21, 21, 100);
+    const cps = [point([0, 0, 1000], [30, 10, 1050]), point([800, 0, 1000], [800, 0, 1000])];
+    for (const base of [IDW3, MLS]) {
+      expect(foldFreeStepCount(cps, base)).toBe(1);
+      const a = deformGrid(small, cps, { ...base, preventFolds: true }), b = deformGrid(small, cps, base);
+      for (let i = 0; i < a.dx.length; i++) expect(Math.abs(a.dx[i] - b.dx[i]) + Math.abs(a.dy[i] - b.dy[i])).toBeLessThan(1e-3);
+    }
+  });
+
+  it('keeps the vertical component and NaN cells of the plain deformation', () => {
+    const small = grid(21, 21, 100);
+    small.elevations[5] = NaN;
+    const cps = rotation(90, 600);
+    const a = deformGrid(small, cps, { ...MLS, preventFolds: true }), b = deformGrid(small, cps, MLS);
+    expect(Number.isNaN(a.dx[5]) && Number.isNaN(a.dy[5]) && Number.isNaN(a.dz[5])).toBe(true);
+    for (let i = 0; i < a.dz.length; i++) if (i !== 5) expect(a.dz[i]).toBe(b.dz[i]);
+  });
+
+  it('counts steps from the handles: more for larger relative drags, the most for paths that meet', () => {
+    expect(foldFreeStepCount(rotation(55), IDW3)).toBeLessThan(foldFreeStepCount(rotation(120), IDW3));
+    const swap = [point([-100, 0, 0], [100, 0, 0]), point([100, 0, 0], [-100, 0, 0])];
+    expect(foldFreeStepCount(swap, IDW3)).toBe(FOLD_FREE_MAX_STEPS);
+    expect(foldFreeStepCount([point([0, 0, 0], [0, 0, 0])], IDW3)).toBe(1);
+  });
+});
