@@ -17,8 +17,12 @@ export interface HandleGlyph {
   kind: HandleKind;
   /** Original (undeformed) position, model space. */
   p: Vec3;
-  /** Target position, model space: where the glyph is drawn. */
+  /** Target position, model space. */
   q: Vec3;
+  /** Where the glyph is drawn, model space (flat frame): the deformed terrain at the handle, p + d(p) with the full
+   *  deformation. That is q for a point handle alone, but not inside a radial disc (the radial push is added to
+   *  q − p) nor for a vertical handle on terrain that other handles move sideways. */
+  at: Vec3;
   radius: number;
   strength: number;
   selected: boolean;

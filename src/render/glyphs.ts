@@ -1,7 +1,8 @@
 /**
- * Handle glyphs, drawn at q (the deformed position): point handles as spheres, vertical handles as cones, radial
- * handles as a ring of the handle's radius around a small sphere. Markers keep a constant size on screen
- * (rescaled per viewport before it is drawn); the ring is world-sized since its radius is the handle's.
+ * Handle glyphs, drawn at `at`, the deformed terrain at the handle (p + d(p), computed by the UI with the core):
+ * point handles as spheres, vertical handles as cones standing on that point, radial handles as a ring of the
+ * handle's radius around a small sphere. Markers keep a constant size on screen (rescaled per viewport before it is
+ * drawn); the ring is world-sized since its radius is the handle's.
  */
 import * as THREE from 'three';
 import type { HandleGlyph } from './contract';
@@ -39,7 +40,7 @@ export class HandleGlyphs {
     this.group.clear();
     for (const g of glyphs) {
       const colour = g.selected ? SELECTED : COLOURS[g.kind];
-      const at = new THREE.Vector3(g.q[0], g.q[2] * exaggeration, -g.q[1]);
+      const at = new THREE.Vector3(g.at[0], g.at[2] * exaggeration, -g.at[1]);
       const marker = new THREE.Mesh(g.kind === 'vertical' ? this.cone : this.sphere, this.material(colour, 'mesh'));
       marker.position.copy(at);
       marker.userData = { id: g.id, screenSized: true, selected: g.selected };

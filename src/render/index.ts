@@ -143,7 +143,7 @@ export class ThreeTerrainView implements TerrainView {
 
   setHandles(glyphs: readonly HandleGlyph[]): void {
     this.flatGlyphs = glyphs;
-    this.glyphs.set(this.bending.active ? glyphs.map((g) => ({ ...g, q: this.bending.bend(g.q) })) : glyphs, this.exaggeration);
+    this.glyphs.set(this.bending.active ? glyphs.map((g) => ({ ...g, at: this.bending.bend(g.at) })) : glyphs, this.exaggeration);
     this.invalidate();
   }
 
@@ -314,7 +314,7 @@ export class ThreeTerrainView implements TerrainView {
     if (!at) return null;
     let best: string | null = null, bestD = GLYPH_PIXELS * 1.6 + 3;
     for (const g of this.flatGlyphs) {
-      const s = this.project(g.q, at.viewport.id);
+      const s = this.project(g.at, at.viewport.id);
       if (!s) continue;
       const dist = Math.hypot(s[0] - clientX, s[1] - clientY);
       if (dist <= bestD) { bestD = dist; best = g.id; }

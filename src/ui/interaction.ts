@@ -4,11 +4,13 @@
  * handle always moves vertically). While a handle or box is dragged the view's navigation is off.
  */
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
-import { toControlPoint, modelToHandleCoords } from '../core/handle';
+import { toControlPoint, toControlPoints, modelToHandleCoords } from '../core/handle';
+import { placeControlPoint } from '../core/handle-placement';
 import { modelSpaceFor, type ModelSpace } from '../core/model-space';
 import type { TerrainView, ViewportId } from '../render/contract';
 import type { Store } from './store';
 import { nextHandleId } from './store';
+import { handlePositions } from './view-sync';
 
 /** A radial handle starts with a tenth of the DEM's extent as its radius and a gentle push. */
 export const RADIAL_DEFAULT_STRENGTH = 0.3;
@@ -24,19 +26,25 @@ export function demExtentMetres(store: Store): number {
   return Math.max(w, h);
 }
 
-/** A new handle at a picked surface point: from = the point's pre-image, to = the point as now deformed, so that
- *  adding it leaves the terrain where it is. */
+/**
+ * A new handle at a picked point of the deformed surface (model space), so that adding it leaves the terrain at
+ * that point where it is: from = the point's pre-image under the current deformation (solved with the core, starting
+ * from the pick's pre-image on the mesh), to = the target that brings the pre-image back to the point once the new
+ * handle takes part (placeControlPoint). That target is the point itself, except inside a radial handle's disc, where
+ * the radial push is added on top of the handle's own displacement (to = point − push). The terrain around the new
+ * handle can still change: it takes part in the weighting (docs/app.md).
+ */
 export function handleAtPick(store: Store, kind: HandleKind, preimage: Vec3, point: Vec3): Handle {
   const s = store.getState();
   const ms = modelSpaceFor(s.dem!);
-  const from = modelToHandleCoords(ms, preimage);
-  let to = modelToHandleCoords(ms, point);
+  const radius = kind === 'radial' ? Math.round(demExtentMetres(store) / 10) : undefined;
+  const strength = kind === 'radial' ? RADIAL_DEFAULT_STRENGTH : undefined;
+  const cp = placeControlPoint({ kind, radius, strength }, point, toControlPoints(s.handles, ms), s.params, preimage);
+  const from = modelToHandleCoords(ms, cp.p);
+  let to = modelToHandleCoords(ms, cp.q);
   if (kind === 'vertical') to = [from[0], from[1], to[2]];
   const h: Handle = { id: nextHandleId(s.handles), kind, from, to };
-  if (kind === 'radial') {
-    h.radius = Math.round(demExtentMetres(store) / 10);
-    h.strength = RADIAL_DEFAULT_STRENGTH;
-  }
+  if (kind === 'radial') { h.radius = radius; h.strength = strength; }
   return h;
 }
 
@@ -72,9 +80,11 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
 
   const modelSpace = (): ModelSpace | null => { const d = store.getState().dem; return d ? modelSpaceFor(d) : null; };
   const byId = (id: string) => store.getState().handles.find((h) => h.id === id);
+  /** Where a handle's glyph is: the deformed terrain at the handle (view-sync's handlePositions). */
+  const glyphAt = (id: string): Vec3 | undefined => handlePositions(store.getState()).get(id);
   const viewports = (): ViewportId[] => (store.getState().viewMode === 'split' ? ['perspective', 'map'] : store.getState().viewMode === 'map' ? ['map'] : ['perspective']);
 
-  /** The viewport under the pointer is the one that projects the grabbed handle nearest to it. */
+  /** The viewport under the pointer is the one that projects the grabbed handle (its glyph at q) nearest to it. */
   const verticalScale = (q: Vec3, x: number, y: number): { dir: [number, number]; mpp: number } => {
     let best: { dir: [number, number]; mpp: number; d: number } | null = null;
     for (const vp of viewports()) {
@@ -140,7 +150,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     const [xa, xb] = [Math.min(b.x0, b.x1), Math.max(b.x0, b.x1)];
     const [ya, yb] = [Math.min(b.y0, b.y1), Math.max(b.y0, b.y1)];
     return store.getState().handles.filter((h) => {
-      const q = toControlPoint(h, ms).q;
+      const q = glyphAt(h.id) ?? toControlPoint(h, ms).q;
       return viewports().some((vp) => {
         const p = view.project(q, vp);
         return !!p && p[0] >= xa && p[0] <= xb && p[1] >= ya && p[1] <= yb;
@@ -174,7 +184,8 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
       }
       store.dispatch({ type: 'select', ids: [...selected] });
       const h = byId(id)!;
-      const q = toControlPoint(h, ms).q;
+      // Where the grabbed glyph is drawn: the drag moves q, and the glyph on the terrain moves with it.
+      const q = glyphAt(id) ?? toControlPoint(h, ms).q;
       const vertical = e.shiftKey || h.kind === 'vertical';
       const vs = verticalScale(q, e.clientX, e.clientY);
       const ids = [...selected];

@@ -3,17 +3,37 @@
  * are coalesced to one per animation frame (a drag dispatches many moves) and counted as pending work.
  */
 import type { HandleGlyph, TerrainView } from '../render/contract';
-import { toControlPoint } from '../core/handle';
+import { toControlPoint, type Vec3 } from '../core/handle';
+import { deformedControlPoints } from '../core/handle-placement';
 import { modelSpaceFor } from '../core/model-space';
 import type { AppState, Store } from './store';
+
+let positionsMemo: { handles: AppState['handles']; params: AppState['params']; dem: AppState['dem']; at: Map<string, Vec3> } | null = null;
+
+/**
+ * Where each handle is on the deformed terrain (model space, flat frame): the deformed position p + d(p) of its
+ * origin, with every handle and the state's parameters, by the core's displacementAt (the deformation the GPU
+ * draws). Glyphs are drawn, picked, box-selected and dragged there. Cached for the last handles/params/DEM.
+ */
+export function handlePositions(s: AppState): Map<string, Vec3> {
+  if (!s.dem) return new Map();
+  const m = positionsMemo;
+  if (m && m.handles === s.handles && m.params === s.params && m.dem === s.dem) return m.at;
+  const ms = modelSpaceFor(s.dem);
+  const cps = s.handles.map((h) => toControlPoint(h, ms));
+  const at = deformedControlPoints(cps, s.params);
+  positionsMemo = { handles: s.handles, params: s.params, dem: s.dem, at: new Map(s.handles.map((h, i) => [h.id, at[i]])) };
+  return positionsMemo.at;
+}
 
 export function handleGlyphs(s: AppState): HandleGlyph[] {
   if (!s.dem) return [];
   const ms = modelSpaceFor(s.dem);
   const selected = new Set(s.selection);
+  const at = handlePositions(s);
   return s.handles.map((h) => {
     const cp = toControlPoint(h, ms);
-    return { id: h.id, kind: h.kind, p: cp.p, q: cp.q, radius: cp.radius, strength: cp.strength, selected: selected.has(h.id) };
+    return { id: h.id, kind: h.kind, p: cp.p, q: cp.q, at: at.get(h.id)!, radius: cp.radius, strength: cp.strength, selected: selected.has(h.id) };
   });
 }
 
@@ -72,7 +92,8 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
       scheduleDeformation();
     }
     if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();
-    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem) view.setHandles(handleGlyphs(s));
+    // The glyphs sit on the deformed terrain, so they move with the parameters too.
+    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params) view.setHandles(handleGlyphs(s));
     if (s.exaggeration !== prev.exaggeration) view.setExaggeration(s.exaggeration);
     if (s.fov !== prev.fov) view.setFov(s.fov);
     if (s.viewMode !== prev.viewMode) view.setViewMode(s.viewMode);

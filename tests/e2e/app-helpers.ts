@@ -7,6 +7,8 @@ import { decode } from 'fast-png';
 import { fileURLToPath } from 'node:url';
 import path from 'node:path';
 import type { Handle, Vec3 } from '../../src/core/handle';
+import { toControlPoints } from '../../src/core/handle';
+import { displacementAt } from '../../src/core/deformation/reference';
 
 export const SHARED_DATA = fileURLToPath(new URL('../../../shared/data/', import.meta.url));
 export const testData = (name: string) => path.join(SHARED_DATA, 'test', name);
@@ -105,11 +107,23 @@ export async function viewportCentre(page: Page): Promise<[number, number]> {
   return [box.x + box.width / 2, box.y + box.height / 2];
 }
 
-/** Where a handle's glyph is drawn on screen (its target q, for a vertical handle above its origin). */
+/** Where a handle's glyph belongs, model space: the deformed terrain at the handle, p + d(p) with every handle and
+ *  the page's parameters, by the core (q for a point handle alone; not inside a radial disc, nor for a vertical
+ *  handle on terrain that other handles move sideways). */
+export async function handleOnTerrain(page: Page, id: string): Promise<Vec3> {
+  const { handles, ms, params } = await page.evaluate(() => ({
+    handles: window.berann.getHandles(), ms: window.berann.modelSpace()!, params: window.berann.store.getState().params,
+  }));
+  const cps = toControlPoints(handles, ms);
+  const i = handles.findIndex((h) => h.id === id);
+  expect(i, `handle ${id} exists`).toBeGreaterThanOrEqual(0);
+  const p = cps[i].p, d = displacementAt(p, cps, params);
+  return [p[0] + d[0], p[1] + d[1], p[2] + d[2]];
+}
+
+/** Where a handle's glyph is drawn on screen (handleOnTerrain, projected). */
 export async function handleOnScreen(page: Page, id: string): Promise<[number, number]> {
-  const h = (await getHandles(page)).find((x) => x.id === id)!;
-  const to: Vec3 = h.kind === 'vertical' ? [h.from[0], h.from[1], h.to[2]] : h.to;
-  return project(page, await toModel(page, to));
+  return project(page, await handleOnTerrain(page, id));
 }
 
 /** Drags with the mouse in steps, so the app sees pointer moves like a hand would make. */
