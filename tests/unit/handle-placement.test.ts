@@ -127,12 +127,21 @@ describe('placeControlPoint', () => {
     expect(c.q).toEqual([10, 20, 30]);
   });
 
-  it('with fold prevention, still through displacementAt', () => {
-    const params = { ...DEFAULT_PARAMS, preventFolds: true } as DeformationParams;
-    for (const [i, v] of terrainPoints(8, 5).entries()) {
-      const x = deformedPoint(v, scene, params);
-      const c = placeControlPoint({ kind: 'point' }, x, scene, params, v);
-      expect(dist(deformedPoint(c.p, [...scene, c], params), x), `point ${i}`).toBeLessThan(1e-5);
+  it('with fold prevention (the radial pushes act where the steps took the point), still through displacementAt', () => {
+    const params: DeformationParams = { ...DEFAULT_PARAMS, preventFolds: true };
+    const strong = scene.map((c) => (c.kind === 'radial' ? { ...c, strength: 0.9 } : c));
+    const r = rng(3);
+    // Points inside the strong radial disc, and some anywhere.
+    const inside = Array.from({ length: 6 }, () => {
+      const a = r() * 2 * Math.PI, d = (0.2 + 0.6 * r()) * 4000;
+      return [3500 + d * Math.cos(a), -2500 + d * Math.sin(a), 1000] as Vec3;
+    });
+    for (const [i, v] of [...inside, ...terrainPoints(4, 5)].entries()) {
+      const x = deformedPoint(v, strong, params);
+      for (const kind of ['point', 'vertical', 'radial'] as const) {
+        const c = placeControlPoint({ kind, radius: 1500, strength: 0.3 }, x, strong, params, v);
+        expect(dist(deformedPoint(c.p, [...strong, c], params), x), `${kind} handle at point ${i}`).toBeLessThan(1e-6);
+      }
     }
   });
 });
