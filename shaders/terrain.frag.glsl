@@ -35,7 +35,7 @@ vec3 hypsometric(float t) {
 }
 
 void main() {
-  if (vValid < 0.999) discard;
+  if (vValid < 0.999) discard; // a triangle with a nodata corner (a void left empty): not drawn
   vec3 n = normalize(vNormal);
   float shade = max(dot(n, uLight), 0.0);
 #if HAS_DRAPE

@@ -21,7 +21,7 @@ uniform float uElevationFloor;   // where nodata vertices are parked (their tria
 #include <berann_bending>
 
 out vec3 vNormal;      // model space, exaggerated
-out float vValid;      // 1 on data, < 1 on any triangle that touches a nodata vertex
+out float vValid;      // 1 on data; far below 1 on every fragment of a triangle with a nodata corner (see below)
 out float vElevation;  // original elevation: the tint follows the terrain as it moves, like the drape
 out vec2 vUv;          // drape coordinates from the ORIGINAL grid position
 out vec2 vGrid;
@@ -34,7 +34,9 @@ void main() {
   vec3 n = texelFetch(uSurface, c, 0).xyz;
   if (valid) { vec3 unbent = m.xyz; m.xyz = bend(unbent); n = bendNormal(unbent, m.xyz, n); }
   vNormal = vec3(n.xy, n.z / uExaggeration);
-  vValid = valid ? 1.0 : 0.0;
+  // A nodata corner weighs −1e6, so its triangle's fragments all fall under the fragment shader's 0.999 and are
+  // discarded; with 0 there, the few within 0.1 % of the opposite edge passed and a sliver of the triangle was drawn.
+  vValid = valid ? 1.0 : -1.0e6;
   vElevation = valid ? m.w : uElevationFloor;
   vUv = (grid + 0.5) / uGridSize;
   vGrid = grid;

@@ -10,6 +10,7 @@ import { connectInteraction } from './interaction';
 import { loadDem, loadFiles, loadSample, urlRequest } from './loading';
 import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
+import { buildTerrainPanel } from './panels/terrain';
 import { buildHelp, connectShortcuts } from './shortcuts';
 import { drapeFile } from './drape';
 import { modelSpaceFor, type ModelSpace } from '../core/model-space';
@@ -149,6 +150,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   store.subscribe((s) => renderControls(s));
   renderControls(store.getState());
 
+  buildTerrainPanel(store, $('terrain-options'));
   buildParamsPanel(store, $('params'), $('overlays'), $('folded-area'));
   buildHandlesPanel(store, $('handles'));
   buildHelp(store, $('help-overlay'), $('shortcut-list'), $('help-close'), $('help'));

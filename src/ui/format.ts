@@ -9,13 +9,14 @@ export function fmtVertices(n: number): string {
   return n >= 1e6 ? `${(n / 1e6).toFixed(2)} M` : n >= 1e3 ? `${Math.round(n / 1e3)} k` : String(n);
 }
 
-/** The status line after loading: the DEM's size and the pyramid level shown. */
+/** The status line after loading: the DEM's size, the pyramid level shown and its notices (how it was read, the
+ *  voids filled at this level and those left empty). */
 export function describeDem(full: Dem, dem: Dem, level: number): string {
   const size = `${full.width} × ${full.height} cells`;
   const shown = level === 0
     ? `shown at full resolution (${fmtVertices(dem.width * dem.height)} vertices)`
     : `shown at pyramid level ${level}: ${dem.width} × ${dem.height} (${fmtVertices(dem.width * dem.height)} vertices)`;
-  const notes = full.notices.length > 0 ? ` — ${full.notices.join(' ')}` : '';
+  const notes = dem.notices.length > 0 ? ` — ${dem.notices.join(' ')}` : '';
   return `${full.name}: ${size}, ${shown}${notes}`;
 }
 

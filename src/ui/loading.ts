@@ -1,9 +1,12 @@
 /**
  * Opening DEMs: from files (button or drop), from a URL (a COG read by range requests) and the built-in sample.
- * Reading happens in a worker; the page then picks the pyramid level that keeps the preview interactive.
+ * Reading happens in a worker; the page then picks the pyramid level that keeps the preview interactive, and fills
+ * that level's voids as the "Fill voids at the edges too" choice says, with the function the exports use
+ * (filledLevel), so the terrain shown is the terrain exported at that level.
  */
 import { DemError, type Dem } from '../core/dem';
-import { levelCount, levelForBudget, pyramidLevel } from '../core/pyramid';
+import { levelCount, levelForBudget } from '../core/pyramid';
+import { filledLevel, type VoidFill } from '../core/voids';
 import { track, type Store } from './store';
 import type { ReadRequest } from './workers/protocol';
 import { runWorker } from './workers/run';
@@ -13,6 +16,13 @@ import { describeDem } from './format';
 export const PREVIEW_VERTEX_BUDGET = 400_000;
 export const SAMPLE_URL = 'samples/fuji.tif';
 export const SAMPLE_NAME = 'fuji.tif';
+
+const voidFill = (all: boolean): VoidFill => (all ? 'all' : 'interior');
+
+/** The level shown: pyramid level `level` of the DEM as read, voids filled as the choice says. */
+export function shownLevel(full: Dem, level: number, fillAll: boolean): Dem {
+  return filledLevel(full, level, voidFill(fillAll)).dem;
+}
 
 function readInWorker(req: ReadRequest, onProgress: (f: number) => void): Promise<Dem> {
   const worker = new Worker(new URL('./workers/read-dem.ts', import.meta.url), { type: 'module' });
@@ -34,7 +44,7 @@ export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
     try {
       const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }));
       const level = levelForBudget(full, PREVIEW_VERTEX_BUDGET);
-      const dem = level === 0 ? full : pyramidLevel(full, level);
+      const dem = shownLevel(full, level, false); // a new DEM starts with the default: interior voids only
       store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full) });
       store.dispatch({ type: 'status', text: describeDem(full, dem, level) });
     } catch (e) {
@@ -55,9 +65,19 @@ export function changeLevel(store: Store, level: number): void {
   if (!s.fullDem || level === s.level) return;
   const n = levelCount(s.fullDem);
   const l = Math.max(0, Math.min(n - 1, Math.round(level)));
-  const dem = l === 0 ? s.fullDem : pyramidLevel(s.fullDem, l);
+  const dem = shownLevel(s.fullDem, l, s.fillVoids);
   store.dispatch({ type: 'levelChanged', dem, level: l });
   store.dispatch({ type: 'status', text: describeDem(s.fullDem, dem, l) });
+}
+
+/** "Fill voids at the edges too" on or off: the level shown is prepared again from the DEM as read (handles, camera
+ *  and everything else stay); the exports follow through the project's dem.fillVoids. */
+export function setFillVoids(store: Store, all: boolean): void {
+  const s = store.getState();
+  if (!s.fullDem || all === s.fillVoids) return;
+  const dem = shownLevel(s.fullDem, s.level, all);
+  store.dispatch({ type: 'setFillVoids', value: all, dem });
+  store.dispatch({ type: 'status', text: describeDem(s.fullDem, dem, s.level) });
 }
 
 /** Turns a set of chosen or dropped files into one read request: the DEM plus, for an ESRI grid, its .prj. */

@@ -35,10 +35,13 @@ export interface Progress {
 }
 
 export interface AppState {
-  /** The DEM as read (finest level). */
+  /** The DEM as read (finest level), voids unfilled. */
   fullDem: Dem | null;
-  /** The pyramid level shown and deformed interactively. */
+  /** The pyramid level shown and deformed interactively, voids filled as `fillVoids` says (src/ui/loading.ts). */
   dem: Dem | null;
+  /** "Fill voids at the edges too": false fills only the voids enclosed by data (the default), true every one.
+   *  Part of the project (dem.fillVoids); the exports fill as it says. */
+  fillVoids: boolean;
   level: number;
   levelCount: number;
   handles: readonly Handle[];
@@ -66,6 +69,7 @@ export interface AppState {
 export type Action =
   | { type: 'demLoaded'; fullDem: Dem; dem: Dem; level: number; levelCount: number }
   | { type: 'levelChanged'; dem: Dem; level: number }
+  | { type: 'setFillVoids'; value: boolean; dem: Dem }
   | { type: 'addHandle'; handle: Handle }
   | { type: 'moveHandles'; moves: ReadonlyArray<{ id: string; to: Vec3 }> }
   | { type: 'editHandle'; id: string; patch: Partial<Omit<Handle, 'id' | 'kind'>> }
@@ -93,6 +97,7 @@ export type Action =
 export const INITIAL_STATE: AppState = {
   fullDem: null,
   dem: null,
+  fillVoids: false,
   level: 0,
   levelCount: 1,
   handles: [],
@@ -128,10 +133,13 @@ export function reduce(s: AppState, a: Action): AppState {
   switch (a.type) {
     case 'demLoaded':
       // A new terrain starts a new piece of work: the old handles meant places on the old terrain, and the old
-      // bending's distances were measured along the old terrain's extent.
-      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null, bending: DEFAULT_BENDING };
+      // bending's distances were measured along the old terrain's extent. It is shown with the default void filling
+      // (interior voids only), which loadDem prepared it with.
+      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null, bending: DEFAULT_BENDING, fillVoids: false };
     case 'levelChanged':
       return { ...s, dem: a.dem, level: a.level };
+    case 'setFillVoids':
+      return { ...s, fillVoids: a.value, dem: a.dem };
     case 'addHandle':
       return { ...s, handles: [...s.handles, a.handle], selection: [a.handle.id] };
     case 'moveHandles': {

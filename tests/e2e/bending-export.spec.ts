@@ -27,7 +27,7 @@ test('a bent GLB from the browser passes the validator and equals the CLI export
   expect((await validator.validateBytes(new Uint8Array(glb.bytes))).issues.numErrors).toBe(0);
 
   const cliOut = path.join(path.dirname(proj.file), 'cli-bent.glb');
-  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--fill-voids', '--out', cliOut, '--quiet'], { cwd: REPO_ROOT });
+  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--out', cliOut, '--quiet'], { cwd: REPO_ROOT });
   const cli = glbPositions(new Uint8Array(readFileSync(cliOut)));
   const mine = glbPositions(new Uint8Array(glb.bytes));
   expect(mine.length).toBe(cli.length);
@@ -35,7 +35,7 @@ test('a bent GLB from the browser passes the validator and equals the CLI export
 
   // And it is bent: the same export without the bending differs (the background drops by kilometres).
   const flatOut = path.join(path.dirname(proj.file), 'cli-flat.glb');
-  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--fill-voids', '--no-bending', '--out', flatOut, '--quiet'], { cwd: REPO_ROOT });
+  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--no-bending', '--out', flatOut, '--quiet'], { cwd: REPO_ROOT });
   const flat = glbPositions(new Uint8Array(readFileSync(flatOut)));
   let maxDrop = 0;
   for (let k = 0; k < flat.length; k++) for (let i = 1; i < flat[k].length; i += 3) maxDrop = Math.max(maxDrop, flat[k][i] - mine[k][i]);

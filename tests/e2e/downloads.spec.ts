@@ -75,9 +75,13 @@ test('downloads: GeoTIFFs, project, PNG, and a GLB equal to the CLI', async ({ p
   expect((await validator.validateBytes(new Uint8Array(glb.bytes))).issues.numErrors).toBe(0);
   const workerGlb = await page.evaluate(async () => Array.from((await window.berannDownloads!.exportFile('glb'))!));
   const cliOut = path.join(path.dirname(proj.file), 'cli.glb');
-  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--fill-voids', '--out', cliOut, '--quiet'], { cwd: REPO_ROOT });
+  // No --fill-voids: the project says how voids are filled (here the default, interior only), as in the app.
+  execFileSync(process.execPath, ['bin/berann.js', 'export', 'public/samples/fuji.tif', '--project', proj.file, '--level', String(level), '--out', cliOut, '--quiet'], { cwd: REPO_ROOT });
   const cli = glbPositions(new Uint8Array(readFileSync(cliOut)));
-  expect(cli.reduce((n, p) => n + p.length, 0)).toBe(dem.width * dem.height * 3);
+  // The sample's nodata collar (voids along its edges) is a hole, not invented terrain.
+  const vertices = cli.reduce((n, p) => n + p.length, 0) / 3;
+  expect(vertices).toBeLessThan(dem.width * dem.height);
+  expect(vertices).toBeGreaterThan(0.9 * dem.width * dem.height);
   for (const [which, bytes] of [['Download glTF', new Uint8Array(glb.bytes)], ['pipeline worker', new Uint8Array(workerGlb)]] as const) {
     const mine = glbPositions(bytes);
     expect(mine.length, which).toBe(cli.length);

@@ -4,12 +4,12 @@
  * reopened exactly (handles, parameters, view, texture, undo history).
  */
 import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project } from '../../core/project';
-import { bendingOf, withBending } from '../../core/project';
+import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
 import type { CameraState, ViewMode } from '../../render/contract';
 import type { BerannApi } from '../app';
-import { changeLevel, loadDem, urlRequest, SAMPLE_NAME, SAMPLE_URL } from '../loading';
+import { changeLevel, loadDem, setFillVoids, urlRequest, SAMPLE_NAME, SAMPLE_URL } from '../loading';
 import { encodedDrape } from '../drape';
 import type { AppState } from '../store';
 import { Autosaver, flushOnHide } from '../persistence/autosave';
@@ -84,7 +84,7 @@ export class ProjectSession {
       if (this.restoring || !this.meta) return;
       if (a.type === 'setDrape') void this.drapeChanged(s);
       if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
-        || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending) this.schedule();
+        || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending || s.fillVoids !== prev.fillVoids) this.schedule();
     });
     // The view reports no camera events; a cheap poll notices orbit, pan and zoom.
     setInterval(() => {
@@ -110,7 +110,7 @@ export class ProjectSession {
   buildProject(meta: ProjectMeta = this.meta!): Project {
     const s = this.api.store.getState();
     const base = newProject(meta.dem, meta.name);
-    const p: Project = withHandles({ ...base, deformation: { ...s.params } }, s.handles);
+    const p: Project = withFillVoids(withHandles({ ...base, deformation: { ...s.params } }, s.handles), s.fillVoids ? 'all' : 'interior');
     const view: ViewSection = { camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level };
     if (meta.prjSha256) view.demPrjSha256 = meta.prjSha256;
     p.view = JSON.parse(JSON.stringify(view)) as Record<string, unknown>;
@@ -307,6 +307,8 @@ export class ProjectSession {
         store.dispatch({ type: 'setHandles', handles: handlesOf(project) });
         store.dispatch({ type: 'setBending', bending: bendingOf(project) });
         store.dispatch({ type: 'select', ids: [] });
+        // Before the level, so that changeLevel prepares the project's level with the project's void filling.
+        setFillVoids(store, fillVoidsOf(project) === 'all');
         if (typeof view.exaggeration === 'number') store.dispatch({ type: 'setExaggeration', value: view.exaggeration });
         if (typeof view.fov === 'number') store.dispatch({ type: 'setFov', value: view.fov });
         if (view.viewMode === 'perspective' || view.viewMode === 'map' || view.viewMode === 'split') store.dispatch({ type: 'setViewMode', mode: view.viewMode });

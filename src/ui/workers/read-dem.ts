@@ -2,7 +2,6 @@
 /** Reads a DEM off the main thread, so the page stays responsive while a big GeoTIFF is decoded. */
 import { DemError, type Dem } from '../../core/dem';
 import { readDem, readGeoTiffUrl } from '../../core/readers/index';
-import { fillVoids } from '../../core/voids';
 import type { ReadRequest, WorkerReply } from './protocol';
 
 const post = (m: WorkerReply<Dem>, transfer: Transferable[] = []) => (self as unknown as DedicatedWorkerGlobalScope).postMessage(m, transfer);
@@ -14,9 +13,8 @@ self.onmessage = async (ev: MessageEvent<ReadRequest>) => {
     const dem = req.kind === 'bytes'
       ? await readDem(new Uint8Array(req.bytes), { name: req.name, prj: req.prj, onProgress })
       : await readGeoTiffUrl(req.url, { name: req.name, onProgress });
-    // Voids would be holes in the mesh and undefined points for the deformation; fill them as the CLI does.
-    // (fillVoids works in place and notes what it filled on the DEM.)
-    fillVoids(dem);
+    // Voids stay NaN here: the page fills them per pyramid level as the "Fill voids" choice says (loading.ts), as
+    // the exports do, so it keeps the DEM as read.
     post({ type: 'done', result: dem }, [dem.elevations.buffer as ArrayBuffer]);
   } catch (e) {
     const userError = e instanceof DemError;
