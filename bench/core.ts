@@ -15,12 +15,13 @@ import { gridPointsFor } from '../src/core/deformation/grid';
 import { deformGrid, kernelAvailable } from '../src/core/deformation/index';
 import { deformGridParallel } from '../src/core/deformation/parallel-node';
 import { kernelStats } from '../src/core/deformation/kernel';
+import { detectFoldOver } from '../src/core/foldover';
 import type { DeformationParams } from '../src/core/deformation/params';
 import type { ControlPoint } from '../src/core/handle';
 import { makeFuji71 } from './fuji-71';
 
 const BARS = { idwPairsPerSecond: 1e9, mlsPairsPerSecond: 6e8, fujiExportSeconds: 3 };
-const SIZE = 1025, HANDLES = 64, RUNS = 9, EXPORT_RUNS = 3;
+const SIZE = 1025, HANDLES = 64, RUNS = 9, EXPORT_RUNS = 3, FOLD_RUNS = 3;
 
 const median = (a: number[]) => { const s = [...a].sort((x, y) => x - y); const m = s.length >> 1; return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2; };
 
@@ -35,12 +36,12 @@ interface Timing { wallMs: number[]; cpuMs: number[]; medianWallMs: number; medi
 
 /** Times every case RUNS times in interleaved rounds (case 1, case 2, …, then again), so that a slow spell of this
  *  shared machine falls on all cases alike instead of on whichever ran at that moment. */
-async function timeInterleaved<K extends string>(cases: Record<K, () => unknown | Promise<unknown>>, pairs: number): Promise<Record<K, Timing>> {
+async function timeInterleaved<K extends string>(cases: Record<K, () => unknown | Promise<unknown>>, pairs: number, runs = RUNS): Promise<Record<K, Timing>> {
   const keys = Object.keys(cases) as K[];
   for (const k of keys) await cases[k](); // warm-up: compiles and tiers up the kernel, starts the worker pool
   const wallMs = {} as Record<K, number[]>, cpuMs = {} as Record<K, number[]>, flagged = {} as Record<K, number>;
   for (const k of keys) { wallMs[k] = []; cpuMs[k] = []; flagged[k] = 0; }
-  for (let i = 0; i < RUNS; i++) {
+  for (let i = 0; i < runs; i++) {
     for (const k of keys) {
       kernelStats.flagged = 0;
       const c0 = process.cpuUsage(), t0 = performance.now();
@@ -55,7 +56,7 @@ async function timeInterleaved<K extends string>(cases: Record<K, () => unknown 
   for (const k of keys) {
     const medianWallMs = median(wallMs[k]), medianCpuMs = median(cpuMs[k]);
     out[k] = { wallMs: wallMs[k], cpuMs: cpuMs[k], medianWallMs, medianCpuMs, pairsPerSecond: pairs / (medianWallMs / 1000),
-      pairsPerCpuSecond: pairs / (medianCpuMs / 1000), fixedUp: flagged[k] / RUNS };
+      pairsPerCpuSecond: pairs / (medianCpuMs / 1000), fixedUp: flagged[k] / runs };
   }
   return out;
 }
@@ -128,6 +129,32 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
       idwN: () => deformGridParallel(grid, cps, idw, threads), mlsN: () => deformGridParallel(grid, cps, mls, threads),
     }, pairs),
   };
+  // Prevent folds: the paper's test, a range turned by 55° with six handles (and six unmoved counterweights around
+  // it), on a 513² crop; plain against fold-free, IDW t = 3 and MLS. Fewer runs: the fold-free case takes seconds.
+  const small = gridPointsFor(crop(full, 500, 400, 513, 513), modelSpaceFor(crop(full, 500, 400, 513, 513)));
+  const turn: ControlPoint[] = [];
+  for (let i = 0; i < 6; i++) {
+    const t = (i * Math.PI) / 3 + 0.2, u = t + (55 * Math.PI) / 180, o = t + 0.5, R = 3000;
+    const at = (ang: number, r: number): [number, number, number] => [r * Math.cos(ang), r * Math.sin(ang), 1500];
+    turn.push({ kind: 'point', p: at(t, R), q: at(u, R), radius: 0, strength: 0 });
+    turn.push({ kind: 'point', p: at(o, 2.2 * R), q: at(o, 2.2 * R), radius: 0, strength: 0 });
+  }
+  const idw3: DeformationParams = { ...idw, exponent: 3 };
+  const foldPairs = small.width * small.height * turn.length;
+  const fold = await timeInterleaved({
+    plainIdw: () => deformGrid(small, turn, idw3), freeIdw: () => deformGrid(small, turn, { ...idw3, preventFolds: true }),
+    plainMls: () => deformGrid(small, turn, mls), freeMls: () => deformGrid(small, turn, { ...mls, preventFolds: true }),
+  }, foldPairs, FOLD_RUNS);
+  const foldInfo = {
+    grid: { width: small.width, height: small.height, handles: turn.length },
+    idw: { steps: deformGrid(small, turn, { ...idw3, preventFolds: true }).steps, costRatio: fold.freeIdw.medianWallMs / fold.plainIdw.medianWallMs,
+      foldedPlain: detectFoldOver(small, deformGrid(small, turn, idw3)).foldedCells,
+      foldedFree: detectFoldOver(small, deformGrid(small, turn, { ...idw3, preventFolds: true })).foldedCells },
+    mls: { steps: deformGrid(small, turn, { ...mls, preventFolds: true }).steps, costRatio: fold.freeMls.medianWallMs / fold.plainMls.medianWallMs,
+      foldedPlain: detectFoldOver(small, deformGrid(small, turn, mls)).foldedCells,
+      foldedFree: detectFoldOver(small, deformGrid(small, turn, { ...mls, preventFolds: true })).foldedCells },
+  };
+  console.log(`prevent folds (55° turn, ${small.width}², ${turn.length} handles): IDW t=3 ${foldInfo.idw.costRatio.toFixed(1)}× plain (K = ${foldInfo.idw.steps}, folded ${foldInfo.idw.foldedPlain} → ${foldInfo.idw.foldedFree}), MLS ${foldInfo.mls.costRatio.toFixed(1)}× (K = ${foldInfo.mls.steps}, folded ${foldInfo.mls.foldedPlain} → ${foldInfo.mls.foldedFree})`);
   for (const [k, v] of Object.entries(r)) console.log(`  ${k}: median ${v.medianWallMs.toFixed(1)} ms wall (${(v.pairsPerSecond / 1e9).toFixed(3)} G pairs/s), ${v.medianCpuMs.toFixed(1)} ms CPU`);
   console.log('export: berann export fuji_srtm1_cog.tif --project bench/fuji-71.json → GLB');
   const exp = exportFuji(repo, tif, project);
@@ -147,7 +174,7 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
     date: new Date().toISOString(), node: process.version, cpu: cpus()[0]?.model ?? 'unknown', cores: threads,
     loadAverage: { before: load0, after: load1 },
     grid: { width: SIZE, height: SIZE, handles: HANDLES, pairs }, kernel: kernelAvailable() ? 'wasm-simd' : 'reference',
-    throughput: r, fujiExport: exp, bars,
+    throughput: r, fujiExport: exp, bars, preventFolds: { ...foldInfo, timings: fold },
   };
   mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
   writeFileSync(join(repo, 'bench', 'results', 'core.json'), JSON.stringify(result, null, 2) + '\n');
@@ -167,6 +194,14 @@ Pairs/s = grid points × handles / median wall time. CPU time is given because t
 | rigid MLS, 1 thread | ${r.mls1.medianWallMs.toFixed(1)} ms | ${g(r.mls1.pairsPerSecond)} | ${r.mls1.medianCpuMs.toFixed(1)} ms | ${g(r.mls1.pairsPerCpuSecond)} |
 | IDW, ${threads} threads | ${r.idwN.medianWallMs.toFixed(1)} ms | ${g(r.idwN.pairsPerSecond)} | — | — |
 | rigid MLS, ${threads} threads | ${r.mlsN.medianWallMs.toFixed(1)} ms | ${g(r.mlsN.pairsPerSecond)} | — | — |
+
+Prevent folds (\`deformation.preventFolds\`), the paper's test: six handles turning a range by 55° (six unmoved
+counterweights around it) on a ${small.width}² crop, median of ${FOLD_RUNS} runs, single thread:
+
+| method | plain | fold-free | cost | steps K | folded cells plain → fold-free |
+|---|---|---|---|---|---|
+| IDW t = 3 | ${fold.plainIdw.medianWallMs.toFixed(1)} ms | ${fold.freeIdw.medianWallMs.toFixed(0)} ms | ${foldInfo.idw.costRatio.toFixed(1)}× | ${foldInfo.idw.steps} | ${foldInfo.idw.foldedPlain} → ${foldInfo.idw.foldedFree} |
+| rigid MLS | ${fold.plainMls.medianWallMs.toFixed(1)} ms | ${fold.freeMls.medianWallMs.toFixed(0)} ms | ${foldInfo.mls.costRatio.toFixed(1)}× | ${foldInfo.mls.steps} | ${foldInfo.mls.foldedPlain} → ${foldInfo.mls.foldedFree} |
 
 Fuji export (\`berann export fuji_srtm1_cog.tif --project bench/fuji-71.json --out x.glb\`, 1712 × 1425, 71 handles):
 ${exp.available ? `median ${exp.medianSeconds!.toFixed(2)} s of ${EXPORT_RUNS} runs (${exp.wallMs!.map((m) => (m / 1000).toFixed(2)).join(', ')} s), peak memory ${exp.maxRssMiB != null ? `${exp.maxRssMiB.toFixed(0)} MiB (maxRSS)` : 'not reported'}, GLB ${(exp.glbBytes! / 2 ** 20).toFixed(1)} MiB.` : `not available — ${exp.error}`}

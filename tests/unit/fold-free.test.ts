@@ -120,7 +120,10 @@ describe('Prevent folds', () => {
 
   it('the fast path equals the reference with the option on (same step count)', () => {
     const small = grid(33, 29, 60);
-    const cps = rotation(90, 500);
+    // With a moved radial handle (its field follows it to its target; no other handle in its disc) and a vertical one.
+    const cps = [...rotation(90, 500),
+      { kind: 'radial' as const, p: [0, 0, 1000] as Vec3, q: [40, -30, 1000] as Vec3, radius: 300, strength: 0.6 },
+      { kind: 'vertical' as const, p: [100, -200, 1000] as Vec3, q: [100, -200, 1100] as Vec3, radius: 0, strength: 0 }];
     for (const base of [IDW3, MLS, { ...MLS, influenceRadius: 1500 }]) {
       const prm = { ...base, preventFolds: true };
       const fast = deformGrid(small, cps, prm);
@@ -130,6 +133,7 @@ describe('Prevent folds', () => {
         worst = Math.max(worst, Math.abs(fast.dx[i] - ref.dx[i]), Math.abs(fast.dy[i] - ref.dy[i]), Math.abs(fast.dz[i] - ref.dz[i]));
       }
       expect(worst).toBeLessThan(1e-3);
+      expect(worstResidual(cps, prm, fast.steps)).toBeLessThan(1e-3); // the radial handle too: its own field is 0 at q
     }
   });
 

@@ -9,7 +9,8 @@
  */
 import type { ControlPoint, Vec3 } from '../handle';
 import type { DeformationParams } from './params';
-import { horizontalDisplacement, radialField, verticalDisplacement } from './reference';
+import { horizontalDisplacement, implicitCounterweight, radialField, rotationShare, verticalDisplacement, weight } from './reference';
+import { COINCIDENCE_EPS2 } from './constants';
 
 /** Most steps one evaluation takes (the estimate is clamped to it, and the grid check doubles K up to it). */
 export const FOLD_FREE_MAX_STEPS = 64;
@@ -103,4 +104,98 @@ export function foldFreeHorizontal(v: Vec3, plan: FoldFreePlan, params: Deformat
 export function foldFreeDisplacementAt(v: Vec3, cps: readonly ControlPoint[], params: DeformationParams, K?: number): Vec3 {
   const [dx, dy] = foldFreeHorizontal(v, foldFreePlan(cps, params, K), params);
   return [dx, dy, verticalDisplacement(v, cps, params)];
+}
+
+/** One step's handles packed for fastFoldFreeHorizontal: positions and increments, float64. */
+interface PackedStep { n: number; px: Float64Array; py: Float64Array; pz: Float64Array; ux: Float64Array; uy: Float64Array }
+
+export interface FastFoldFreePlan { steps: PackedStep[]; radials: ControlPoint[]; e: number; w0: number; R: number | null }
+
+/** foldFreePlan, packed for the grid evaluators. */
+export function fastFoldFreePlan(plan: FoldFreePlan, params: DeformationParams): FastFoldFreePlan {
+  const steps = plan.steps.map((cps): PackedStep => {
+    const n = cps.length, f = () => new Float64Array(n);
+    const s = { n, px: f(), py: f(), pz: f(), ux: f(), uy: f() };
+    cps.forEach((c, i) => {
+      s.px[i] = c.p[0]; s.py[i] = c.p[1]; s.pz[i] = c.p[2]; s.ux[i] = c.q[0] - c.p[0]; s.uy[i] = c.q[1] - c.p[1];
+    });
+    return s;
+  });
+  const e = params.method === 'mls' ? 2 * params.alpha : params.exponent;
+  return { steps, radials: plan.radials, e, w0: implicitCounterweight(e, params.influenceRadius), R: params.influenceRadius };
+}
+
+/** w(d²) of reference.ts weight(); integer exponents (the UI's steps of 0.5 include them) by multiplication, since
+ *  Math.pow costs more than the rest of the loop. */
+function w(d2: number, e: number, R: number | null): number {
+  if (e !== Math.round(e) || e > 16) return weight(d2, e, R);
+  let base: number;
+  if (R === null) {
+    base = 1 / Math.sqrt(d2); // (1/d)ᵉ
+  } else {
+    const d = Math.sqrt(d2);
+    if (d >= R) return 0;
+    base = (R - d) / (R * d);
+  }
+  let r = 1;
+  for (let k = 0; k < e; k++) r *= base;
+  return r;
+}
+
+/**
+ * foldFreeHorizontal without allocations, for grids: the same formulas as reference.ts idw / mlsRigid (the horizontal
+ * part; IDW's 3D distances at the point's original elevation z), float64, written into out[0], out[1]. Tested against
+ * the reference (tests/unit/fold-free.test.ts).
+ */
+export function fastFoldFreeHorizontal(vx: number, vy: number, z: number, plan: FastFoldFreePlan, params: DeformationParams,
+  out: Float64Array): void {
+  const { e, w0, R } = plan, mls = params.method === 'mls';
+  let x = vx, y = vy;
+  for (const s of plan.steps) {
+    let dx = 0, dy = 0, hit = -1;
+    if (!mls) {
+      let sw = w0, sx = 0, sy = 0;
+      for (let i = 0; i < s.n; i++) {
+        const ex = x - s.px[i], ey = y - s.py[i], ez = z - s.pz[i];
+        const d2 = ex * ex + ey * ey + ez * ez;
+        if (d2 < COINCIDENCE_EPS2) { hit = i; break; }
+        const m = w(d2, e, R);
+        sw += m; sx += m * s.ux[i]; sy += m * s.uy[i];
+      }
+      if (hit < 0 && sw > 0) { dx = sx / sw; dy = sy / sw; }
+    } else {
+      let W = 0, mMax = 0, rest = 0, Px = 0, Py = 0, Ux = 0, Uy = 0;
+      for (let i = 0; i < s.n; i++) {
+        const ex = s.px[i] - x, ey = s.py[i] - y;
+        const d2 = ex * ex + ey * ey;
+        if (d2 < COINCIDENCE_EPS2) { hit = i; break; }
+        const m = w(d2, e, R);
+        rest += Math.min(m, mMax); mMax = Math.max(m, mMax);
+        W += m; Px += m * s.px[i]; Py += m * s.py[i]; Ux += m * s.ux[i]; Uy += m * s.uy[i];
+      }
+      if (hit < 0 && W > 0) {
+        const pcx = Px / W, pcy = Py / W, ucx = Ux / W, ucy = Uy / W; // p*, and q* − p* = u*
+        let a = 0, b = 0;
+        for (let i = 0; i < s.n; i++) {
+          const ex = s.px[i] - x, ey = s.py[i] - y;
+          const m = w(ex * ex + ey * ey, e, R);
+          const hx = s.px[i] - pcx, hy = s.py[i] - pcy, kx = hx + s.ux[i] - ucx, ky = hy + s.uy[i] - ucy;
+          a += m * (hx * kx + hy * ky); b += m * (hx * ky - hy * kx);
+        }
+        const turn = rotationShare(rest, w0);
+        const n = turn > 0 ? Math.hypot(a, b) : 0;
+        const cos = n > 0 ? a / n : 1, sin = n > 0 ? b / n : 0;
+        const rx = x - pcx, ry = y - pcy, blend = W / (W + w0);
+        dx = (turn * ((cos - 1) * rx - sin * ry) + ucx) * blend;
+        dy = (turn * (sin * rx + (cos - 1) * ry) + ucy) * blend;
+      }
+    }
+    if (hit >= 0) { dx = s.ux[hit]; dy = s.uy[hit]; }
+    x += dx; y += dy;
+  }
+  for (const c of plan.radials) {
+    const [rx, ry] = radialField([x, y, z], c);
+    x += rx; y += ry;
+  }
+  out[0] = x - vx; out[1] = y - vy;
 }

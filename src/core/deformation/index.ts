@@ -6,7 +6,7 @@ import type { ControlPoint } from '../handle';
 import { deformGridReference, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
-import { FOLD_FREE_MAX_STEPS, foldFreeHorizontal, foldFreePlan, foldFreeStepCount } from './fold-free';
+import { FOLD_FREE_MAX_STEPS, fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount } from './fold-free';
 import { detectFoldOver } from '../foldover';
 
 export type { Displacement, GridPoints } from './reference';
@@ -48,14 +48,14 @@ export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], para
 function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number, steps = foldFreeStepCount(cps, params)): void {
   deformRowsInto(g, cps, { ...params, preventFolds: false }, out, row0, row1);
-  const plan = foldFreePlan(cps, params, steps);
-  const W = g.width, a = g.transform;
+  const plan = fastFoldFreePlan(foldFreePlan(cps, params, steps), params);
+  const W = g.width, a = g.transform, d = new Float64Array(2);
   for (let row = row0; row < row1; row++) {
     for (let col = 0; col < W; col++) {
       const i = row * W + col, z = g.elevations[i];
       if (z !== z) continue; // NaN already
-      const [dx, dy] = foldFreeHorizontal([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z], plan, params);
-      out.dx[i] = dx; out.dy[i] = dy;
+      fastFoldFreeHorizontal(a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z, plan, params, d);
+      out.dx[i] = d[0]; out.dy[i] = d[1];
     }
   }
 }
