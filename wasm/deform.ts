@@ -21,6 +21,11 @@ let RI: usize = 0; let RK: usize = 0; let RS: usize = 0; // radial handles: i32 
 let TMP: usize = 0;                                      // 16 f32 for the last, partial vector of a row
 let WB: usize = 0; // MLS scratch: the 2D squared distances of the horizontal pass for the vertical one, 32 B per handle
 let nH: i32 = 0; let nA: i32 = 0; let nR: i32 = 0;
+// Shifted evaluation (the fold-free steps, docs/deformation.md §7): each grid point is evaluated at its position plus
+// (SX[i], SY[i]) (f32 per point, laid out like Z); 0 = none.
+let SX: usize = 0; let SY: usize = 0;
+
+export function setShift(sx: usize, sy: usize): void { SX = sx; SY = sy; }
 
 // tabs: nH² TAB records (nH per origin handle) when tables is set, else scratch for nH of them.
 export function setLayout(rec: usize, tabs: usize, tables: bool, ri: usize, rk: usize, rs: usize, tmp: usize,
@@ -193,11 +198,23 @@ export function heapBase(): usize { return __heap_base; }
   return f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), v128.load32_splat(p, 8));
 }
 
+// distance3 for shifted points: offx includes the points' x shifts, shy their y shifts (the record's sy² is for the
+// unshifted row).
+@inline function distance3s(p: usize, offx: v128, shy: v128, vz: v128): v128 {
+  const ex = f32x4.sub(v128.load32_splat(p, 32), offx), ey = f32x4.sub(v128.load32_splat(p, 36), shy);
+  const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
+  return f32x4.add(f32x4.add(f32x4.mul(ex, ex), f32x4.mul(ez, ez)), f32x4.mul(ey, ey));
+}
+
+@inline function distance3x(shifted: bool, p: usize, offx: v128, shy: v128, vz: v128): v128 {
+  return shifted ? distance3s(p, offx, shy, vz) : distance3(p, offx, vz);
+}
+
 // Grid points per block: x is re-centred (in float64) on each block's centre.
 const BLOCK: i32 = 16;
 
 // ---- IDW (eq. 1, 3D distances) ------------------------------------------------------------------------------------
-@inline function idwRows(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
+@inline function idwRows(mode: i32, shifted: bool, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
   a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
   const invR = f32x4.splat(hInvR), e = f32x4.splat(hE), logL2 = f32x4.splat(hLogL2), L = f32x4.splat(hL);
   const LinvR = f32x4.splat(hLInvR), cw = f32x4.splat(hCw), thr = f32x4.splat(hThr);
@@ -215,14 +232,20 @@ const BLOCK: i32 = 16;
         const base = r * width + j + v;
         const zp = Z + (<usize>base << 2);
         const k = <f32>v - <f32>(BLOCK - 1) * 0.5;
-        const offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
-        const offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        let offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
+        let offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        let shy0 = f32x4.splat(0), shy1 = shy0;
+        if (shifted) {
+          const sp = <usize>base << 2;
+          offx0 = f32x4.add(offx0, v128.load(SX + sp)); offx1 = f32x4.add(offx1, v128.load(SX + sp, 16));
+          shy0 = v128.load(SY + sp); shy1 = v128.load(SY + sp, 16);
+        }
         const vz0 = v128.load(zp), vz1 = v128.load(zp, 16);
         let sw0 = f32x4.splat(0), sx0 = sw0, sy0 = sw0, sz0 = sw0, sw1 = sw0, sx1 = sw0, sy1 = sw0, sz1 = sw0;
         let p = REC;
         for (; p < eH; p += REC_SIZE) {
-          const w0 = weight(mode, distance3(p, offx0, vz0), invR, e, logL2, L, LinvR);
-          const w1 = weight(mode, distance3(p, offx1, vz1), invR, e, logL2, L, LinvR);
+          const w0 = weight(mode, distance3x(shifted, p, offx0, shy0, vz0), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, distance3x(shifted, p, offx1, shy1, vz1), invR, e, logL2, L, LinvR);
           const ddx = v128.load32_splat(p, 20), ddy = v128.load32_splat(p, 24), ddz = v128.load32_splat(p, 28);
           sw0 = f32x4.add(sw0, w0); sx0 = f32x4.add(sx0, f32x4.mul(w0, ddx));
           sy0 = f32x4.add(sy0, f32x4.mul(w0, ddy)); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
@@ -232,18 +255,18 @@ const BLOCK: i32 = 16;
         const dh0 = f32x4.max(f32x4.add(sw0, cw), tiny), dh1 = f32x4.max(f32x4.add(sw1, cw), tiny);
         // Vertical handles: only the vertical component.
         for (; p < eA; p += REC_SIZE) {
-          const w0 = weight(mode, distance3(p, offx0, vz0), invR, e, logL2, L, LinvR);
-          const w1 = weight(mode, distance3(p, offx1, vz1), invR, e, logL2, L, LinvR);
+          const w0 = weight(mode, distance3x(shifted, p, offx0, shy0, vz0), invR, e, logL2, L, LinvR);
+          const w1 = weight(mode, distance3x(shifted, p, offx1, shy1, vz1), invR, e, logL2, L, LinvR);
           const ddz = v128.load32_splat(p, 28);
           sw0 = f32x4.add(sw0, w0); sz0 = f32x4.add(sz0, f32x4.mul(w0, ddz));
           sw1 = f32x4.add(sw1, w1); sz1 = f32x4.add(sz1, f32x4.mul(w1, ddz));
         }
         const ob = <usize>base << 2;
         RDX = f32x4.div(sx0, dh0); RDY = f32x4.div(sy0, dh0);
-        if (nR > 0) radial(offx0);
+        if (nR > 0 && !shifted) radial(offx0);
         storeVector(nanWhere(RDX, vz0), OX + ob, lanes); storeVector(nanWhere(RDY, vz0), OY + ob, lanes);
         RDX = f32x4.div(sx1, dh1); RDY = f32x4.div(sy1, dh1);
-        if (nR > 0) radial(offx1);
+        if (nR > 0 && !shifted) radial(offx1);
         storeVector(nanWhere(RDX, vz1), OX + ob + 16, lanes - 4); storeVector(nanWhere(RDY, vz1), OY + ob + 16, lanes - 4);
         storeVector(nanWhere(f32x4.div(sz0, f32x4.max(f32x4.add(sw0, cw), tiny)), vz0), OZ + ob, lanes);
         storeVector(nanWhere(f32x4.div(sz1, f32x4.max(f32x4.add(sw1, cw), tiny)), vz1), OZ + ob + 16, lanes - 4);
@@ -257,10 +280,15 @@ const BLOCK: i32 = 16;
 export function idw(mode: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
   a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): i32 {
   flagCount = 0;
-  if (mode == 0) idwRows(0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (mode == 1) idwRows(1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (mode == 2) idwRows(2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else idwRows(3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  if (SX != 0) {
+    if (mode == 0) idwRows(0, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (mode == 1) idwRows(1, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (mode == 2) idwRows(2, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else idwRows(3, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  } else if (mode == 0) idwRows(0, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (mode == 1) idwRows(1, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else if (mode == 2) idwRows(2, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  else idwRows(3, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
   return flagCount;
 }
 
@@ -272,8 +300,8 @@ const CONDITION_LIMIT: f32 = 8000;
 // ---- rigid MLS in the plane (eqs. 2–6) + IDW for z ----------------------------------------------------------------
 // One pass over the handles gathers W = Σm, Σm c, Σm δ, Σm c·(c + δ) and Σm c×δ with c = p − o about the block
 // origin o; the centred sums a = Σm p̂·q̂ and b = Σm p̂×q̂ follow without a second pass (docs/deformation.md).
-@inline function mlsVector(hm: i32, zm: i32, offx: v128, vz: v128, base: i32, FL: usize, lanes: i32, out: usize,
-  OX: usize, OY: usize, OZ: usize, pre: bool): void {
+@inline function mlsVector(hm: i32, zm: i32, shifted: bool, offx: v128, shy: v128, vz: v128, base: i32, FL: usize,
+  lanes: i32, out: usize, OX: usize, OY: usize, OZ: usize, pre: bool): void {
   const hinvR = f32x4.splat(hInvR), he = f32x4.splat(hE), hlogL2 = f32x4.splat(hLogL2), hl = f32x4.splat(hL);
   const hLinvR = f32x4.splat(hLInvR);
   const zinvR = f32x4.splat(zInvR), ze = f32x4.splat(zE), zlogL2 = f32x4.splat(zLogL2), zl = f32x4.splat(zL);
@@ -291,7 +319,9 @@ const CONDITION_LIMIT: f32 = 8000;
   for (; p < eH; p += REC_SIZE, t += TAB_SIZE) {
     const ex = f32x4.sub(v128.load32_splat(p, 32), offx);
     const ez = f32x4.add(f32x4.sub(v128.load32_splat(p, 12), vz), v128.load32_splat(p, 16));
-    const d2h = f32x4.add(f32x4.mul(ex, ex), v128.load32_splat(p, 8));
+    let ey2 = v128.load32_splat(p, 8);
+    if (shifted) { const ey = f32x4.sub(v128.load32_splat(p, 36), shy); ey2 = f32x4.mul(ey, ey); }
+    const d2h = f32x4.add(f32x4.mul(ex, ex), ey2);
     const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
     let m: v128, wz: v128;
     if (hm == 0 && zm == 0) {
@@ -313,7 +343,7 @@ const CONDITION_LIMIT: f32 = 8000;
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
   for (; p < eA; p += REC_SIZE) {
-    const wz = weight(zm, distance3(p, offx, vz), zinvR, ze, zlogL2, zl, zLinvR);
+    const wz = weight(zm, distance3x(shifted, p, offx, shy, vz), zinvR, ze, zlogL2, zl, zLinvR);
     swz = f32x4.add(swz, wz);
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
   }
@@ -331,7 +361,7 @@ const CONDITION_LIMIT: f32 = 8000;
   // g = p* − v = (o − v) + (p* − o); f(v) − v = R(θ)(v − p*) + q* − v = g − R(θ)g + δ*, blended with the implicit
   // counterweight.
   const gx = v128.and(f32x4.add(f32x4.sub(f32x4.splat(OXR), offx), ecx), some);
-  const gy = v128.and(f32x4.add(f32x4.splat(OYR), ecy), some);
+  const gy = v128.and(f32x4.sub(f32x4.add(f32x4.splat(OYR), ecy), shy), some);
   const blend = v128.and(f32x4.div(W, f32x4.add(W, f32x4.splat(hCw))), some);
   // g − R(θ)g = ((1 − cos)gx + sin·gy, (1 − cos)gy − sin·gx) with 1 − cos = b²/(μ(μ + a)) for a > 0: no difference
   // of km-sized terms (|g| can be many km, and float32 would lose millimetres there).
@@ -348,7 +378,7 @@ const CONDITION_LIMIT: f32 = 8000;
   const fy = f32x4.add(f32x4.mul(turn, f32x4.sub(f32x4.mul(omc, gy), f32x4.mul(sin, gx))), dcy);
   RDX = f32x4.mul(fx, blend);
   RDY = f32x4.mul(fy, blend);
-  if (nR > 0) radial(offx);
+  if (nR > 0 && !shifted) radial(offx);
   // Ill-conditioned lanes: the rotation acts on v through θ and the lever arm g; float32 rounding of the sums gives
   // θ a relative error of about ε·(Ea + Eb)/μ, with Ea, Eb the magnitudes that cancel in a and b. That is large where
   // one handle dominates the weights but the block origin o is another one. Lanes whose predicted error exceeds
@@ -431,7 +461,7 @@ let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: 
 // Blocks of MLS_BLOCK grid points (vectors of 4 one at a time: 9 accumulators each), so that the per-block
 // preparation (x re-centring, the origin o and its moments) is shared widely.
 const MLS_BLOCK: i32 = BLOCK;
-@inline function mlsRows(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize,
+@inline function mlsRows(hm: i32, zm: i32, shifted: bool, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize,
   width: i32, rows: i32, a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): void {
   for (let r = 0; r < rows; r++) {
     const cy = a3 + <f64>r * a5;
@@ -446,15 +476,22 @@ const MLS_BLOCK: i32 = BLOCK;
       const s = <f32>a1;
       for (let v = 0; v < lanes; v += 8) {
         const k = <f32>v - <f32>(MLS_BLOCK - 1) * 0.5;
-        const offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
-        const offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        let offx0 = f32x4(k * s, (k + 1) * s, (k + 2) * s, (k + 3) * s);
+        let offx1 = f32x4((k + 4) * s, (k + 5) * s, (k + 6) * s, (k + 7) * s);
+        let shy0 = f32x4.splat(0), shy1 = shy0;
+        if (shifted) {
+          const sp = <usize>(base + v) << 2;
+          offx0 = f32x4.add(offx0, v128.load(SX + sp)); offx1 = f32x4.add(offx1, v128.load(SX + sp, 16));
+          shy0 = v128.load(SY + sp); shy1 = v128.load(SY + sp, 16);
+        }
         const vz0 = v128.load(zp + (<usize>v << 2)), vz1 = v128.load(zp + (<usize>v << 2), 16);
-        const paired = hm == 0 && zm == 0;
+        const paired = hm == 0 && zm == 0 && !shifted;
         if (paired) mlsPair(offx0, offx1, vz0, vz1);
-        mlsVector(hm, zm, offx0, vz0, base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ, paired);
+        mlsVector(hm, zm, shifted, offx0, shy0, vz0, base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ, paired);
         if (lanes - v > 4) {
           PW = QW; PScx = QScx; PScy = QScy; PSdx = QSdx; PSdy = QSdy; PSa = QSa; PSb = QSb; Pswz = Qswz; Psz = Qsz;
-          mlsVector(hm, zm, offx1, vz1, base + v + 4, FL, lanes - v - 4, ob + (<usize>v << 2) + 16, OX, OY, OZ, paired);
+          mlsVector(hm, zm, shifted, offx1, shy1, vz1, base + v + 4, FL, lanes - v - 4, ob + (<usize>v << 2) + 16, OX, OY, OZ,
+            paired);
         }
       }
     }
@@ -466,13 +503,24 @@ const MLS_BLOCK: i32 = BLOCK;
 export function mls(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize, FL: usize, width: i32, rows: i32,
   a0: f64, a1: f64, a2: f64, a3: f64, a5: f64): i32 {
   flagCount = 0;
-  if (hm == 0 && zm == 0) mlsRows(0, 0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 0 && zm == 2) mlsRows(0, 2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 2 && zm == 0) mlsRows(2, 0, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 2 && zm == 2) mlsRows(2, 2, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 1 && zm == 1) mlsRows(1, 1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 1 && zm == 3) mlsRows(1, 3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else if (hm == 3 && zm == 1) mlsRows(3, 1, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
-  else mlsRows(3, 3, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  if (SX != 0) {
+    if (hm == 0 && zm == 0) mlsRows(0, 0, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 0 && zm == 2) mlsRows(0, 2, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 2 && zm == 0) mlsRows(2, 0, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 2 && zm == 2) mlsRows(2, 2, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 1 && zm == 1) mlsRows(1, 1, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 1 && zm == 3) mlsRows(1, 3, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 3 && zm == 1) mlsRows(3, 1, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else mlsRows(3, 3, true, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  } else {
+    if (hm == 0 && zm == 0) mlsRows(0, 0, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 0 && zm == 2) mlsRows(0, 2, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 2 && zm == 0) mlsRows(2, 0, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 2 && zm == 2) mlsRows(2, 2, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 1 && zm == 1) mlsRows(1, 1, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 1 && zm == 3) mlsRows(1, 3, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else if (hm == 3 && zm == 1) mlsRows(3, 1, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+    else mlsRows(3, 3, false, Z, OX, OY, OZ, FL, width, rows, a0, a1, a2, a3, a5);
+  }
   return flagCount;
 }

@@ -3,7 +3,7 @@
  * multi-threaded Node variant is parallel-node.ts.
  */
 import type { ControlPoint } from '../handle';
-import { deformGridReference, type Displacement, type GridPoints } from './reference';
+import { deformGridReference, radialField, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
 import { FOLD_FREE_MAX_STEPS, fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount } from './fold-free';
@@ -44,19 +44,52 @@ export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], para
 }
 
 /** Rows [row0, row1) of the fold-free composition (fold-free.ts) with K = steps: dz as usual, then the horizontal
- *  displacement point by point. */
+ *  displacement: each step by the kernel evaluated where the earlier steps took the points (shifted evaluation),
+ *  accumulated in float64, then the radial fields; without the kernel, point by point in float64 JS. */
 function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number, steps = foldFreeStepCount(cps, params)): void {
-  deformRowsInto(g, cps, { ...params, preventFolds: false }, out, row0, row1);
-  const plan = fastFoldFreePlan(foldFreePlan(cps, params, steps), params);
-  const W = g.width, a = g.transform, d = new Float64Array(2);
-  for (let row = row0; row < row1; row++) {
-    for (let col = 0; col < W; col++) {
-      const i = row * W + col, z = g.elevations[i];
-      if (z !== z) continue; // NaN already
-      fastFoldFreeHorizontal(a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z, plan, params, d);
-      out.dx[i] = d[0]; out.dy[i] = d[1];
+  const plainParams = { ...params, preventFolds: false };
+  deformRowsInto(g, cps, plainParams, out, row0, row1);
+  const plan = foldFreePlan(cps, params, steps);
+  const W = g.width, a = g.transform;
+  if (!kernelSupports(g) || plan.steps[0].length === 0) {
+    const fast = fastFoldFreePlan(plan, params), d = new Float64Array(2);
+    for (let row = row0; row < row1; row++) {
+      for (let col = 0; col < W; col++) {
+        const i = row * W + col, z = g.elevations[i];
+        if (z !== z) continue; // NaN already
+        fastFoldFreeHorizontal(a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z, fast, params, d);
+        out.dx[i] = d[0]; out.dy[i] = d[1];
+      }
     }
+    return;
+  }
+  // The band as a grid of its own, so that the scratch arrays are the band's size.
+  const part: GridPoints = { width: W, height: row1 - row0, elevations: g.elevations.subarray(row0 * W, row1 * W),
+    transform: [a[0] + row0 * a[2], a[1], a[2], a[3] + row0 * a[5], a[4], a[5]] };
+  const n = W * part.height;
+  const ax = new Float64Array(n), ay = new Float64Array(n);
+  const shift = { dx: new Float32Array(n), dy: new Float32Array(n) };
+  const step = emptyDisplacement(W, part.height);
+  for (const cpsK of plan.steps) {
+    kernelRows(part, cpsK, plainParams, step, 0, part.height, shift);
+    for (let i = 0; i < n; i++) {
+      ax[i] += step.dx[i]; ay[i] += step.dy[i];
+      shift.dx[i] = ax[i]; shift.dy[i] = ay[i];
+    }
+  }
+  for (let i = 0; i < n; i++) {
+    const j = row0 * W + i, z = part.elevations[i];
+    if (z !== z) continue;
+    let dx = ax[i], dy = ay[i];
+    if (plan.radials.length > 0) {
+      const col = i % W, row = row0 + (i - col) / W;
+      const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
+      let x = vx + dx, y = vy + dy;
+      for (const c of plan.radials) { const [rx, ry] = radialField([x, y, z], c); x += rx; y += ry; }
+      dx = x - vx; dy = y - vy;
+    }
+    out.dx[j] = dx; out.dy[j] = dy;
   }
 }
 

@@ -12,6 +12,7 @@ interface KernelExports {
   memory: WebAssembly.Memory;
   heapBase(): number;
   setLayout(...a: number[]): void;
+  setShift(sx: number, sy: number): void;
   setWeights(...a: number[]): void;
   idw(mode: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
@@ -107,12 +108,16 @@ function weightSetup(e: number, R: number | null, Lglobal: number): WeightSetup 
   };
 }
 
+/** Per grid point, a horizontal offset (m, model space) at which to evaluate instead of the grid point itself: the
+ *  fold-free steps evaluate each step where the earlier steps took the point. Indexed like the grid's elevations. */
+export interface GridShift { dx: Float32Array; dy: Float32Array }
+
 /**
  * Evaluates rows [row0, row1) of the grid into out (full-grid arrays), with the kernel. The caller has checked
  * kernelSupports(g) and that cps is not empty.
  */
 export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
-  row0: number, row1: number): void {
+  row0: number, row1: number, shift?: GridShift): void {
   const k = kernel();
   if (!k) throw new Error('The deformation kernel is not available here.');
   // Non-vertical handles first: the kernel's horizontal part runs over [0, nH), the vertical over [0, nA).
@@ -136,6 +141,7 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
   const TABS = take(TAB_SIZE * (tables ? nH * nH : nH));
   const Z = take(4 * chunkPts), OX = take(4 * chunkPts), OY = take(4 * chunkPts), OZ = take(4 * chunkPts);
   const FL = take(4 * chunkPts);
+  const SX = shift ? take(4 * chunkPts) : 0, SY = shift ? take(4 * chunkPts) : 0;
   const need = p + 64;
   if (k.memory.buffer.byteLength < need) k.memory.grow(Math.ceil((need - k.memory.buffer.byteLength) / 65536));
   const buf = k.memory.buffer;
@@ -164,6 +170,7 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
     i32[RI / 4 + r] = pos; f32[RK / 4 + r] = c.strength; f32[RS / 4 + r] = 1 / (c.radius * c.radius);
   });
   k.setLayout(REC, TABS, tables ? 1 : 0, RI, RK, RS, TMP, WB, nH, nA, nR);
+  k.setShift(SX, SY);
 
   const a = g.transform;
   const R = params.influenceRadius;
@@ -178,6 +185,7 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
     const rows = Math.min(chunkRows, row1 - r);
     const n = rows * W, start = r * W;
     f32.set(g.elevations.subarray(start, start + n), Z / 4);
+    if (shift) { f32.set(shift.dx.subarray(start, start + n), SX / 4); f32.set(shift.dy.subarray(start, start + n), SY / 4); }
     const a0 = a[0] + r * a[2], a3 = a[3] + r * a[5];
     const flagged = params.method === 'mls'
       ? k.mls(h.mode, z.mode, Z, OX, OY, OZ, FL, W, rows, a0, a[1], a[2], a3, a[5])
@@ -191,7 +199,8 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
       const i = start + i32[FL / 4 + f];
       if (g.elevations[i] !== g.elevations[i]) continue;
       const col = i % W, row = (i - col) / W;
-      const d = displacementAt([a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], g.elevations[i]], cps, params);
+      const sx = shift ? shift.dx[i] : 0, sy = shift ? shift.dy[i] : 0;
+      const d = displacementAt([a[0] + col * a[1] + row * a[2] + sx, a[3] + col * a[4] + row * a[5] + sy, g.elevations[i]], cps, params);
       out.dx[i] = d[0]; out.dy[i] = d[1]; out.dz[i] = d[2];
     }
   }
