@@ -137,6 +137,20 @@ describe('Prevent folds', () => {
     }
   });
 
+  it('a rotated grid (no kernel: the float64 JS steps) equals the reference too', () => {
+    const small = grid(25, 23, 60);
+    const t = small.transform, c = Math.cos(0.3), s = Math.sin(0.3);
+    small.transform = [t[0], c * t[1], -s * t[5], t[3], s * t[1], c * t[5]];
+    const cps = rotation(90, 450);
+    for (const base of [IDW3, { ...MLS, influenceRadius: 1500 }]) {
+      const prm = { ...base, preventFolds: true };
+      const fast = deformGrid(small, cps, prm), ref = deformGridReference(small, cps, prm, fast.steps);
+      let worst = 0;
+      for (let i = 0; i < ref.dx.length; i++) worst = Math.max(worst, Math.abs(fast.dx[i] - ref.dx[i]), Math.abs(fast.dy[i] - ref.dy[i]));
+      expect(worst).toBeLessThan(1e-3);
+    }
+  });
+
   it('needs one step where nothing can fold, and is then the plain deformation (no radial handles)', () => {
     const small = grid(21, 21, 100);
     const cps = [point([0, 0, 1000], [30, 10, 1050]), point([800, 0, 1000], [800, 0, 1000])];
