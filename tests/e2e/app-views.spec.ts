@@ -123,8 +123,12 @@ test('the parameters reach the deformation and the view', async () => {
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.store.getState().params.influenceRadius)).toBe(6000);
   const d2 = await disp();
-  // Far from both handles (the first grid row is ~20 km north) nothing moves any more.
-  expect(Math.max(...d2.slice(0, 300).map(Math.abs))).toBe(0);
+  // Far from both handles (the first grid row is ~20 km north) nothing moves any more. Most of that row is the
+  // sample's nodata collar, which has no displacement (NaN); the rest has none either.
+  const w = await page.evaluate(() => window.berann.store.getState().dem!.width);
+  const row0 = d2.slice(0, 4 * w).filter((v) => Number.isFinite(v));
+  expect(row0.length).toBeGreaterThan(40);
+  expect(Math.max(...row0.map(Math.abs))).toBe(0);
 
   await page.getByLabel('Vertical exaggeration').fill('3');
   await waitReady(page);
@@ -135,7 +139,7 @@ test('the parameters reach the deformation and the view', async () => {
 });
 
 test('every parameter explains itself; the help lists the shortcuts', async () => {
-  for (const name of ['Method', 'Exponent t', 'Alpha α', 'Influence radius', 'Vertical exaggeration', 'Pyramid level', 'Field of view', 'Displacement arrows', 'Fold-over']) {
+  for (const name of ['Method', 'Exponent t', 'Alpha α', 'Influence radius', 'Vertical exaggeration', 'Pyramid level', 'Field of view', 'Displacement arrows', 'Fold-over', 'Fill voids at the edges too']) {
     const control = page.getByLabel(name, { exact: true });
     expect((await control.getAttribute('title'))?.length, name).toBeGreaterThan(40);
   }

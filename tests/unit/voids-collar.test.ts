@@ -18,6 +18,7 @@ import { writeGeoTiff } from '../../src/core/export/geotiff-writer';
 import { EXPORT_NODATA } from '../../src/core/export/nodata';
 import { deformForProject, displacementFor, exportBytes, prepareDeformation, projectExtras, type DeformedProject } from '../../src/core/pipeline';
 import { fillVoidsOf, newProject, parseProject, serializeProject, withFillVoids, withHandles, type Project } from '../../src/core/project';
+import { decodeProjectLink, encodeProjectLink } from '../../src/core/project/link';
 import type { VoidFill } from '../../src/core/voids';
 
 const repo = fileURLToPath(new URL('../..', import.meta.url));
@@ -164,7 +165,7 @@ describe('a UTM DEM with a nodata collar', () => {
     expect((await readBack(out.dem)).nodata).toBeNull();
   }, 60_000);
 
-  it('the project records the choice as dem.fillVoids, written only when on', () => {
+  it('the project records the choice as dem.fillVoids, written only when on, and links carry it', () => {
     expect(fillVoidsOf(project)).toBe('interior');
     const all = withFillVoids(project, 'all');
     const text = serializeProject(all);
@@ -173,6 +174,9 @@ describe('a UTM DEM with a nodata collar', () => {
     expect(serializeProject(withFillVoids(all, 'interior'))).toBe(serializeProject(project));
     expect(serializeProject(project)).not.toMatch(/fillVoids/);
     expect(() => parseProject({ ...JSON.parse(text), dem: { ...JSON.parse(text).dem, fillVoids: 'yes' } }, 'p.json')).toThrow(/p\.json: dem\.fillVoids/);
+    // A shareable link carries it.
+    expect(fillVoidsOf(decodeProjectLink(encodeProjectLink(all)))).toBe('all');
+    expect(fillVoidsOf(decodeProjectLink(encodeProjectLink(project)))).toBe('interior');
   });
 });
 
