@@ -4,6 +4,7 @@ import fc from 'fast-check';
 import { deformGrid, deformGridReference, displacementAt, type GridPoints } from '../../src/core/deformation';
 import { foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
 import { detectFoldOver } from '../../src/core/foldover';
+import { deformationField } from '../../src/core/deformation/field';
 import type { DeformationParams } from '../../src/core/deformation/params';
 import type { ControlPoint, Vec3 } from '../../src/core/handle';
 
@@ -175,5 +176,22 @@ describe('Prevent folds', () => {
     const swap = [point([-100, 0, 0], [100, 0, 0]), point([100, 0, 0], [-100, 0, 0])];
     expect(foldFreeStepCount(swap, IDW3)).toBe(FOLD_FREE_MAX_STEPS);
     expect(foldFreeStepCount([point([0, 0, 0], [0, 0, 0])], IDW3)).toBe(1);
+  });
+});
+
+describe('deformationField', () => {
+  it('equals displacementAt point by point, plain and fold-free, with every kind of handle', () => {
+    const cps: ControlPoint[] = [...rotation(70, 600),
+      { kind: 'radial', p: [0, 0, 1000], q: [30, -20, 1000], radius: 300, strength: 0.5 },
+      { kind: 'vertical', p: [100, -250, 1000], q: [100, -250, 1200], radius: 0, strength: 0 }];
+    for (const base of [IDW3, MLS, { ...MLS, influenceRadius: 1500 }]) {
+      for (const prm of [base, { ...base, preventFolds: true }]) {
+        const f = deformationField(cps, prm, 9);
+        for (const v of [[10, 20, 1000], [-700, 300, 1100], [590, 120, 950], [0, 0, 1000]] as Vec3[]) {
+          const a = f(v), b = displacementAt(v, cps, prm, 9);
+          for (let k = 0; k < 3; k++) expect(Math.abs(a[k] - b[k])).toBeLessThan(1e-9);
+        }
+      }
+    }
   });
 });

@@ -128,17 +128,19 @@ export function fastFoldFreePlan(plan: FoldFreePlan, params: DeformationParams):
 /** w(d²) of reference.ts weight(); integer exponents (the UI's steps of 0.5 include them) by multiplication, since
  *  Math.pow costs more than the rest of the loop. */
 function w(d2: number, e: number, R: number | null): number {
-  if (e !== Math.round(e) || e > 16) return weight(d2, e, R);
-  let base: number;
+  if (e !== (e | 0) || e > 16) return weight(d2, e, R);
+  let base: number, r: number;
   if (R === null) {
-    base = 1 / Math.sqrt(d2); // (1/d)ᵉ
-  } else {
-    const d = Math.sqrt(d2);
-    if (d >= R) return 0;
-    base = (R - d) / (R * d);
+    base = 1 / d2; // (1/d²)^(e/2)
+    r = e & 1 ? Math.sqrt(base) : 1;
+    for (let k = e >> 1; k > 0; k--) r *= base;
+    return r;
   }
-  let r = 1;
-  for (let k = 0; k < e; k++) r *= base;
+  const d = Math.sqrt(d2);
+  if (d >= R) return 0;
+  base = (R - d) / (R * d);
+  r = 1;
+  for (let k = e; k > 0; k--) r *= base;
   return r;
 }
 
