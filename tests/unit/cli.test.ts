@@ -325,7 +325,8 @@ describe('berann export', () => {
     expect(r.code, r.stderr).toBe(0);
     expect(r.stdout).toBe('');
     expect(r.stderr).toMatch(/reading fuji_srtm1_cog\.tif…/);
-    expect(r.stderr).toMatch(/deforming 2,439,600 points × 3 handles…/);
+    // Fuji's voids are all a collar along its edges: none is filled, all stay holes (one vertex per valid cell).
+    expect(r.stderr).toMatch(/deforming 2,439,600 points × 3 handles, 80,331 voids at the edge left empty…/);
     expect(r.stderr).toMatch(/writing fuji-full\.glb \(glb\)…/);
     expect(r.stderr).not.toMatch(/warning/);
     const gltf = await validGlb(out);
