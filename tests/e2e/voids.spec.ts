@@ -2,12 +2,13 @@
  * Issue #9, item 5, in the app: a UTM DEM with a nodata collar (SRTM3 reprojected to UTM 32N, shared test data,
  * with a wedge along its north and east edges and an interior hole set to nodata here) is shown with its interior
  * hole filled and its collar NOT drawn; ticking "Fill voids at the edges too" fills and draws the collar, keeps the
- * camera and the handles, is saved in the project (dem.fillVoids) and the download follows it.
+ * camera, is saved in the project (dem.fillVoids, restored on reload) and the download follows it.
  */
 import { test, expect, type Page } from '@playwright/test';
 import { readFileSync } from 'node:fs';
 import { decode } from 'fast-png';
 import { openApp, testData, waitReady } from './app-helpers';
+import { flush, openProjectsApp } from './projects-helpers';
 import { readDem } from '../../src/core/readers';
 import { writeGeoTiff } from '../../src/core/export/geotiff-writer';
 import { EXPORT_NODATA } from '../../src/core/export/nodata';
@@ -125,6 +126,18 @@ test('the collar of a UTM DEM is not drawn; "Fill voids at the edges too" fills 
     return gltf.accessors[gltf.meshes[0].primitives[0].attributes.POSITION].count as number;
   });
   expect(await count()).toBe(W * H);
+
+  // A reload reopens the project as it was: the box ticked, the collar filled and drawn.
+  await flush(page);
+  await openProjectsApp(page);
+  expect(await page.evaluate(() => window.berann.store.getState().fullDem!.name)).toBe('collar_utm32n.tif');
+  await expect(box).toBeChecked();
+  expect(await page.evaluate(() => window.berann.store.getState().dem!.elevations.some((z) => z !== z))).toBe(false);
+  expect(await page.evaluate(() => window.berann.store.getState().viewMode)).toBe('map');
+  await page.evaluate((c) => window.berann.view.setCamera(c), camera);
+  await waitReady(page);
+  const reopened = await shot(page);
+  expect(wedgeXY.filter((p) => isBackground(reopened, p)).length).toBe(0);
 
   // Off again: the collar is a hole once more, on screen and in the GLB.
   await box.uncheck();
