@@ -1,9 +1,14 @@
 // The deformation of the grid vertices, evaluated once per edit. This mirrors src/core/deformation/reference.ts
 // (displacementAt) term by term; docs/rendering.md lists the rearrangements made for float32 and for speed:
 //  - the displacements u = q − p are stored (in float64 on the CPU) rather than q;
+//  - weights are normalised (shaders/weights.glsl): IDW's in units of the largest weight so far (the sums are
+//    rescaled when it rises), so that no weight overflows or underflows float32 at any exponent the UI allows;
 //  - the rigid-MLS sums are taken in a second loop over the non-vertical handles (row 3), about o, the position of
-//    the handle with the largest weight (found in the first loop), and expanded about the centroids; about o the
-//    expansion is well conditioned even when one handle dominates (near the influence radius), which float32 needs;
+//    the handle k with the largest weight (found in the first loop), and expanded about the centroids; about o the
+//    expansion is well conditioned even when one handle dominates (near the influence radius), which float32 needs.
+//    The sums leave k out and are taken in units of the SECOND largest weight: the rotation rests on the handles
+//    other than k, however small their weights are beside k's (at α = 10 they are below 10⁻³⁸ of it a few metres from
+//    a handle); k enters through γ = (second largest weight)/(k's weight) ∈ [0, 1];
 //  - cos θ − 1 is computed without cancellation;
 //  - each fragment evaluates FOUR grid vertices (columns 4b … 4b+3 of one row) as the lanes of vec4s, so each handle's
 //    two texels are fetched once per four vertices (texel fetches dominate on SwiftShader); the four results go to four
@@ -31,8 +36,7 @@ uniform vec2 uGridRowAxis;         // model (x, y) step per row
 uniform float uExponent;           // IDW exponent t
 uniform float uMlsExponent;        // MLS weight exponent 2α
 uniform float uRadius;             // influence radius R (HAS_INFLUENCE_RADIUS only)
-uniform float uCounterweight;      // implicit counterweight R^−t, times R^t as the weights (so 1; 0 without R)
-uniform float uMlsCounterweight;   // implicit counterweight R^−2α, times R^2α (so 1; 0 without R)
+// The implicit counterweight (with an influence radius) has level 0: base 1 in the shader's R-scaled units.
 
 // Displacement of the grid vertex (4b + k, row): dx, dy, dz, 1 (0, 0, 0, 0 where the DEM has no data).
 layout(location = 0) out vec4 out0;
@@ -64,55 +68,97 @@ void main() {
   vec4 vx = uGridOrigin.x + cols * uGridColAxis.x + float(row) * uGridRowAxis.x;
   vec4 vy = uGridOrigin.y + cols * uGridColAxis.y + float(row) * uGridRowAxis.y;
 
-  // dz: IDW over all handles (3D distances). A coincident handle decides alone: the first one, as in the reference
-  // (hit* are 0/1 flags, c* the coincident handle's displacement).
-  vec4 wz = vec4(uCounterweight), sz = vec4(0.0), hitZ = vec4(0.0), cz = vec4(0.0), iz = vec4(-1.0);
+#if HAS_INFLUENCE_RADIUS
+  // The implicit counterweight: level 0, weight 1 in its own units.
+  vec4 startLevel = vec4(0.0), startWeight = vec4(1.0);
+#else
+  vec4 startLevel = vec4(NO_LEVEL), startWeight = vec4(0.0);
+#endif
+  // dz: IDW over all handles (3D distances), weights in units of level Lz (the largest so far). A coincident handle
+  // decides alone: the first one, as in the reference (hit* are 0/1 flags, c* the coincident handle's displacement).
+  vec4 Lz = startLevel, wz = startWeight, sz = vec4(0.0), hitZ = vec4(0.0), cz = vec4(0.0), iz = vec4(-1.0);
   // dx, dy: over the non-vertical handles only.
   vec4 hitH = vec4(0.0), chx = vec4(0.0), chy = vec4(0.0), ih = vec4(-1.0);
 #if METHOD_MLS
-  // The position of the handle with the largest weight: the MLS sums are taken about it (second loop), which keeps
-  // them well conditioned in float32 when one handle dominates.
-  vec4 mMax = vec4(0.0), ox = vx, oy = vy;
+  // The two largest MLS weight levels (L1 of handle k, at o, with displacement uk; L2 of any other handle), and k's
+  // index among the non-vertical handles (row 3): the MLS sums are taken about o and in units of the second.
+  // o is kept as o − v (eo), which the anchored positions give precisely.
+  vec4 L1 = vec4(NO_LEVEL), L2 = vec4(NO_LEVEL), kIdx = vec4(-1.0), eox = vec4(0.0), eoy = vec4(0.0);
+  vec4 ukx = vec4(0.0), uky = vec4(0.0);
+  float jH = 0.0;
 #else
-  vec4 wh = vec4(uCounterweight), shx = vec4(0.0), shy = vec4(0.0);
+  vec4 Lh = startLevel, wh = startWeight, shx = vec4(0.0), shy = vec4(0.0);
 #endif
 
   for (int i = 0; i < uCount; i++) {
     vec4 pk = texelFetch(uControlPoints, ivec2(i, 0), 0);
     vec4 ur = texelFetch(uControlPoints, ivec2(i, 1), 0);
-    float horizontal = pk.w == KIND_VERTICAL ? 0.0 : 1.0;
-    vec4 ex = pk.x - vx, ey = pk.y - vy, ez = pk.z - vz;
+    // p − v from the handle's offset to its anchor vertex (col, row = ur.w): exact integer steps, so p − v keeps
+    // float32's relative precision (a handle on a vertex is exactly on it).
+    float acol = floor(pk.w * 0.25);
+    bool vertical = pk.w - 4.0 * acol == KIND_VERTICAL;
+    float horizontal = vertical ? 0.0 : 1.0;
+    vec4 dc = cols - acol;
+    float dr = float(row) - ur.w;
+    vec4 ex = pk.x - (dc * uGridColAxis.x + dr * uGridRowAxis.x);
+    vec4 ey = pk.y - (dc * uGridColAxis.y + dr * uGridRowAxis.y);
+    vec4 ez = pk.z - vz;
     vec4 d2p = ex * ex + ey * ey;
     vec4 d2 = d2p + ez * ez;
     bvec4 coincident = lessThan(d2, vec4(COINCIDENCE_EPS2));
     vec4 co = mix(vec4(0.0), vec4(1.0), coincident);
-    vec4 w = mix(weightT(d2), vec4(0.0), coincident);
     cz = mix(cz, vec4(ur.z), co * (1.0 - hitZ));
     iz = mix(iz, vec4(float(i)), co * (1.0 - hitZ));
     hitZ = max(hitZ, co);
+    vec4 lz = levelT(d2, coincident);
+#if PLAIN_T
+    vec4 w = max(lz, 0.0);
     wz += w;
     sz += w * ur.z;
+#else
+    // In units of the new maximum: where this handle raises it, the old sums shrink by x and its weight is 1;
+    // elsewhere its weight is x.
+    vec4 x = exp2(-uExponent * abs(lz - Lz));
+    bvec4 rises = greaterThan(lz, Lz);
+    vec4 keep = mix(vec4(1.0), x, rises), w = mix(x, vec4(1.0), rises);
+    Lz = max(Lz, lz);
+    wz = wz * keep + w;
+    sz = sz * keep + w * ur.z;
+#endif
 #if METHOD_MLS
     bvec4 coincidentPlane = lessThan(d2p, vec4(COINCIDENCE_EPS2));
     vec4 take = mix(vec4(0.0), vec4(horizontal), coincidentPlane);
-    vec4 m = mix(weightM(d2p), vec4(0.0), coincidentPlane) * horizontal;
+    vec4 lm = levelM(d2p, vertical ? bvec4(true) : coincidentPlane);
 #else
     vec4 take = co * horizontal;
-    vec4 m = w * horizontal;
 #endif
     chx = mix(chx, vec4(ur.x), take * (1.0 - hitH));
     chy = mix(chy, vec4(ur.y), take * (1.0 - hitH));
     ih = mix(ih, vec4(float(i)), take * (1.0 - hitH));
     hitH = max(hitH, take);
 #if METHOD_MLS
-    bvec4 larger = greaterThan(m, mMax);
-    mMax = max(m, mMax);
-    ox = mix(ox, vec4(pk.x), larger);
-    oy = mix(oy, vec4(pk.y), larger);
+    bvec4 larger = greaterThan(lm, L1);
+    L2 = mix(max(L2, lm), L1, larger);
+    L1 = max(L1, lm);
+    kIdx = mix(kIdx, vec4(jH), larger);
+    eox = mix(eox, ex, larger);
+    eoy = mix(eoy, ey, larger);
+    ukx = mix(ukx, vec4(ur.x), larger);
+    uky = mix(uky, vec4(ur.y), larger);
+    jH += horizontal;
+#elif PLAIN_T
+    wh += w * horizontal;
+    shx += w * horizontal * ur.x;
+    shy += w * horizontal * ur.y;
 #else
-    wh += m;
-    shx += m * ur.x;
-    shy += m * ur.y;
+    vec4 lh = vertical ? vec4(NO_WEIGHT) : lz;
+    vec4 xh = exp2(-uExponent * abs(lh - Lh));
+    bvec4 risesH = greaterThan(lh, Lh);
+    vec4 keepH = mix(vec4(1.0), xh, risesH), wH = mix(xh, vec4(1.0), risesH);
+    Lh = max(Lh, lh);
+    wh = wh * keepH + wH;
+    shx = shx * keepH + wH * ur.x;
+    shy = shy * keepH + wH * ur.y;
 #endif
   }
 
@@ -129,18 +175,19 @@ void main() {
 
   vec4 dx, dy;
 #if METHOD_MLS
-  // Rigid MLS sums about o: W = Σm, P = Σm(p − o), U = Σm·u, S = Σm|p − o|², D = Σm(p − o)·u, C = Σm(p − o)×u,
-  // over the non-vertical handles (row 3); coincidences were taken in the first loop.
-  vec4 W = vec4(0.0), Px = vec4(0.0), Py = vec4(0.0), Ux = vec4(0.0), Uy = vec4(0.0);
+  // Rigid MLS sums about o over the non-vertical handles but k (row 3), in units of the second largest weight (level
+  // L2): Wr = Σm, P = Σm(p − o), U = Σm·u, S = Σm|p − o|², D = Σm(p − o)·u, C = Σm(p − o)×u. Handle k (p − o = 0)
+  // adds only its weight 1/γ to W and uk/γ to U. Coincidences were taken in the first loop.
+  vec4 Wr = vec4(0.0), Px = vec4(0.0), Py = vec4(0.0), Ux = vec4(0.0), Uy = vec4(0.0);
   vec4 S = vec4(0.0), D = vec4(0.0), C = vec4(0.0);
-  vec4 reached = vec4(0.0); // handles with m > 0: with fewer than two there is no rotation (reference.ts)
   for (int j = 0; j < uHorizontalCount; j++) {
     vec4 c = texelFetch(uControlPoints, ivec2(j, 3), 0);
     vec4 ex = c.x - vx, ey = c.y - vy;
     vec4 d2p = ex * ex + ey * ey;
-    vec4 m = mix(weightM(d2p), vec4(0.0), lessThan(d2p, vec4(COINCIDENCE_EPS2)));
-    vec4 hx = c.x - ox, hy = c.y - oy;
-    W += m;
+    bvec4 none = notEqual(vec4(lessThan(d2p, vec4(COINCIDENCE_EPS2))) + vec4(equal(kIdx, vec4(float(j)))), vec4(0.0));
+    vec4 m = mix(relM(levelM(d2p, none), L2), vec4(0.0), none);
+    vec4 hx = ex - eox, hy = ey - eoy; // p − o
+    Wr += m;
     Px += m * hx;
     Py += m * hy;
     Ux += m * c.z;
@@ -148,29 +195,49 @@ void main() {
     S += m * (hx * hx + hy * hy);
     D += m * (hx * c.z + hy * c.w);
     C += m * (hx * c.w - hy * c.z);
-    reached += mix(vec4(0.0), vec4(1.0), greaterThan(m, vec4(0.0)));
   }
-  // p* − o and u* = q* − p* (eq. 4)
-  bvec4 any = greaterThan(W, vec4(0.0));
-  vec4 Ws = mix(vec4(1.0), W, any);
-  vec4 pbx = Px / Ws, pby = Py / Ws, ubx = Ux / Ws, uby = Uy / Ws;
+  bvec4 any = greaterThan(L1, vec4(0.5 * NO_LEVEL)); // some handle in reach
+  // γ = (weight of level L2)/(k's weight): W = (1 + γ·Wr)/γ in these units.
+#if PLAIN_M
+  vec4 gamma = 1.0 / mix(vec4(1.0), L1, any);
+#else
+  vec4 gamma = exp2(uMlsExponent * (L2 - L1));
+#endif
+  vec4 den = 1.0 + gamma * Wr;
+  // p* − o = P/W and u* = q* − p* = U/W (eq. 4)
+  vec4 pbx = gamma * Px / den, pby = gamma * Py / den;
+  vec4 ubx = (ukx + gamma * Ux) / den, uby = (uky + gamma * Uy) / den;
   // a = Σm p̂·q̂, b = Σm p̂×q̂ with p̂ = p − p*, q̂ = q − q* = p̂ + (u − u*) (the weighted Procrustes angle, eqs. 5–6),
-  // expanded about o: a = S − |P|²/W + D − P·U/W, b = C − P×U/W.
-  vec4 a = (S - (Px * pbx + Py * pby)) + (D - (pbx * Ux + pby * Uy));
-  vec4 b = C - (pbx * Uy - pby * Ux);
+  // expanded about o: a = S − P·(P/W) + D − P·(U/W), b = C − P×(U/W) (k's terms vanish: its p − o = 0).
+  vec4 a = (S - (Px * pbx + Py * pby)) + (D - (Px * ubx + Py * uby));
+  vec4 b = C - (Px * uby - Py * ubx);
   // |(a, b)| without squaring tiny numbers (a² underflows float32 for a < 1e-19).
   vec4 big = max(abs(a), abs(b));
   vec4 bigs = mix(vec4(1.0), big, greaterThan(big, vec4(0.0)));
   vec4 n = big * sqrt((a / bigs) * (a / bigs) + (b / bigs) * (b / bigs));
-  bvec4 turns = greaterThan(n * step(1.5, reached), vec4(0.0));
+  // With one handle in reach Wr = P = S = D = C = 0 exactly, so n = 0: no rotation (the reference's σ = 0).
+  bvec4 turns = greaterThan(n, vec4(0.0));
   vec4 ns = mix(vec4(1.0), n, turns);
   // cos θ − 1 without cancellation for small angles; θ = 0 where a = b = 0, as in the reference.
   vec4 cosm1 = mix(a / ns - 1.0, -(b * b) / (ns * (ns + a)), greaterThanEqual(a, vec4(0.0)));
   cosm1 = mix(vec4(0.0), cosm1, turns);
   vec4 sinT = mix(vec4(0.0), b / ns, turns);
-  // f(v) − v = R(θ)(v − p*) + q* − v = (R(θ) − I)(v − p*) + u*, then blended with the counterweight.
-  vec4 blend = W / (W + uMlsCounterweight);
-  vec4 rx0 = (vx - ox) - pbx, ry0 = (vy - oy) - pby; // v − p*
+#if HAS_INFLUENCE_RADIUS
+  // The counterweight (level 0) in units of level L2, and relative to k's weight (clamped: 2^126 is already
+  // "everything"; exp2 of more would be infinite).
+  vec4 w0 = exp2(min(-uMlsExponent * L2, 126.0));
+  vec4 w0k = exp2(min(-uMlsExponent * L1, 126.0));
+  // The rotation's share σ = (W − m_max)/(W − m_max + w₀) (reference.ts rotationShare): W − m_max = Wr here.
+  vec4 share = Wr / (Wr + w0);
+  cosm1 *= share;
+  sinT *= share;
+  // The translation's blend W/(W + w₀) = 1/(1 + w₀/W), w₀/W = (w₀/m_k)/(1 + γ·Wr).
+  vec4 blend = 1.0 / (1.0 + w0k / den);
+#else
+  vec4 blend = vec4(1.0);
+#endif
+  // f(v) − v = σ(R(θ) − I)(v − p*) + u*, then blended with the counterweight.
+  vec4 rx0 = -eox - pbx, ry0 = -eoy - pby; // v − p* = (v − o) − (p* − o)
   vec4 mx = (cosm1 * rx0 - sinT * ry0 + ubx) * blend;
   vec4 my = (sinT * rx0 + cosm1 * ry0 + uby) * blend;
   dx = mix(vec4(0.0), mx, any);
@@ -191,12 +258,22 @@ void main() {
   out2 = vec4(dx.z, dy.z, dz.z, 1.0) * ok.z;
   out3 = vec4(dx.w, dy.w, dz.w, 1.0) * ok.w;
 #if WRITE_STATE
+  // log2 of the true (R-scaled) weight sums, NO_SUM for 0: what the increments divide by.
   #if METHOD_MLS
-  vec4 wh = vec4(0.0); // no increments for MLS
+  vec4 lsumH = vec4(NO_SUM); // no increments for MLS
+  #elif PLAIN_T
+  vec4 lsumH = mix(vec4(NO_SUM), log2(wh), greaterThan(wh, vec4(0.0)));
+  #else
+  vec4 lsumH = mix(vec4(NO_SUM), log2(wh) + uExponent * Lh, greaterThan(wh, vec4(0.0)));
   #endif
-  state0 = vec4(wh.x, wz.x, ih.x, iz.x);
-  state1 = vec4(wh.y, wz.y, ih.y, iz.y);
-  state2 = vec4(wh.z, wz.z, ih.z, iz.z);
-  state3 = vec4(wh.w, wz.w, ih.w, iz.w);
+  #if PLAIN_T
+  vec4 lsumZ = mix(vec4(NO_SUM), log2(wz), greaterThan(wz, vec4(0.0)));
+  #else
+  vec4 lsumZ = mix(vec4(NO_SUM), log2(wz) + uExponent * Lz, greaterThan(wz, vec4(0.0)));
+  #endif
+  state0 = vec4(lsumH.x, lsumZ.x, ih.x, iz.x);
+  state1 = vec4(lsumH.y, lsumZ.y, ih.y, iz.y);
+  state2 = vec4(lsumH.z, lsumZ.z, ih.z, iz.z);
+  state3 = vec4(lsumH.w, lsumZ.w, ih.w, iz.w);
 #endif
 }

@@ -6,10 +6,8 @@
 import * as THREE from 'three';
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
-import { implicitCounterweight } from '../core/deformation/reference';
 import type { GridTransform } from '../core/model-space';
-import { CONTROL_POINT_ROWS, type PackedControlPoints, packControlPoints } from './control-points';
-import { KIND_CODE } from '../core/deformation/constants';
+import { KIND_CODE, MAX_HANDLES } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
 import fullscreenVert from '../../shaders/fullscreen.vert.glsl?raw';
 import deformationFrag from '../../shaders/deformation.frag.glsl?raw';
@@ -52,6 +50,67 @@ export interface GridInfo {
   width: number;
   height: number;
   transform: GridTransform;
+}
+
+/**
+ * A handle's position anchored to the grid: the grid vertex (col, row) nearest to it (clamped to the grid) and its
+ * offset from that vertex, computed in float64. The shader forms p − v as offset − ((c − col)·a1 + (r − row)·a2)
+ * (per axis) with exact integers c − col, r − row, so the difference keeps float32's RELATIVE precision: a handle on a
+ * vertex is exactly on it, and one 1 m away is 1 m away to ~1e-7 m. Absolute float32 coordinates (km-sized) would be
+ * off by millimetres, which at low exponents (α = 0.1) moves a coincident vertex far from its handle's target.
+ */
+function anchor(grid: GridInfo, x: number, y: number): { col: number; row: number; ox: number; oy: number } {
+  const a = grid.transform, det = a[1] * a[5] - a[2] * a[4];
+  const fc = ((x - a[0]) * a[5] - (y - a[3]) * a[2]) / det, fr = ((y - a[3]) * a[1] - (x - a[0]) * a[4]) / det;
+  const col = Math.min(grid.width - 1, Math.max(0, Math.round(fc))), row = Math.min(grid.height - 1, Math.max(0, Math.round(fr)));
+  return { col, row, ox: x - (a[0] + col * a[1] + row * a[2]), oy: y - (a[3] + col * a[4] + row * a[5]) };
+}
+
+/** Rows of the control-point texture (docs/rendering.md). */
+const CONTROL_POINT_ROWS = 4;
+
+interface PackedControlPoints {
+  /** Texture width: the number of handles, at least 1 (a texture cannot be empty). */
+  width: number;
+  count: number;
+  radialCount: number;
+  horizontalCount: number;
+  data: Float32Array;
+}
+
+/**
+ * The control-point texture (RGBA32F, CONTROL_POINT_ROWS rows):
+ *   row 0, column i: o.x, o.y, p.z, 4·col + kind code  (handle i: offset o of p from its anchor vertex (col, row))
+ *   row 1, column i: u.x, u.y, u.z, row                (u = q − p, subtracted in float64)
+ *   row 2, column j: p.x, p.y, radius, strength        (the j-th radial handle with radius > 0 and strength ≠ 0)
+ *   row 3, column j: p.x, p.y, u.x, u.y                (the j-th non-vertical handle: the MLS rotation's second loop)
+ * Rows 0–1 keep the caller's order: where a grid vertex coincides with several handles the first one wins, as in the
+ * reference. Rows 2 and 3 let the shader run the radial fields and the MLS rotation in loops of their own.
+ */
+export function packControlPoints(cps: readonly ControlPoint[], grid: GridInfo): PackedControlPoints {
+  if (cps.length > MAX_HANDLES) {
+    throw new Error(`The view can deform with at most ${MAX_HANDLES} handles at once; there are ${cps.length}.`);
+  }
+  const width = Math.max(1, cps.length);
+  const data = new Float32Array(width * CONTROL_POINT_ROWS * 4);
+  let radialCount = 0, horizontalCount = 0;
+  cps.forEach((c, i) => {
+    const r0 = i * 4, r1 = (width + i) * 4;
+    const at = anchor(grid, c.p[0], c.p[1]);
+    data[r0] = at.ox; data[r0 + 1] = at.oy; data[r0 + 2] = c.p[2]; data[r0 + 3] = 4 * at.col + KIND_CODE[c.kind];
+    data[r1] = c.q[0] - c.p[0]; data[r1 + 1] = c.q[1] - c.p[1]; data[r1 + 2] = c.q[2] - c.p[2]; data[r1 + 3] = at.row;
+    // reference.ts radialField: no field unless radius > 0 and strength ≠ 0.
+    if (c.kind === 'radial' && c.radius > 0 && c.strength !== 0) {
+      const r2 = (2 * width + radialCount++) * 4;
+      data[r2] = c.p[0]; data[r2 + 1] = c.p[1]; data[r2 + 2] = c.radius; data[r2 + 3] = c.strength;
+    }
+    // reference.ts displacementAt: vertical handles take no part in the horizontal displacement.
+    if (c.kind !== 'vertical') {
+      const r3 = (3 * width + horizontalCount++) * 4;
+      data[r3] = c.p[0]; data[r3 + 1] = c.p[1]; data[r3 + 2] = data[r1]; data[r3 + 3] = data[r1 + 1];
+    }
+  });
+  return { width, count: cps.length, radialCount, horizontalCount, data };
 }
 
 export class GpuDeformation {
@@ -102,7 +161,7 @@ export class GpuDeformation {
       uSize: { value: new THREE.Vector2(width, height) },
       uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uExponent: { value: 2 }, uMlsExponent: { value: 2 },
-      uRadius: { value: 1 }, uCounterweight: { value: 0 }, uMlsCounterweight: { value: 0 },
+      uRadius: { value: 1 },
     }, { WRITE_STATE: flag(this.withState) });
     this.incrementMaterial = passMaterial(incrementFrag, {
       uDisplacement: { value: null }, uPosition: { value: null }, uState: { value: null }, uDeltas: { value: null },
@@ -180,16 +239,19 @@ export class GpuDeformation {
   /** d += Σ wⱼΔuⱼ/Σw for the moved handles (shaders/increment.frag.glsl), into the other texture set. */
   private increment(cps: readonly ControlPoint[], moved: number[], params: DeformationParams): void {
     const prev = this.shown!.cps;
-    const data = new Float32Array(MAX_MOVED * 2 * 4);
+    const data = new Float32Array(MAX_MOVED * 3 * 4);
     moved.forEach((i, j) => {
-      const c = cps[i], r0 = j * 4, r1 = (MAX_MOVED + j) * 4;
-      data[r0] = c.p[0]; data[r0 + 1] = c.p[1]; data[r0 + 2] = c.p[2]; data[r0 + 3] = KIND_CODE[c.kind];
+      const c = cps[i], r0 = j * 4, r1 = (MAX_MOVED + j) * 4, r2 = (2 * MAX_MOVED + j) * 4;
+      // The position anchored to the grid, as in the control-point texture (packControlPoints).
+      const at = anchor(this.grid, c.p[0], c.p[1]);
+      data[r0] = at.ox; data[r0 + 1] = at.oy; data[r0 + 2] = c.p[2]; data[r0 + 3] = 4 * at.col + KIND_CODE[c.kind];
       // Δu = Δq, in float64 before rounding.
       for (let k = 0; k < 3; k++) data[r1 + k] = c.q[k] - prev[i].q[k];
       data[r1 + 3] = i;
+      data[r2] = at.row;
     });
     if (!this.deltas) {
-      this.deltas = new THREE.DataTexture(data, MAX_MOVED, 2, THREE.RGBAFormat, THREE.FloatType);
+      this.deltas = new THREE.DataTexture(data, MAX_MOVED, 3, THREE.RGBAFormat, THREE.FloatType);
       this.deltas.minFilter = this.deltas.magFilter = THREE.NearestFilter;
     } else {
       (this.deltas.image.data as Float32Array).set(data);
@@ -228,19 +290,16 @@ export class GpuDeformation {
     const packed = this.uploadControlPoints(cps);
     const m = this.deformationMaterial;
     const R = params.influenceRadius;
-    const mlsExponent = 2 * params.alpha;
     this.setWeightDefines(m, params);
     const u = m.uniforms;
     u.uCount.value = packed.count;
     u.uRadialCount.value = packed.radialCount;
     u.uHorizontalCount.value = packed.horizontalCount;
     u.uExponent.value = params.exponent;
-    u.uMlsExponent.value = mlsExponent;
+    u.uMlsExponent.value = 2 * params.alpha;
+    // The weights are normalised in the shader (shaders/weights.glsl); the implicit counterweight R^−e is the weight
+    // of level 0 there (base 1 in R-scaled units), so it needs no uniform.
     u.uRadius.value = R ?? 1;
-    // The shader scales all weights by Rᵉ (see reach() there), so the counterweights too.
-    const scale = (e: number) => (R === null ? 1 : Math.pow(R, e));
-    u.uCounterweight.value = implicitCounterweight(params.exponent, R) * scale(params.exponent);
-    u.uMlsCounterweight.value = implicitCounterweight(mlsExponent, R) * scale(mlsExponent);
     this.draw(m, this.blocks);
     this.gather(true);
     this.increments = 0;
@@ -303,7 +362,7 @@ export class GpuDeformation {
   }
 
   private uploadControlPoints(cps: readonly ControlPoint[]): PackedControlPoints {
-    const packed = packControlPoints(cps);
+    const packed = packControlPoints(cps, this.grid);
     let t = this.controlPoints;
     if (!t || t.image.width !== packed.width) {
       t?.dispose();

@@ -67,6 +67,68 @@ function handlesFor(g: GridPoints): { cps: ControlPoint[]; onVertexIndex: number
   return { cps, onVertexIndex: r1 * g.width + c1 };
 }
 
+/** The grid's model-space bounding box. */
+function extentOf(g: GridPoints): { minX: number; maxX: number; minY: number; maxY: number } {
+  const a = g.transform, xs: number[] = [], ys: number[] = [];
+  for (const [c, r] of [[0, 0], [g.width - 1, 0], [0, g.height - 1], [g.width - 1, g.height - 1]]) {
+    xs.push(a[0] + c * a[1] + r * a[2]); ys.push(a[3] + c * a[4] + r * a[5]);
+  }
+  return { minX: Math.min(...xs), maxX: Math.max(...xs), minY: Math.min(...ys), maxY: Math.max(...ys) };
+}
+
+/** A handle 50 km east of the DEM's eastern edge (50 km from the nearest vertex), dragged 600 m. */
+function farHandle(g: GridPoints): ControlPoint {
+  const e = extentOf(g);
+  const p: Vec3 = [e.maxX + 50_000, (e.minY + e.maxY) / 2, 1500];
+  return { kind: 'point', p, q: [p[0] - 500, p[1] + 300, p[2] + 80], radius: 0, strength: 0 };
+}
+
+/** The handles of every kind, plus a point handle 1 m from a grid vertex (weights near overflow at high exponents)
+ *  and the far handle (weights near underflow). */
+function nearAndFarHandles(g: GridPoints): { cps: ControlPoint[]; onVertexIndex: number } {
+  const { cps, onVertexIndex } = handlesFor(g);
+  const a = g.transform, w = g.width;
+  // The valid vertex nearest (0.62, 0.6) of the grid, away from the other handles.
+  let c = Math.round(0.62 * (w - 1)), r = Math.round(0.6 * (g.height - 1));
+  while (g.elevations[r * w + c] !== g.elevations[r * w + c]) c++;
+  const x = a[0] + c * a[1] + r * a[2], y = a[3] + c * a[4] + r * a[5], z = g.elevations[r * w + c];
+  const cell = Math.hypot(a[1], a[4]);
+  const near: ControlPoint = { kind: 'point', p: [x + 0.6, y - 0.8, z], q: [x + 0.6 - 5 * cell, y - 0.8 + 2 * cell, z + 90], radius: 0, strength: 0 };
+  return { cps: [...cps, near, farHandle(g)], onVertexIndex };
+}
+
+/** Only the far handle (and a vertical one on the DEM): with global weights the whole terrain follows its drag. */
+function farOnly(g: GridPoints): { cps: ControlPoint[]; onVertexIndex: number } {
+  const vertical = handlesFor(g).cps.find((c) => c.kind === 'vertical')!;
+  return { cps: [farHandle(g), vertical], onVertexIndex: -1 };
+}
+
+/** The UI's limits (src/ui/panels/params.ts: 1 ≤ t ≤ 10, 0.1 ≤ α ≤ 10), with and without an influence radius.
+ *  (MLS α = 10 next to a handle: the rotation rests on weights below 1e-32 of the nearest handle's; a reference that
+ *  sums the nearest handle in with the others loses them to its own rounding, and its angle is then noise.) */
+function highExponents(g: GridPoints): Array<[string, DeformationParams]> {
+  const extent = Math.hypot(g.transform[1], g.transform[4]) * Math.max(g.width, g.height);
+  return [
+    ['IDW t=10, global', { method: 'idw', exponent: 10, alpha: 1, influenceRadius: null }],
+    ['IDW t=10, influence radius', { method: 'idw', exponent: 10, alpha: 1, influenceRadius: 0.35 * extent }],
+    ['IDW t=10, influence radius 1000 km', { method: 'idw', exponent: 10, alpha: 1, influenceRadius: 1e6 }],
+    ['MLS α=10 t=10, global', { method: 'mls', exponent: 10, alpha: 10, influenceRadius: null }],
+    ['MLS α=10 t=10, influence radius', { method: 'mls', exponent: 10, alpha: 10, influenceRadius: 0.4 * extent }],
+    ['MLS α=10 t=2, influence radius 1000 km', { method: 'mls', exponent: 2, alpha: 10, influenceRadius: 1e6 }],
+    ['MLS α=0.1 t=1, global', { method: 'mls', exponent: 1, alpha: 0.1, influenceRadius: null }],
+  ];
+}
+
+/** For the far handle alone: global weights (the terrain follows it), and a reach of 100 km (it reaches the DEM). */
+function farParams(): Array<[string, DeformationParams]> {
+  return [
+    ['far handle, IDW t=10, global', { method: 'idw', exponent: 10, alpha: 1, influenceRadius: null }],
+    ['far handle, IDW t=10, radius 100 km', { method: 'idw', exponent: 10, alpha: 1, influenceRadius: 100_000 }],
+    ['far handle, MLS α=10 t=10, global', { method: 'mls', exponent: 10, alpha: 10, influenceRadius: null }],
+    ['far handle, MLS α=10 t=10, radius 100 km', { method: 'mls', exponent: 10, alpha: 10, influenceRadius: 100_000 }],
+  ];
+}
+
 function paramSets(g: GridPoints): Array<[string, DeformationParams]> {
   const extent = Math.hypot(g.transform[1], g.transform[4]) * Math.max(g.width, g.height);
   return [
@@ -77,26 +139,13 @@ function paramSets(g: GridPoints): Array<[string, DeformationParams]> {
   ];
 }
 
-/**
- * Rigid MLS with an influence radius is discontinuous where a second handle comes into reach: with one handle in reach
- * there is no rotation, with two the angle is that of the pair however small the second weight is. A vertex within
- * float32's reach of the boundary (|d − R| below ~1e-6 of the coordinates) may fall on either side on the GPU, so
- * those vertices (a handful) are left out of the comparison, and counted.
- */
-function onReachBoundary(g: GridPoints, i: number, cps: readonly ControlPoint[], p: DeformationParams): boolean {
-  if (p.method !== 'mls' || p.influenceRadius === null) return false;
-  const a = g.transform, c = i % g.width, r = (i - c) / g.width;
-  const x = a[0] + c * a[1] + r * a[2], y = a[3] + c * a[4] + r * a[5];
-  const band = 1e-6 * (p.influenceRadius + Math.hypot(x, y)); // ~10 float32 ulps of the coordinates
-  return cps.some((h) => h.kind !== 'vertical' && Math.abs(Math.hypot(h.p[0] - x, h.p[1] - y) - p.influenceRadius!) < band);
-}
-
 async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
   sets: (g: GridPoints) => Array<[string, DeformationParams]> = paramSets,
-  drag: (cps: ControlPoint[], step: number) => ControlPoint[] = (cps) => cps, steps = 1): Promise<void> {
+  drag: (cps: ControlPoint[], step: number) => ControlPoint[] = (cps) => cps, steps = 1,
+  handles: (g: GridPoints) => { cps: ControlPoint[]; onVertexIndex: number } = handlesFor): Promise<void> {
   const dem = edit(await shownDem(page));
   const grid = gridPointsFor(dem);
-  const { cps: cps0, onVertexIndex: i } = handlesFor(grid);
+  const { cps: cps0, onVertexIndex: i } = handles(grid);
   for (const [label0, params] of sets(grid)) for (let step = 0; step < steps; step++) {
     const cps = drag(cps0, step);
     const label = steps > 1 ? `${label0}, step ${step}` : label0;
@@ -109,9 +158,8 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
     expect(gpu.width, label).toBe(grid.width);
     expect(gpu.height, label).toBe(grid.height);
     const ref = deformGridReference(grid, cps, params);
-    let maxAbs = 0, maxErr = 0, nodataMismatch = 0, skipped = 0;
+    let maxAbs = 0, maxErr = 0, nodataMismatch = 0;
     for (let i = 0; i < grid.width * grid.height; i++) {
-      if (onReachBoundary(grid, i, cps, params)) { skipped++; continue; }
       const r = [ref.dx[i], ref.dy[i], ref.dz[i]];
       for (let k = 0; k < 3; k++) {
         const v = gpu.data[i * 3 + k];
@@ -120,14 +168,13 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
         maxErr = Math.max(maxErr, Math.abs(v - r[k]));
       }
     }
-    expect(skipped, `${label}: vertices on a reach boundary`).toBeLessThan(1e-3 * grid.width * grid.height);
-    expect(nodataMismatch, `${label}: nodata cells`).toBe(0);
+    expect.soft(nodataMismatch, `${label}: nodata cells`).toBe(0);
     expect(ref.dx.some((x) => x !== x) === dem.elevations.some((z) => z !== z), `${label}: nodata kept`).toBe(true);
     expect(maxAbs, `${label}: the handles deform the terrain`).toBeGreaterThan(50);
-    expect(maxErr, `${label}: max |GPU − reference| (max |d| = ${maxAbs.toFixed(1)} m)`).toBeLessThanOrEqual(1e-3 * maxAbs);
+    expect.soft(maxErr, `${label}: max |GPU − reference| (max |d| = ${maxAbs.toFixed(1)} m)`).toBeLessThanOrEqual(1e-3 * maxAbs);
     // The handle on a grid vertex moves that vertex exactly to its target.
-    for (let k = 0; k < 3; k++) {
-      expect(Math.abs(gpu.data[i * 3 + k]! - (cps[0].q[k] - cps[0].p[k])), `${label}: coincident vertex`).toBeLessThanOrEqual(1e-3 * maxAbs);
+    for (let k = 0; k < 3 && i >= 0; k++) {
+      expect.soft(Math.abs(gpu.data[i * 3 + k]! - (cps[0].q[k] - cps[0].p[k])), `${label}: coincident vertex`).toBeLessThanOrEqual(1e-3 * maxAbs);
     }
   }
 }
@@ -136,6 +183,13 @@ test('GPU displacement equals the reference on the built-in sample (every handle
   await page.goto('/');
   await ready(page);
   await compareAll(page);
+});
+
+test('GPU displacement equals the reference at the UI\'s highest exponents, with handles 1 m and 50 km from vertices', async ({ page }) => {
+  await page.goto('/');
+  await ready(page);
+  await compareAll(page, (d) => d, highExponents, (c) => c, 1, nearAndFarHandles);
+  await compareAll(page, (d) => d, farParams, (c) => c, 1, farOnly);
 });
 
 test('GPU displacement equals the reference on a DEM with nodata cells', async ({ page }) => {
