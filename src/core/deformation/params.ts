@@ -21,4 +21,5 @@ export const DEFAULT_PARAMS: DeformationParams = {
   exponent: DEFAULT_EXPONENT,
   alpha: DEFAULT_ALPHA,
   influenceRadius: null,
+  preventFolds: false,
 };

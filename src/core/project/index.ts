@@ -151,7 +151,8 @@ export function newProject(dem: DemReference, name?: string): Project {
     format: PROJECT_FORMAT,
     version: PROJECT_VERSION,
     dem: { name: dem.name, sha256: dem.sha256, source: dem.source },
-    deformation: { ...DEFAULT_PARAMS },
+    // The file's shape: preventFolds is written only when on (serializeProject), so a new project has none.
+    deformation: { method: DEFAULT_PARAMS.method, exponent: DEFAULT_PARAMS.exponent, alpha: DEFAULT_PARAMS.alpha, influenceRadius: DEFAULT_PARAMS.influenceRadius },
     handles: [],
   };
   if (name !== undefined) p.name = name;
