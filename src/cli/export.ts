@@ -4,12 +4,12 @@ import { availableParallelism } from 'node:os';
 import { fillVoidsOf, parseProject } from '../core/project';
 import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
-import { AtomicOutput, CliError, readInput, readText, sha256Hex, siblingPrjPath } from './files';
+import { AtomicOutput, checkReportPath, CliError, readInput, readText, sha256Hex, siblingPrjNames } from './files';
 import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { cliDeform } from './backends';
-import { analyseDeformation, checkReportPath, foldWarning, PhaseTimer, reportText } from './report';
+import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
 
@@ -69,7 +69,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   if (reportPath !== undefined) {
     checkReportPath(reportPath, [
       { role: 'DEM', path: demPath }, { role: 'project file', path: projectPath }, { role: 'texture', path: texturePath },
-      { role: '.prj beside the DEM', path: siblingPrjPath(demPath) }, { role: 'output (--out)', path: out },
+      ...siblingPrjNames(demPath).map((path) => ({ role: '.prj beside the DEM', path })), { role: 'output (--out)', path: out },
     ]);
   }
 
@@ -108,9 +108,15 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
     timer.lap('deform');
     // Fold-over of the exported level's local deformation: a warning whenever it folds, and the --report numbers.
-    const analysis = analyseDeformation(deformed.grid, deformed.displacement, deformed.modelSpace, project.handles, deformed.controlPoints, deformed.params);
-    const folded = foldWarning(analysis.folds, deformed.params.preventFolds === true);
+    // The residuals (a few evaluations per handle) for the report, and with Prevent folds, where a handle can miss its
+    // target, for the warning too.
+    const preventFolds = deformed.params.preventFolds === true;
+    const analysis = analyseDeformation(deformed.grid, deformed.displacement, deformed.modelSpace, project.handles, deformed.controlPoints, deformed.params,
+      { residuals: reportPath !== undefined || preventFolds });
+    const folded = foldWarning(analysis.folds, preventFolds);
     if (folded) { progress.done(); warn(folded); }
+    const missed = analysis.residuals && missWarning(analysis.residuals, cellSize(deformed.grid.transform), preventFolds);
+    if (missed) { progress.done(); warn(missed); }
     timer.lap('analyse');
 
     await checkpoint();
@@ -130,10 +136,12 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       onProgress: (x) => progress.fraction(x),
     });
     await checkpoint();
-    output.commit(result);
+    // Both files are written in full before either replaces anything: a report that cannot be written leaves the
+    // output as it was (the catch below removes both temporary files).
+    output.write(result);
     timer.lap('write');
     if (reportOutput) {
-      reportOutput.commit(new TextEncoder().encode(reportText({
+      reportOutput.write(new TextEncoder().encode(reportText({
         generator: `berann ${version}`,
         dem: { file: demPath, name: basename(demPath), sha256: demSha256 },
         project: { file: projectPath, name: project.name ?? null, demSha256: project.dem.sha256, handles: project.handles.length },
@@ -143,6 +151,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
         analysis, timings: timer,
       })));
     }
+    output.commit();
+    reportOutput?.commit();
     progress.done();
     if (!a.flags.has('quiet')) process.stderr.write(`wrote ${out} (${count(result.byteLength)} bytes)\n`);
     if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${reportPath} (report)\n`);

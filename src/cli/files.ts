@@ -1,7 +1,8 @@
 /** File access for the CLI: reads with plain-sentence errors, and outputs that appear only when complete. */
-import { readFileSync, statSync, writeFileSync, renameSync, rmSync, existsSync } from 'node:fs';
+import { readFileSync, realpathSync, statSync, writeFileSync, renameSync, rmSync, existsSync } from 'node:fs';
 import { createHash } from 'node:crypto';
-import { basename, dirname, extname, join } from 'node:path';
+import { basename, dirname, extname, join, resolve } from 'node:path';
+import { UsageError } from './args';
 
 /** An error whose message is already the line to print after "berann: ". */
 export class CliError extends Error {
@@ -48,11 +49,49 @@ export function sha256Hex(bytes: Uint8Array): string {
   return createHash('sha256').update(bytes).digest('hex');
 }
 
+/** The names a .prj beside an ESRI ASCII grid can have (x.asc → x.prj, x.PRJ), whether or not they exist; none for
+ *  another format. */
+export function siblingPrjNames(demPath: string): string[] {
+  if (extname(demPath).toLowerCase() !== '.asc') return [];
+  const stem = demPath.slice(0, -extname(demPath).length);
+  return [`${stem}.prj`, `${stem}.PRJ`];
+}
+
 /** The path of the .prj beside an ESRI ASCII grid (x.asc → x.prj or x.PRJ) when there is one. */
 export function siblingPrjPath(demPath: string): string | undefined {
-  if (extname(demPath).toLowerCase() !== '.asc') return undefined;
-  const stem = demPath.slice(0, -extname(demPath).length);
-  return [`${stem}.prj`, `${stem}.PRJ`].find((p) => existsSync(p));
+  return siblingPrjNames(demPath).find((p) => existsSync(p));
+}
+
+/** Where a path leads: the real path of a file that exists; for one that does not (yet), the real path of its folder
+ *  and its name, so `link/x` and `real/x` are the same place when `link` is a symlink to `real`. */
+function canonicalPath(p: string): string {
+  try { return realpathSync(p); } catch { /* does not exist (or a dangling link): its folder, then */ }
+  try { return join(realpathSync(dirname(resolve(p))), basename(p)); } catch { return resolve(p); }
+}
+
+/** Whether a and b are the same file: by device and inode when both exist (so a hard link or a symlink is caught),
+ *  else by where their paths lead (canonicalPath). */
+export function sameFile(a: string, b: string): boolean {
+  if (existsSync(a) && existsSync(b)) {
+    try {
+      const sa = statSync(a), sb = statSync(b);
+      return sa.dev === sb.dev && sa.ino === sb.ino;
+    } catch { /* fall back to the paths */ }
+  }
+  return canonicalPath(a) === canonicalPath(b);
+}
+
+/**
+ * Refuses an extra output path (`--report`) that would overwrite an input or another output (sameFile against each
+ * of `others`; an undefined path is skipped), or that is a directory. Called before any work is done.
+ */
+export function checkReportPath(report: string, others: readonly { role: string; path: string | undefined }[]): void {
+  for (const { role, path } of others) {
+    if (path !== undefined && sameFile(report, path)) {
+      throw new UsageError(`export: --report ${report} is the ${role}; the report is never written over it`);
+    }
+  }
+  if (existsSync(report) && statSync(report).isDirectory()) throw new UsageError(`export: --report ${report} is a directory, not a file`);
 }
 
 /** The .prj beside an ESRI ASCII grid (x.asc → x.prj or x.PRJ), or null. */
@@ -63,7 +102,9 @@ export function siblingPrj(demPath: string): string | null {
 
 /**
  * Writes `out` via `<out>.tmp-<pid>` in the same directory and a rename, so a failed or interrupted export never
- * leaves a partial file behind. The temporary file is removed on failure and on SIGINT/SIGTERM.
+ * leaves a partial file behind. The temporary file is removed on failure and on SIGINT/SIGTERM. `write` and
+ * `commit()` are the two halves of `commit(bytes)`, so that several outputs can all be written before any of them
+ * replaces its file.
  */
 export class AtomicOutput {
   readonly tmp: string;
@@ -81,9 +122,24 @@ export class AtomicOutput {
     process.once('SIGTERM', this.onSignal);
   }
 
-  commit(bytes: Uint8Array): void {
+  private written = false;
+
+  /** Writes the temporary file; `out` is not touched yet. */
+  write(bytes: Uint8Array): void {
     try {
       writeFileSync(this.tmp, bytes);
+    } catch (e) {
+      this.discard();
+      throw new CliError(`${this.out}: ${fsProblem(e)}`);
+    }
+    this.written = true;
+  }
+
+  /** Writes `bytes` (when given) and renames the temporary file to `out`. */
+  commit(bytes?: Uint8Array): void {
+    if (bytes !== undefined) this.write(bytes);
+    if (!this.written) throw new Error(`AtomicOutput: nothing written for ${this.out}`);
+    try {
       renameSync(this.tmp, this.out);
     } catch (e) {
       this.discard();

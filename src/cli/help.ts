@@ -32,7 +32,8 @@ export const EXPORT_HELP = `usage: berann export <dem> --project <file.json> --o
 
 Deforms the DEM with the project's handles (docs/project-format.md), bends it as the project's bending section
 says (docs/bending.md; glb and dem only, the displacement GeoTIFF is the local deformation alone) and writes the
-result. A warning on stderr says when the result folds over itself (see --prevent-folds).
+result. A warning on stderr says when the result folds over itself (see --prevent-folds), and (with Prevent
+folds or --report) when a handle misses its target by more than a grid cell.
 
 options:
   --project <file>     the project file (required)
@@ -49,8 +50,9 @@ options:
   --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
   --threads <n>        deform on n threads (default: all cores); the result does not depend on it
   --no-bending         ignore the project's bending section: export the unbent model
-  --prevent-folds      compose the deformation from small steps so the terrain never folds over itself
-                       (the project's deformation.preventFolds, turned on for this export); slower
+  --prevent-folds      compose the deformation from small steps so the terrain folds far less (a few squeezed
+                       cells can remain; a handle whose path meets another's can miss its target; the
+                       project's deformation.preventFolds, turned on for this export); slower
   --report <file>      also write a JSON report: folded area, largest displacement, each handle's residual,
                        phase timings (docs/cli.md); never over an input file
   --quiet              no progress on stderr

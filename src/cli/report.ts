@@ -1,43 +1,19 @@
 /**
  * What `berann export` says about the deformation it made: fold-over (src/core/foldover.ts) for the stderr warning
  * and the `--report FILE` JSON (docs/cli.md, "The export report"), the largest displacement, each handle's residual
- * and the phase timings.
+ * (and the warning when one misses its target by more than a cell) and the phase timings.
  */
-import { existsSync, statSync } from 'node:fs';
-import { resolve } from 'node:path';
 import type { DeformationParams } from '../core/deformation/params';
-import { displacementAt, type Displacement, type GridPoints } from '../core/deformation';
+import type { Displacement, GridPoints } from '../core/deformation';
+import { deformationField } from '../core/deformation/field';
+import { radialField } from '../core/deformation/reference';
 import { detectFoldOver, type FoldOver } from '../core/foldover';
-import type { ControlPoint, HandleKind } from '../core/handle';
-import { gridToModel, modelToCrs, type ModelSpace } from '../core/model-space';
-import { UsageError } from './args';
+import type { ControlPoint, HandleKind, Vec3 } from '../core/handle';
+import { gridToModel, modelToCrs, type GridTransform, type ModelSpace } from '../core/model-space';
+import type { VoidFill } from '../core/voids';
 
 export const REPORT_FORMAT = 'berann-export-report';
 export const REPORT_VERSION = 1;
-
-/** The same file, by device and inode when both exist (so a hard link or a symlink is caught), else by path. */
-function sameFile(a: string, b: string): boolean {
-  if (existsSync(a) && existsSync(b)) {
-    try {
-      const sa = statSync(a), sb = statSync(b);
-      return sa.dev === sb.dev && sa.ino === sb.ino;
-    } catch { /* fall back to the paths */ }
-  }
-  return resolve(a) === resolve(b);
-}
-
-/**
- * Refuses a report path that would overwrite an input (the DEM, the project, the texture, the .prj read beside an
- * .asc) or the export's own output. Called before any work is done.
- */
-export function checkReportPath(report: string, others: readonly { role: string; path: string | undefined }[]): void {
-  for (const { role, path } of others) {
-    if (path !== undefined && sameFile(report, path)) {
-      throw new UsageError(`export: --report ${report} is the ${role}; the report is never written over it`);
-    }
-  }
-  if (existsSync(report) && statSync(report).isDirectory()) throw new UsageError(`export: --report ${report} is a directory, not a file`);
-}
 
 /** The largest displacement and where: the grid cell, its CRS X, Y and its (undeformed) elevation. */
 export interface LargestDisplacement {
@@ -51,9 +27,10 @@ export interface LargestDisplacement {
 export interface HandleResidual {
   id: string;
   kind: HandleKind;
-  /** |p + d(p) − q| in metres: how far the handle's point ends up from where the handle was dragged. */
+  /** Metres: how far the terrain at and around the handle's p ends up from where the handle takes it (handleResiduals):
+   *  the largest miss over p and a ring of RESIDUAL_RING_M around it; for a vertical handle, its vertical part only. */
   residual: number;
-  /** Its horizontal and vertical parts, in metres. */
+  /** Its horizontal and vertical parts (the largest of each), in metres; 0 horizontally for a vertical handle. */
   horizontal: number;
   vertical: number;
 }
@@ -61,10 +38,87 @@ export interface HandleResidual {
 export interface DeformationAnalysis {
   folds: FoldOver;
   largest: { horizontal: LargestDisplacement; threeD: LargestDisplacement };
-  residuals: HandleResidual[];
+  /** null when not asked for (analyseDeformation's `residuals: false`). */
+  residuals: HandleResidual[] | null;
 }
 
-/** Fold-over, largest displacement and residuals of the local deformation `d` of `grid` (the exported level). */
+/** Radius (m) of the ring of 8 points around a handle's p at which its residual is also measured. */
+export const RESIDUAL_RING_M = 1;
+
+/**
+ * Each handle's residual: the largest, over v = p and 8 points on a ring of RESIDUAL_RING_M around p (at p's
+ * elevation), of |v + d(v) − E(v)|, E(v) being where the handle takes v: q + (v − p), moved by the radial fields as
+ * the deformation applies them (plain: each ρⱼ at v, centred at pⱼ; Prevent folds: one after another, centred at
+ * qⱼ; docs/deformation.md) — so a radial handle's own enlargement and another disc's push are no miss. p itself is not
+ * enough: within 10 µm of a handle the deformation gives its q − p exactly (the coincidence rule), also where the
+ * map tears right next to it. For a vertical handle only the vertical miss |v_z + dz(v) − q_z| counts: its sideways
+ * drift with the other handles is by design (docs/deformation.md, "Handle kinds"). `steps`: the fold-free step
+ * count the grid was evaluated with (Displacement.steps).
+ */
+export function handleResiduals(
+  handles: readonly { id: string; kind: HandleKind }[], cps: readonly ControlPoint[], params: DeformationParams, steps?: number,
+): HandleResidual[] {
+  const d = deformationField(cps, params, steps);
+  const foldFree = params.preventFolds === true;
+  const radials = cps.filter((c) => c.kind === 'radial').map((c) => (foldFree ? { ...c, p: [c.q[0], c.q[1], c.p[2]] as Vec3 } : c));
+  const expected = (c: ControlPoint, v: Vec3): Vec3 => {
+    let x = c.q[0] + (v[0] - c.p[0]), y = c.q[1] + (v[1] - c.p[1]);
+    if (c.kind !== 'vertical') {
+      for (const r of radials) {
+        const [rx, ry] = radialField(foldFree ? [x, y, v[2]] : v, r);
+        x += rx; y += ry;
+      }
+    }
+    return [x, y, c.q[2]];
+  };
+  return cps.map((c, k): HandleResidual => {
+    let res = 0, hor = 0, ver = 0;
+    for (let j = -1; j < 8; j++) {
+      const a = (j * Math.PI) / 4;
+      const v: Vec3 = j < 0 ? [c.p[0], c.p[1], c.p[2]] : [c.p[0] + RESIDUAL_RING_M * Math.cos(a), c.p[1] + RESIDUAL_RING_M * Math.sin(a), c.p[2]];
+      const w = d(v), e = expected(c, v);
+      const ex = v[0] + w[0] - e[0], ey = v[1] + w[1] - e[1], ez = v[2] + w[2] - e[2];
+      const h = c.kind === 'vertical' ? 0 : Math.hypot(ex, ey), z = Math.abs(ez);
+      hor = Math.max(hor, h); ver = Math.max(ver, z); res = Math.max(res, Math.hypot(h, z));
+    }
+    return { id: handles[k].id, kind: handles[k].kind, residual: res, horizontal: hor, vertical: ver };
+  });
+}
+
+/** The larger side of a grid cell, metres of model space. */
+export function cellSize(t: GridTransform): number {
+  return Math.max(Math.hypot(t[1], t[4]), Math.hypot(t[2], t[5]));
+}
+
+/** "5.5 km", "850 m", "3.2 m". */
+export function formatDistance(m: number): string {
+  if (m >= 1000) return `${Number((m / 1000).toFixed(1))} km`;
+  if (m >= 10) return `${Math.round(m)} m`;
+  return `${Number(m.toFixed(1))} m`;
+}
+
+/**
+ * The one-line warning (after "berann: warning: ") when handles miss their targets by more than `cell` metres (a
+ * grid cell of the exported level), or null. With Prevent folds that happens where a handle's straight path meets
+ * another's (docs/deformation.md §7); without it, where another handle starts right next to it and goes elsewhere.
+ */
+export function missWarning(residuals: readonly HandleResidual[], cell: number, preventFolds: boolean): string | null {
+  const missed = residuals.filter((r) => r.residual > cell);
+  if (missed.length === 0) return null;
+  const worst = formatDistance(Math.max(...missed.map((r) => r.residual)));
+  const one = missed.length === 1;
+  const names = missed.length <= 8 ? missed.map((r) => r.id).join(', ') : `${missed.slice(0, 8).map((r) => r.id).join(', ')} and ${missed.length - 8} more`;
+  const head = one ? `handle ${names} ends ${worst} from its target` : `handles ${names} end up to ${worst} from their targets`;
+  const why = preventFolds
+    ? (one ? "its path meets another handle's" : "their paths meet other handles'") + ' (Prevent folds cannot keep them apart)'
+    : (one ? 'another handle starts right next to it and is dragged elsewhere' : 'other handles start right next to them and are dragged elsewhere');
+  return `${head}: ${why}`;
+}
+
+/**
+ * Fold-over, largest displacement and (unless `residuals` is false) the handles' residuals of the local deformation
+ * `d` of `grid` (the exported level), the residuals with d.steps, the step count the grid was evaluated with.
+ */
 export function analyseDeformation(
   grid: GridPoints,
   d: Displacement,
@@ -72,6 +126,7 @@ export function analyseDeformation(
   handles: readonly { id: string; kind: HandleKind }[],
   cps: readonly ControlPoint[],
   params: DeformationParams,
+  options: { residuals?: boolean } = {},
 ): DeformationAnalysis {
   const folds = detectFoldOver(grid, d);
   let h2 = 0, hi = -1, t2 = 0, ti = -1;
@@ -90,11 +145,7 @@ export function analyseDeformation(
     const [x, y] = modelToCrs(modelSpace, mx, my);
     return { metres: Math.sqrt(m2), vector: [d.dx[i], d.dy[i], d.dz[i]], at: { col, row, x, y, elevation: grid.elevations[i] } };
   };
-  const residuals = cps.map((c, k): HandleResidual => {
-    const v = displacementAt([c.p[0], c.p[1], c.p[2]], cps, params);
-    const ex = c.p[0] + v[0] - c.q[0], ey = c.p[1] + v[1] - c.q[1], ez = c.p[2] + v[2] - c.q[2];
-    return { id: handles[k].id, kind: handles[k].kind, residual: Math.hypot(ex, ey, ez), horizontal: Math.hypot(ex, ey), vertical: Math.abs(ez) };
-  });
+  const residuals = options.residuals === false ? null : handleResiduals(handles, cps, params, d.steps);
   return { folds, largest: { horizontal: where(hi, h2), threeD: where(ti, t2) }, residuals };
 }
 
@@ -119,7 +170,7 @@ export function foldWarning(f: FoldOver, preventFolds: boolean): string | null {
   const what = `the deformation folds ${formatArea(f.area)} (${formatPercent(f.fraction)} of the terrain) over itself`;
   return preventFolds
     ? `${what} even with Prevent folds on`
-    : `${what}; turn on Prevent folds (--prevent-folds or deformation.preventFolds) to avoid it`;
+    : `${what}; turn on Prevent folds (--prevent-folds or deformation.preventFolds) to reduce it`;
 }
 
 /** Wall-clock milliseconds of the named phases, in the order they ran. */
@@ -154,8 +205,8 @@ export interface ReportInput {
   params: DeformationParams;
   /** --prevent-folds was given (params.preventFolds is then true whatever the project says). */
   preventFoldsFlag: boolean;
-  /** What was asked for: a boolean, or which voids were filled ('all', 'interior'). */
-  fillVoids: boolean | string;
+  /** Which voids were filled: 'interior' (those enclosed by data, always) or 'all' (--fill-voids, dem.fillVoids). */
+  fillVoids: VoidFill;
   filledVoids: number;
   bending: boolean;
   analysis: DeformationAnalysis;
@@ -190,7 +241,7 @@ export function reportText(r: ReportInput): string {
     foldedArea: f.area,
     foldedFraction: f.fraction,
     largestDisplacement: r.analysis.largest,
-    handles: r.analysis.residuals,
+    handles: r.analysis.residuals ?? [],
     timingsMs: r.timings.toJSON(),
   };
   return JSON.stringify(report, null, 2) + '\n';

@@ -6,7 +6,7 @@
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { toControlPoint, toControlPoints, modelToHandleCoords } from '../core/handle';
 import { placeControlPoint } from '../core/handle-placement';
-import { modelSpaceFor, type ModelSpace } from '../core/model-space';
+import { gridToModelTransform, modelSpaceFor, type ModelSpace } from '../core/model-space';
 import type { TerrainView, ViewportId } from '../render/contract';
 import type { Store } from './store';
 import { nextHandleId } from './store';
@@ -33,19 +33,27 @@ export function demExtentMetres(store: Store): number {
  * handle takes part (placeControlPoint). That target is the point itself, except inside a radial handle's disc, where
  * the radial push is added on top of the handle's own displacement (to = point − push). The terrain around the new
  * handle can still change: it takes part in the weighting (docs/app.md).
+ *
+ * Where the solver does not get there (folded terrain) or its pre-image is more than a cell from the mesh's, the
+ * handle is the picked mesh point dragged to the clicked point (`fallback`). Null on nodata (no finite point).
  */
-export function handleAtPick(store: Store, kind: HandleKind, preimage: Vec3, point: Vec3): Handle {
+export function handleAtPick(store: Store, kind: HandleKind, preimage: Vec3, point: Vec3): { handle: Handle; fallback: boolean } | null {
   const s = store.getState();
   const ms = modelSpaceFor(s.dem!);
   const radius = kind === 'radial' ? Math.round(demExtentMetres(store) / 10) : undefined;
   const strength = kind === 'radial' ? RADIAL_DEFAULT_STRENGTH : undefined;
-  const cp = placeControlPoint({ kind, radius, strength }, point, toControlPoints(s.handles, ms), s.params, preimage);
+  // About a cell of the level shown: how far the true pre-image can be from the picked triangle's.
+  const a = gridToModelTransform(s.dem!, ms);
+  const cell = Math.max(Math.hypot(a[1], a[4]), Math.hypot(a[2], a[5]));
+  const placed = placeControlPoint({ kind, radius, strength }, point, toControlPoints(s.handles, ms), s.params, preimage, 1.5 * cell);
+  if (!placed) return null;
+  const cp = placed.handle;
   const from = modelToHandleCoords(ms, cp.p);
   let to = modelToHandleCoords(ms, cp.q);
   if (kind === 'vertical') to = [from[0], from[1], to[2]];
   const h: Handle = { id: nextHandleId(s.handles), kind, from, to };
   if (kind === 'radial') { h.radius = radius; h.strength = strength; }
-  return h;
+  return { handle: h, fallback: placed.fallback };
 }
 
 interface HandleDrag {
@@ -163,9 +171,16 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     if (tool !== 'point' && tool !== 'vertical' && tool !== 'radial') return;
     const hit = view.pick(x, y);
     if (!hit) { store.dispatch({ type: 'status', text: 'Click on the terrain to place a handle.' }); return; }
-    const h = handleAtPick(store, tool, hit.preimage, hit.point);
+    const placed = handleAtPick(store, tool, hit.preimage, hit.point);
+    if (!placed) { store.dispatch({ type: 'status', text: 'There is no terrain data there: click on the terrain to place a handle.' }); return; }
+    const h = placed.handle;
     store.dispatch({ type: 'addHandle', handle: h });
-    store.dispatch({ type: 'status', text: `Added ${tool} handle ${h.id}.` });
+    store.dispatch({
+      type: 'status',
+      text: placed.fallback
+        ? `Added ${tool} handle ${h.id}. The terrain is folded there, so the handle starts at the picked point and the clicked point may move a little.`
+        : `Added ${tool} handle ${h.id}.`,
+    });
   };
 
   el.addEventListener('pointerdown', (e) => {

@@ -1,6 +1,7 @@
 /**
  * Keeps the TerrainView in step with the store: the view is only ever told what the state says. Deformation updates
- * are coalesced to one per animation frame (a drag dispatches many moves) and counted as pending work.
+ * are coalesced to one per animation frame (a drag dispatches many moves) and counted as pending work; so are the
+ * glyphs, whose positions (p + d(p) of every handle) are recomputed at most once per frame, not per store change.
  */
 import type { HandleGlyph, TerrainView } from '../render/contract';
 import { toControlPoint, type Vec3 } from '../core/handle';
@@ -13,7 +14,8 @@ let positionsMemo: { handles: AppState['handles']; params: AppState['params']; d
 /**
  * Where each handle is on the deformed terrain (model space, flat frame): the deformed position p + d(p) of its
  * origin, with every handle and the state's parameters, by the core's displacementAt (the deformation the GPU
- * draws). Glyphs are drawn, picked, box-selected and dragged there. Cached for the last handles/params/DEM.
+ * draws; the fold-free plan is built once for all of them: deformedControlPoints). Glyphs are drawn, picked,
+ * box-selected and dragged there. Cached for the last handles/params/DEM.
  */
 export function handlePositions(s: AppState): Map<string, Vec3> {
   if (!s.dem) return new Map();
@@ -47,6 +49,8 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
   let running = false;
   let dirty = false;
   let waiters: Array<() => void> = [];
+  let glyphFrame = 0;
+  let glyphWaiters: Array<() => void> = [];
 
   const applyDeformation = async () => {
     const s = store.getState();
@@ -83,6 +87,21 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     requestAnimationFrame(() => void loop());
   };
 
+  // The glyphs follow the state once per animation frame, like the deformation (and the view's own redraws): a drag
+  // or a slider dispatches many changes per frame, and each new set of positions costs a full evaluation.
+  const scheduleGlyphs = () => {
+    if (glyphFrame) return;
+    glyphFrame = requestAnimationFrame(() => {
+      glyphFrame = 0;
+      try {
+        view.setHandles(handleGlyphs(store.getState()));
+      } finally {
+        const w = glyphWaiters; glyphWaiters = [];
+        for (const f of w) f();
+      }
+    });
+  };
+
   store.subscribe((s, prev) => {
     if (s.dem !== prev.dem && s.dem) {
       // Another level of the same DEM keeps the camera; a new DEM gets the view's default framing.
@@ -93,7 +112,7 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     }
     if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();
     // The glyphs sit on the deformed terrain, so they move with the parameters too.
-    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params) view.setHandles(handleGlyphs(s));
+    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params) scheduleGlyphs();
     if (s.exaggeration !== prev.exaggeration) view.setExaggeration(s.exaggeration);
     if (s.fov !== prev.fov) view.setFov(s.fov);
     if (s.viewMode !== prev.viewMode) view.setViewMode(s.viewMode);
@@ -108,6 +127,9 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
   view.setOverlays(s0.overlays);
 
   return {
-    settled: () => (scheduled ? new Promise<void>((r) => waiters.push(r)) : Promise.resolve()),
+    settled: async () => {
+      if (glyphFrame) await new Promise<void>((r) => glyphWaiters.push(r));
+      if (scheduled) await new Promise<void>((r) => waiters.push(r));
+    },
   };
 }

@@ -25,7 +25,7 @@ test('Prevent folds: the checkbox sets the project state, survives a reload and 
   const undo = page.getByRole('button', { name: 'Undo', exact: true });
   const redo = page.getByRole('button', { name: 'Redo', exact: true });
   await expect(box).not.toBeChecked();
-  await expect(box).toHaveAttribute('title', /never folds over itself; slower/);
+  await expect(box).toHaveAttribute('title', /folds far less .*can miss its target\); slower/);
   await flush(page);
   expect(await setting(page)).toEqual({ store: false, project: false, stored: false });
 

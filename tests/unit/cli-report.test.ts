@@ -1,9 +1,9 @@
 // `berann export --report FILE`, the fold-over warning and --prevent-folds (issue #9), on the real CLI and the real
 // Fuji DEM at --level 2 (428 × 356 vertices) to keep it fast. Builds the bundle first, as cli.test.ts does.
-import { beforeAll, describe, expect, it } from 'vitest';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { spawn, spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
-import { existsSync, linkSync, mkdtempSync, readFileSync, readdirSync, symlinkSync, writeFileSync } from 'node:fs';
+import { chmodSync, existsSync, linkSync, mkdirSync, mkdtempSync, readFileSync, readdirSync, rmSync, symlinkSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -13,7 +13,9 @@ const bin = join(repo, 'bin', 'berann.js');
 const FUJI = join(repo, '..', 'shared', 'data', 'samples', 'fuji_srtm1_cog.tif');
 const FUJI_SHA = createHash('sha256').update(readFileSync(FUJI)).digest('hex');
 const LEVEL = '2';
-const FOLD_WARNING = /^berann: warning: the deformation folds [0-9.]+ km² \([0-9.]+% of the terrain\) over itself; turn on Prevent folds \(--prevent-folds or deformation\.preventFolds\) to avoid it$/;
+const FOLD_WARNING = /^berann: warning: the deformation folds [0-9.]+ km² \([0-9.]+% of the terrain\) over itself; turn on Prevent folds \(--prevent-folds or deformation\.preventFolds\) to reduce it$/;
+/** The warning for handles that miss their targets by more than a cell (with Prevent folds: paths that meet). */
+const MISS_WARNING = /^berann: warning: handles? [a-z, ]+ end(s| up to) [0-9.]+ km from (its|their) targets?: (its path meets another handle's|their paths meet other handles') \(Prevent folds cannot keep them apart\)$/;
 
 interface RunResult { code: number | null; stdout: string; stderr: string }
 
@@ -65,6 +67,9 @@ beforeAll(() => {
   dir = mkdtempSync(join(tmpdir(), 'berann-report-'));
 }, 120_000);
 
+// The GLBs add up to ~40 MB per run.
+afterAll(() => { if (dir) rmSync(dir, { recursive: true, force: true }); });
+
 describe('berann export --report and the fold warning', () => {
   it('a folding project: foldedCells > 0, the warning line, residuals ≈ 0 for point handles, every documented field', async () => {
     const p = project('crossing.json', crossing);
@@ -108,9 +113,11 @@ describe('berann export --report and the fold warning', () => {
     expect(horizontal.at.elevation).toBeGreaterThan(0);
 
     expect(rep.handles.map((h: { id: string; kind: string }) => [h.id, h.kind])).toEqual([['a', 'point'], ['b', 'point']]);
+    // Measured at p and on a ring of 1 m around it: the plain deformation interpolates the handles, and 1 m from one
+    // the others' drags (5.4 km away) show only by a fraction of a millimetre.
     for (const h of rep.handles) {
-      expect(h.residual).toBeLessThan(1e-6);
-      expect(h.horizontal).toBeLessThan(1e-6);
+      expect(h.residual).toBeLessThan(1e-3);
+      expect(h.horizontal).toBeLessThan(1e-3);
       expect(h.vertical).toBeLessThan(1e-6);
     }
     for (const phase of ['read', 'prepare', 'deform', 'analyse', 'bend', 'write', 'total']) {
@@ -137,20 +144,30 @@ describe('berann export --report and the fold warning', () => {
     expect(rep.foldedFraction).toBe(0);
     expect(rep.largestDisplacement.threeD.metres).toBeGreaterThan(100);
     expect(rep.handles.map((h: { kind: string }) => h.kind)).toEqual(['point', 'point', 'point', 'vertical']);
-    for (const h of rep.handles.filter((h: { kind: string }) => h.kind === 'point')) expect(h.residual, h.id).toBeLessThan(1e-6);
-    // A vertical handle reaches its elevation; horizontally it goes where the other handles carry it.
-    expect(rep.handles[3].vertical).toBeLessThan(1e-6);
+    for (const h of rep.handles.filter((h: { kind: string }) => h.kind === 'point')) expect(h.residual, h.id).toBeLessThan(1e-3);
+    // A vertical handle reaches its elevation; horizontally it goes where the other handles carry it, by design, so
+    // only the vertical miss counts.
+    expect(rep.handles[3].vertical).toBeLessThan(1e-3);
+    expect(rep.handles[3].horizontal).toBe(0);
+    expect(rep.handles[3].residual).toBe(rep.handles[3].vertical);
   }, 60_000);
 
-  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project no longer folds', async () => {
+  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project no longer folds, and the handle it cannot get there is named', async () => {
     const plain = project('crossing-plain.json', crossing);
     const on = project('crossing-on.json', crossing, { preventFolds: true });
     const flag = await berann(['export', FUJI, '--project', plain, '--out', at('pf-flag.glb'), '--level', LEVEL, '--prevent-folds', '--report', at('pf-flag.json')]);
     const proj = await berann(['export', FUJI, '--project', on, '--out', at('pf-project.glb'), '--level', LEVEL, '--report', at('pf-project.json')]);
-    for (const r of [flag, proj]) {
+    // Without --report the miss is still warned about (and only the miss: nothing folds).
+    const quiet = await berann(['export', FUJI, '--project', plain, '--out', at('pf-quiet.glb'), '--level', LEVEL, '--prevent-folds', '--quiet']);
+    for (const r of [flag, proj, quiet]) {
       expect(r.code, r.stderr).toBe(0);
-      expect(r.stderr).not.toMatch(/warning/);
+      // The two handles are swapped exactly: their straight paths meet half way at the same moment, and the terrain
+      // under both follows one of them (docs/deformation.md §7). One warning line says so, naming b.
+      expect(warnings(r.stderr), r.stderr).toHaveLength(1);
+      expect(warnings(r.stderr)[0]).toMatch(MISS_WARNING);
+      expect(warnings(r.stderr)[0]).toMatch(/handles? (a, )?b /);
     }
+    expect(quiet.stderr.trimEnd().split('\n')).toEqual(warnings(flag.stderr));
     const rf = JSON.parse(readFileSync(at('pf-flag.json'), 'utf8'));
     const rp = JSON.parse(readFileSync(at('pf-project.json'), 'utf8'));
     expect(rf.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: true });
@@ -158,13 +175,21 @@ describe('berann export --report and the fold warning', () => {
     expect(rf.foldedCells).toBe(0);
     expect(rp.foldedCells).toBe(0);
     expect(rf.handles.map((h: { id: string }) => h.id)).toEqual(['a', 'b']);
-    for (const h of rf.handles) expect(h.residual).toBeGreaterThanOrEqual(0);
+    // b ends about where a started, 5.4 km short (at p itself the coincidence rule says 0; the ring around it tears).
+    const b = rf.handles[1];
+    expect(b.residual).toBeGreaterThan(5000);
+    expect(b.residual).toBeLessThan(6000);
+    expect(b.horizontal).toBeCloseTo(b.residual, 6);
+    expect(b.vertical).toBeLessThan(1e-3);
+    expect(warnings(flag.stderr)[0]).toContain(`${(Math.max(...rf.handles.map((h: { residual: number }) => h.residual)) / 1000).toFixed(1)} km`);
+    expect(rp.handles).toEqual(rf.handles);
     // The flag and the project field are the same thing; the project file itself is not changed by the flag.
     expect(readFileSync(at('pf-flag.glb')).equals(readFileSync(at('pf-project.glb')))).toBe(true);
     expect(JSON.parse(readFileSync(plain, 'utf8')).deformation.preventFolds).toBeUndefined();
     // And it does change the deformation (the crossing export without it folds; see the first test).
     const without = await berann(['export', FUJI, '--project', plain, '--out', at('pf-without.glb'), '--level', LEVEL, '--quiet']);
     expect(warnings(without.stderr)).toHaveLength(1);
+    expect(warnings(without.stderr)[0]).toMatch(FOLD_WARNING);
     expect(readFileSync(at('pf-without.glb')).equals(readFileSync(at('pf-flag.glb')))).toBe(false);
   }, 120_000);
 
@@ -185,7 +210,11 @@ describe('berann export --report and the fold warning', () => {
       [['--report', join(dir, '.', 'guard.json')], /is the project file;/],
       [['--report', at('guard.glb')], /is the output \(--out\);/],
       [['--report', tex, '--texture', tex], /is the texture;/],
+      // Neither exists yet: the same place through a symlinked folder.
+      [['--report', join(dir, 'link', 'guard.glb')], /is the output \(--out\);/],
     ];
+    mkdirSync(at('real'), { recursive: true });
+    symlinkSync(dir, at('link'));
     for (const [extra, pattern] of cases) {
       const r = await berann(['export', FUJI, '--project', p, '--out', at('guard.glb'), '--level', LEVEL, ...extra]);
       expect(r.code, r.stderr).toBe(2);
@@ -204,6 +233,44 @@ describe('berann export --report and the fold warning', () => {
     expect(r.stderr.trim()).toMatch(/^berann: .*nowhere.* does not exist$/);
     expect(existsSync(at('guard.glb'))).toBe(false);
     expect(readdirSync(dir).filter((f) => f.includes('.tmp-'))).toEqual([]);
+    // --out real/x.glb --report link/x.glb with link → real: refused, nothing written.
+    symlinkSync(at('real'), at('real-link'));
+    const l = await berann(['export', FUJI, '--project', p, '--out', join(dir, 'real', 'x.glb'), '--level', LEVEL, '--report', join(dir, 'real-link', 'x.glb')]);
+    expect(l.code, l.stderr).toBe(2);
+    expect(l.stderr.trim()).toMatch(/real-link\/x\.glb is the output \(--out\);/);
+    expect(readdirSync(at('real'))).toEqual([]);
+    // The .prj names beside an .asc DEM, whether or not they exist (checked before the DEM is read).
+    for (const prj of ['dem.prj', 'dem.PRJ']) {
+      const r2 = await berann(['export', at('dem.asc'), '--project', p, '--out', at('guard.glb'), '--report', at(prj)]);
+      expect(r2.code, r2.stderr).toBe(2);
+      expect(r2.stderr.trim()).toMatch(/is the \.prj beside the DEM;/);
+    }
+  }, 90_000);
+
+  it('a report that cannot be written leaves the output as it was', async () => {
+    const p = project('unwritable.json', gentle);
+    const out = at('unwritable.glb');
+    writeFileSync(out, 'the previous export');
+    // A folder nobody may write into: chmod 555 does not stop root, /proc does.
+    const root = process.getuid?.() === 0;
+    const locked = root ? '/proc' : at('locked');
+    if (!root) { mkdirSync(locked); chmodSync(locked, 0o555); }
+    try {
+      const r = await berann(['export', FUJI, '--project', p, '--out', out, '--level', LEVEL, '--report', join(locked, 'unwritable-report.json')]);
+      expect(r.code, r.stderr).toBe(1);
+      expect(r.stderr.trim().split('\n').at(-1)).toMatch(/^berann: .*unwritable-report\.json: /);
+      expect(readFileSync(out, 'utf8')).toBe('the previous export');
+      expect(readdirSync(dir).filter((f) => f.includes('.tmp-'))).toEqual([]);
+      expect(existsSync(join(locked, 'unwritable-report.json'))).toBe(false);
+      // And where there was no output before, none appears.
+      const fresh = at('unwritable-fresh.glb');
+      const r2 = await berann(['export', FUJI, '--project', p, '--out', fresh, '--level', LEVEL, '--report', join(locked, 'unwritable-report.json')]);
+      expect(r2.code, r2.stderr).toBe(1);
+      expect(existsSync(fresh)).toBe(false);
+      expect(readdirSync(dir).filter((f) => f.includes('.tmp-'))).toEqual([]);
+    } finally {
+      if (!root) chmodSync(locked, 0o755);
+    }
   }, 90_000);
 });
 
@@ -212,7 +279,7 @@ describe('the fold warning text', () => {
     const { foldWarning, formatArea, formatPercent } = await import('../../src/cli/report');
     const f = (area: number, fraction: number) => ({ flags: new Uint8Array(0), foldedCells: 1, area, fraction });
     expect(foldWarning({ ...f(0, 0), foldedCells: 0 }, false)).toBeNull();
-    expect(foldWarning(f(1.2e6, 0.004), false)).toBe('the deformation folds 1.2 km² (0.4% of the terrain) over itself; turn on Prevent folds (--prevent-folds or deformation.preventFolds) to avoid it');
+    expect(foldWarning(f(1.2e6, 0.004), false)).toBe('the deformation folds 1.2 km² (0.4% of the terrain) over itself; turn on Prevent folds (--prevent-folds or deformation.preventFolds) to reduce it');
     expect(foldWarning(f(1.2e6, 0.004), true)).toBe('the deformation folds 1.2 km² (0.4% of the terrain) over itself even with Prevent folds on');
     expect(formatArea(33_801_938)).toBe('33.8 km²');
     expect(formatArea(34_000)).toBe('0.034 km²');

@@ -64,7 +64,7 @@ const deformation = z.strictObject({
   preventFolds: z
     .boolean()
     .optional()
-    .describe('Compose the deformation from small steps so the terrain never folds over itself (docs/deformation.md); absent = false'),
+    .describe('Compose the deformation from small steps so the terrain folds far less: no fold in the continuous map, a few cells of the mesh can remain, and a handle whose path meets another\'s can miss its target (docs/deformation.md §7); absent = false'),
 });
 
 const handleId = z.string().min(1).max(MAX_ID_LENGTH);
