@@ -16,14 +16,21 @@
 // Straight code: coincidences and masks are selects, not branches. Constants arrive as #defines from
 // src/core/deformation/constants.ts (see src/render/glsl.ts).
 //
+// Fold-free steps (FOLD_FREE = 1; docs/deformation.md §7): one pass per step k. The pass evaluates the step's
+// handles' field at the position the earlier steps reached, x = v + (the previous pass's displacement, uPrevious),
+// at the original elevation, and adds it to that displacement; the first step (uFirstStep) starts from v and also
+// computes dz (its rows 0–1 hold every handle with its own δz), the later ones keep the previous dz; the last step
+// then applies the radial fields of row 2 (centred at their targets) one after another at the position reached.
+//
 // Defines: COINCIDENCE_EPS2, KIND_VERTICAL, NODATA_LIMIT, WRITE_STATE (0/1), METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
-//          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1).
+//          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1), FOLD_FREE (0/1).
 precision highp float;
 precision highp int;
 precision highp sampler2D;
 
 uniform sampler2D uElevation;      // R32F, elevations; below NODATA_LIMIT where the DEM has no data
-uniform sampler2D uControlPoints;  // RGBA32F; column i = handle i: row 0: p.xyz, kind; row 1: (q − p).xyz, radius;
+uniform sampler2D uControlPoints;  // RGBA32F; column i = handle i: row 0: offset of p from its anchor vertex (x, y),
+                                   // p.z, 4·anchor col + kind; row 1: (q − p).xyz, anchor row;
                                    // row 2, column j = the j-th radial handle: p.x, p.y, radius, strength;
                                    // row 3, column j = the j-th non-vertical handle: p.x, p.y, u.x, u.y
 uniform int uCount;                // number of handles
@@ -37,6 +44,10 @@ uniform float uExponent;           // IDW exponent t
 uniform float uMlsExponent;        // MLS weight exponent 2α
 uniform float uRadius;             // influence radius R (HAS_INFLUENCE_RADIUS only)
 // The implicit counterweight (with an influence radius) has level 0: base 1 in the shader's R-scaled units.
+#if FOLD_FREE
+uniform sampler2D uPrevious;       // RGBA32F, one texel per vertex: the displacement after the earlier steps
+uniform bool uFirstStep;           // step 0: no earlier displacement; dz is computed here
+#endif
 
 // Displacement of the grid vertex (4b + k, row): dx, dy, dz, 1 (0, 0, 0, 0 where the DEM has no data).
 layout(location = 0) out vec4 out0;
@@ -67,6 +78,19 @@ void main() {
   vz = mix(vec4(0.0), vz, valid);
   vec4 vx = uGridOrigin.x + cols * uGridColAxis.x + float(row) * uGridRowAxis.x;
   vec4 vy = uGridOrigin.y + cols * uGridColAxis.y + float(row) * uGridRowAxis.y;
+#if FOLD_FREE
+  // Where the earlier steps took the vertices: x = v + (offx, offy); prevz = their dz (from the first step).
+  vec4 offx = vec4(0.0), offy = vec4(0.0), prevz = vec4(0.0);
+  if (!uFirstStep) {
+    vec4 q0 = texelFetch(uPrevious, ivec2(min(col0, uSize.x - 1), row), 0);
+    vec4 q1 = texelFetch(uPrevious, ivec2(min(col0 + 1, uSize.x - 1), row), 0);
+    vec4 q2 = texelFetch(uPrevious, ivec2(min(col0 + 2, uSize.x - 1), row), 0);
+    vec4 q3 = texelFetch(uPrevious, ivec2(min(col0 + 3, uSize.x - 1), row), 0);
+    offx = vec4(q0.x, q1.x, q2.x, q3.x);
+    offy = vec4(q0.y, q1.y, q2.y, q3.y);
+    prevz = vec4(q0.z, q1.z, q2.z, q3.z);
+  }
+#endif
 
 #if HAS_INFLUENCE_RADIUS
   // The implicit counterweight: level 0, weight 1 in its own units.
@@ -103,6 +127,10 @@ void main() {
     vec4 ex = pk.x - (dc * uGridColAxis.x + dr * uGridRowAxis.x);
     vec4 ey = pk.y - (dc * uGridColAxis.y + dr * uGridRowAxis.y);
     vec4 ez = pk.z - vz;
+#if FOLD_FREE
+    ex -= offx;
+    ey -= offy;
+#endif
     vec4 d2p = ex * ex + ey * ey;
     vec4 d2 = d2p + ez * ez;
     bvec4 coincident = lessThan(d2, vec4(COINCIDENCE_EPS2));
@@ -162,17 +190,6 @@ void main() {
 #endif
   }
 
-  // reference.ts radialField, for the radial handles listed in row 2: (v − c)·k·(1 − u²)² for u = |v − c|/r < 1.
-  vec4 rx = vec4(0.0), ry = vec4(0.0);
-  for (int j = 0; j < uRadialCount; j++) {
-    vec4 c = texelFetch(uControlPoints, ivec2(j, 2), 0);
-    vec4 fx = vx - c.x, fy = vy - c.y;
-    vec4 s = max(1.0 - (fx * fx + fy * fy) / (c.z * c.z), 0.0);
-    vec4 f = c.w * s * s;
-    rx += fx * f;
-    ry += fy * f;
-  }
-
   vec4 dx, dy;
 #if METHOD_MLS
   // Rigid MLS sums about o over the non-vertical handles but k (row 3), in units of the second largest weight (level
@@ -183,6 +200,10 @@ void main() {
   for (int j = 0; j < uHorizontalCount; j++) {
     vec4 c = texelFetch(uControlPoints, ivec2(j, 3), 0);
     vec4 ex = c.x - vx, ey = c.y - vy;
+#if FOLD_FREE
+    ex -= offx;
+    ey -= offy;
+#endif
     vec4 d2p = ex * ex + ey * ey;
     bvec4 none = notEqual(vec4(lessThan(d2p, vec4(COINCIDENCE_EPS2))) + vec4(equal(kIdx, vec4(float(j)))), vec4(0.0));
     vec4 m = mix(relM(levelM(d2p, none), L2), vec4(0.0), none);
@@ -248,10 +269,35 @@ void main() {
   dx = mix(vec4(0.0), shx / whs, any);
   dy = mix(vec4(0.0), shy / whs, any);
 #endif
-  dx = mix(dx, chx, greaterThan(hitH, vec4(0.5))) + rx;
-  dy = mix(dy, chy, greaterThan(hitH, vec4(0.5))) + ry;
+  dx = mix(dx, chx, greaterThan(hitH, vec4(0.5)));
+  dy = mix(dy, chy, greaterThan(hitH, vec4(0.5)));
   vec4 wzs = mix(vec4(1.0), wz, greaterThan(wz, vec4(0.0)));
   vec4 dz = mix(mix(vec4(0.0), sz / wzs, greaterThan(wz, vec4(0.0))), cz, greaterThan(hitZ, vec4(0.5)));
+#if FOLD_FREE
+  // This step's field is added to the earlier steps' displacement; dz stays the first step's.
+  dx += offx;
+  dy += offy;
+  if (!uFirstStep) dz = prevz;
+#endif
+
+  // reference.ts radialField, for the radial handles listed in row 2: (x − c)·k·(1 − u²)² for u = |x − c|/r < 1,
+  // x = v (plain: the fields are added), or (fold-free, last step) the position reached so far, each field applied
+  // after the ones before it (x − c = (v − c) + the displacement so far).
+  vec4 rx = vec4(0.0), ry = vec4(0.0);
+  for (int j = 0; j < uRadialCount; j++) {
+    vec4 c = texelFetch(uControlPoints, ivec2(j, 2), 0);
+    vec4 fx = vx - c.x, fy = vy - c.y;
+#if FOLD_FREE
+    fx += dx + rx;
+    fy += dy + ry;
+#endif
+    vec4 s = max(1.0 - (fx * fx + fy * fy) / (c.z * c.z), 0.0);
+    vec4 f = c.w * s * s;
+    rx += fx * f;
+    ry += fy * f;
+  }
+  dx += rx;
+  dy += ry;
   vec4 ok = mix(vec4(0.0), vec4(1.0), valid);
   out0 = vec4(dx.x, dy.x, dz.x, 1.0) * ok.x;
   out1 = vec4(dx.y, dy.y, dz.y, 1.0) * ok.y;

@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
+import { FOLD_FREE_MAX_STEPS, foldFreeStep, foldFreeStepCount } from '../core/deformation/fold-free';
 import type { GridTransform } from '../core/model-space';
 import { KIND_CODE, MAX_HANDLES } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
@@ -70,7 +71,7 @@ function anchor(grid: GridInfo, x: number, y: number): { col: number; row: numbe
 const CONTROL_POINT_ROWS = 4;
 
 interface PackedControlPoints {
-  /** Texture width: the number of handles, at least 1 (a texture cannot be empty). */
+  /** Texture width: the number of handles, at least 1 (a texture cannot be empty) and at least the minWidth asked for. */
   width: number;
   count: number;
   radialCount: number;
@@ -85,25 +86,28 @@ interface PackedControlPoints {
  *   row 2, column j: p.x, p.y, radius, strength        (the j-th radial handle with radius > 0 and strength ≠ 0)
  *   row 3, column j: p.x, p.y, u.x, u.y                (the j-th non-vertical handle: the MLS rotation's second loop)
  * Rows 0–1 keep the caller's order: where a grid vertex coincides with several handles the first one wins, as in the
- * reference. Rows 2 and 3 let the shader run the radial fields and the MLS rotation in loops of their own.
+ * reference. Rows 2 and 3 let the shader run the radial fields and the MLS rotation in loops of their own. Row 2 lists
+ * the radial handles of `radials` (the fold-free steps give their own list: none, or the fields at their targets).
  */
-export function packControlPoints(cps: readonly ControlPoint[], grid: GridInfo): PackedControlPoints {
-  if (cps.length > MAX_HANDLES) {
+export function packControlPoints(cps: readonly ControlPoint[], grid: GridInfo,
+  radials: readonly ControlPoint[] = cps, minWidth = 1): PackedControlPoints {
+  if (cps.length > MAX_HANDLES || radials.length > MAX_HANDLES) {
     throw new Error(`The view can deform with at most ${MAX_HANDLES} handles at once; there are ${cps.length}.`);
   }
-  const width = Math.max(1, cps.length);
+  const width = Math.max(minWidth, cps.length, radials.length);
   const data = new Float32Array(width * CONTROL_POINT_ROWS * 4);
   let radialCount = 0, horizontalCount = 0;
+  // reference.ts radialField: no field unless radius > 0 and strength ≠ 0.
+  for (const c of radials) {
+    if (c.kind !== 'radial' || !(c.radius > 0) || c.strength === 0) continue;
+    const r2 = (2 * width + radialCount++) * 4;
+    data[r2] = c.p[0]; data[r2 + 1] = c.p[1]; data[r2 + 2] = c.radius; data[r2 + 3] = c.strength;
+  }
   cps.forEach((c, i) => {
     const r0 = i * 4, r1 = (width + i) * 4;
     const at = anchor(grid, c.p[0], c.p[1]);
     data[r0] = at.ox; data[r0 + 1] = at.oy; data[r0 + 2] = c.p[2]; data[r0 + 3] = 4 * at.col + KIND_CODE[c.kind];
     data[r1] = c.q[0] - c.p[0]; data[r1 + 1] = c.q[1] - c.p[1]; data[r1 + 2] = c.q[2] - c.p[2]; data[r1 + 3] = at.row;
-    // reference.ts radialField: no field unless radius > 0 and strength ≠ 0.
-    if (c.kind === 'radial' && c.radius > 0 && c.strength !== 0) {
-      const r2 = (2 * width + radialCount++) * 4;
-      data[r2] = c.p[0]; data[r2 + 1] = c.p[1]; data[r2 + 2] = c.radius; data[r2 + 3] = c.strength;
-    }
     // reference.ts displacementAt: vertical handles take no part in the horizontal displacement.
     if (c.kind !== 'vertical') {
       const r3 = (3 * width + horizontalCount++) * 4;
@@ -141,6 +145,8 @@ export class GpuDeformation {
   private readonly pixel = new Float32Array(4);
   /** Whether the displacement texture holds a deformation (false: no handles, all zero). */
   deformed = false;
+  /** With params.preventFolds: the number of fold-free steps K the textures were made with (else null). */
+  steps: number | null = null;
 
   constructor(private readonly renderer: THREE.WebGLRenderer, elevation: THREE.Texture, readonly grid: GridInfo) {
     const { width, height, transform: a } = grid;
@@ -161,8 +167,8 @@ export class GpuDeformation {
       uSize: { value: new THREE.Vector2(width, height) },
       uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uExponent: { value: 2 }, uMlsExponent: { value: 2 },
-      uRadius: { value: 1 },
-    }, { WRITE_STATE: flag(this.withState) });
+      uRadius: { value: 1 }, uPrevious: { value: null }, uFirstStep: { value: true },
+    }, { WRITE_STATE: flag(this.withState), FOLD_FREE: '0' });
     this.incrementMaterial = passMaterial(incrementFrag, {
       uDisplacement: { value: null }, uPosition: { value: null }, uState: { value: null }, uDeltas: { value: null },
       uDeltaCount: { value: 0 }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
@@ -193,6 +199,7 @@ export class GpuDeformation {
   run(cps: readonly ControlPoint[], params: DeformationParams): void {
     if (cps.length === 0) {
       this.deformed = false;
+      this.steps = null;
       this.shown = null;
       this.gather(false);
       this.runSurface();
@@ -201,8 +208,12 @@ export class GpuDeformation {
     if (this.shows(cps, params)) return;
     const moved = this.movedTargets(cps, params);
     if (moved) this.increment(cps, moved, params);
+    else if (params.preventFolds) this.evaluateFoldFree(cps, params);
     else this.evaluate(cps, params);
-    this.shown = { cps: cps.map((c) => ({ ...c, p: [...c.p], q: [...c.q] })), params: { ...params }, stateful: this.withState && params.method === 'idw' };
+    this.shown = {
+      cps: cps.map((c) => ({ ...c, p: [...c.p], q: [...c.q] })), params: { ...params },
+      stateful: this.withState && params.method === 'idw' && !params.preventFolds,
+    };
     this.deformed = true;
     this.runSurface();
   }
@@ -212,7 +223,8 @@ export class GpuDeformation {
     const s = this.shown;
     if (!s || cps.length !== s.cps.length) return false;
     const p0 = s.params;
-    if (p0.method !== params.method || p0.exponent !== params.exponent || p0.alpha !== params.alpha || p0.influenceRadius !== params.influenceRadius) return false;
+    if (p0.method !== params.method || p0.exponent !== params.exponent || p0.alpha !== params.alpha || p0.influenceRadius !== params.influenceRadius
+      || !p0.preventFolds !== !params.preventFolds) return false;
     return cps.every((a, i) => {
       const b = s.cps[i];
       return a.kind === b.kind && a.radius === b.radius && a.strength === b.strength && a.p.every((x, k) => x === b.p[k]) && a.q.every((x, k) => x === b.q[k]);
@@ -225,8 +237,8 @@ export class GpuDeformation {
     const s = this.shown;
     if (!s || !s.stateful || this.increments >= MAX_INCREMENTS || cps.length !== s.cps.length) return null;
     const p0 = s.params;
-    if (params.method !== 'idw' || p0.method !== params.method || p0.exponent !== params.exponent || p0.alpha !== params.alpha
-      || p0.influenceRadius !== params.influenceRadius) return null;
+    if (params.method !== 'idw' || params.preventFolds || p0.method !== params.method || p0.exponent !== params.exponent
+      || p0.alpha !== params.alpha || p0.influenceRadius !== params.influenceRadius || !!p0.preventFolds) return null;
     const moved: number[] = [];
     for (let i = 0; i < cps.length; i++) {
       const a = cps[i], b = s.cps[i];
@@ -274,10 +286,10 @@ export class GpuDeformation {
     this.increments++;
   }
 
-  private setWeightDefines(m: THREE.RawShaderMaterial, params: DeformationParams): void {
-    const defines = {
+  private setWeightDefines(m: THREE.RawShaderMaterial, params: DeformationParams, extra: Record<string, string> = {}): void {
+    const defines: Record<string, string> = {
       METHOD_MLS: flag(params.method === 'mls'), HAS_INFLUENCE_RADIUS: flag(params.influenceRadius !== null),
-      EXPONENT_IS_TWO: flag(params.exponent === 2), MLS_EXPONENT_IS_TWO: flag(2 * params.alpha === 2),
+      EXPONENT_IS_TWO: flag(params.exponent === 2), MLS_EXPONENT_IS_TWO: flag(2 * params.alpha === 2), ...extra,
     };
     if (Object.entries(defines).some(([k, v]) => m.defines[k] !== v)) {
       Object.assign(m.defines, defines);
@@ -287,10 +299,67 @@ export class GpuDeformation {
 
   /** The whole deformation afresh: deformation pass into the blocks, gathered into the current texture set. */
   private evaluate(cps: readonly ControlPoint[], params: DeformationParams): void {
-    const packed = this.uploadControlPoints(cps);
+    this.steps = null;
+    this.setDeformationUniforms(this.uploadControlPoints(cps), params, false);
+    this.draw(this.deformationMaterial, this.blocks);
+    this.gather(true);
+    this.increments = 0;
+  }
+
+  /**
+   * The fold-free composition (docs/deformation.md §7): K passes of the deformation shader (FOLD_FREE), each reading
+   * the previous one's displacement from one texture set and writing the next into the other. K is the core's
+   * (foldFreeStepCount), and, as the core's grid evaluators do (src/core/deformation/index.ts stepSearch), doubled up
+   * to FOLD_FREE_MAX_STEPS while the fold count pass still finds folded cells and doubling removes more than 20% of
+   * them; the result with the fewest folded cells is kept (evaluated again if it was not the last).
+   */
+  private evaluateFoldFree(cps: readonly ControlPoint[], params: DeformationParams): void {
+    let best = 0, bestFolds = Infinity, last = 0;
+    for (let K = foldFreeStepCount(cps, params); K > 0;) {
+      this.runSteps(cps, params, K);
+      last = K;
+      this.runSurface();
+      const folds = this.foldCount();
+      const improved = folds < 0.8 * bestFolds;
+      if (folds < bestFolds) { best = K; bestFolds = folds; }
+      K = folds === 0 || K >= FOLD_FREE_MAX_STEPS || !improved ? 0 : Math.min(FOLD_FREE_MAX_STEPS, 2 * K);
+    }
+    if (best !== last) this.runSteps(cps, params, best);
+    this.steps = best;
+    this.increments = 0;
+  }
+
+  /** K fold-free steps; the result lands in the current texture set. */
+  private runSteps(cps: readonly ControlPoint[], params: DeformationParams, K: number): void {
+    // The radial fields follow the last step, each centred where the steps took it (its target).
+    const radials = cps.filter((c) => c.kind === 'radial').map((c): ControlPoint => ({ ...c, p: [c.q[0], c.q[1], c.p[2]] }));
+    for (let k = 0; k < K; k++) {
+      let handles: ControlPoint[] = foldFreeStep(cps, k, K);
+      if (k === 0) {
+        // The first step also computes dz, the ordinary one: every handle, in the caller's order, with its own δz
+        // (the step's handles are the non-vertical ones, in that order, as point handles at p).
+        let j = 0;
+        handles = cps.map((c) => {
+          if (c.kind === 'vertical') return c;
+          const h = handles[j++];
+          return { ...h, q: [h.q[0], h.q[1], c.q[2]] };
+        });
+      }
+      // One texture width for all steps (the first step has the most handles), so the texture is only rewritten.
+      this.setDeformationUniforms(this.uploadControlPoints(handles, k === K - 1 ? radials : [], cps.length), params, true);
+      const u = this.deformationMaterial.uniforms;
+      u.uFirstStep.value = k === 0;
+      u.uPrevious.value = this.sets[this.current].textures[0];
+      this.draw(this.deformationMaterial, this.blocks);
+      this.current = 1 - this.current;
+      this.gather(true);
+    }
+  }
+
+  private setDeformationUniforms(packed: PackedControlPoints, params: DeformationParams, foldFree: boolean): void {
     const m = this.deformationMaterial;
     const R = params.influenceRadius;
-    this.setWeightDefines(m, params);
+    this.setWeightDefines(m, params, { FOLD_FREE: flag(foldFree) });
     const u = m.uniforms;
     u.uCount.value = packed.count;
     u.uRadialCount.value = packed.radialCount;
@@ -300,9 +369,6 @@ export class GpuDeformation {
     // The weights are normalised in the shader (shaders/weights.glsl); the implicit counterweight R^−e is the weight
     // of level 0 there (base 1 in R-scaled units), so it needs no uniform.
     u.uRadius.value = R ?? 1;
-    this.draw(m, this.blocks);
-    this.gather(true);
-    this.increments = 0;
   }
 
   /** The whole displacement texture, RGBA per grid vertex, row-major (row 0 first). */
@@ -315,7 +381,11 @@ export class GpuDeformation {
 
   /** Number of folded grid cells, summed on the GPU per block. */
   countFolds(): number {
-    if (!this.deformed) return 0;
+    return this.deformed ? this.foldCount() : 0;
+  }
+
+  /** The fold count pass over the current surface texture, read back. */
+  private foldCount(): number {
     const t = this.foldCounts;
     this.draw(this.foldMaterial, t);
     const sums = new Float32Array(t.width * t.height * 4);
@@ -361,8 +431,8 @@ export class GpuDeformation {
     this.renderer.readRenderTargetPixels(this.surface, 0, 0, 1, 1, this.pixel);
   }
 
-  private uploadControlPoints(cps: readonly ControlPoint[]): PackedControlPoints {
-    const packed = packControlPoints(cps, this.grid);
+  private uploadControlPoints(cps: readonly ControlPoint[], radials: readonly ControlPoint[] = cps, minWidth = 1): PackedControlPoints {
+    const packed = packControlPoints(cps, this.grid, radials, minWidth);
     let t = this.controlPoints;
     if (!t || t.image.width !== packed.width) {
       t?.dispose();

@@ -10,7 +10,10 @@ import type { Dem } from '../../src/core/dem';
 import type { ControlPoint, Vec3 } from '../../src/core/handle';
 import type { DeformationParams } from '../../src/core/deformation/params';
 import { deformGridReference, type GridPoints } from '../../src/core/deformation/reference';
+import { deformGrid } from '../../src/core/deformation/index';
 import { gridPointsFor } from '../../src/core/deformation/grid';
+import { detectFoldOver } from '../../src/core/foldover';
+import { foldFreeStepCount } from '../../src/core/deformation/fold-free';
 
 const DATA = fileURLToPath(new URL('../../../shared/data/', import.meta.url));
 
@@ -149,15 +152,32 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
   for (const [label0, params] of sets(grid)) for (let step = 0; step < steps; step++) {
     const cps = drag(cps0, step);
     const label = steps > 1 ? `${label0}, step ${step}` : label0;
-    const gpu = await page.evaluate(async ([c, p]) => {
-      const view = window.berann.view;
-      await view.setDeformation(c, p);
-      const d = view.readDisplacement()!;
-      return { width: d.width, height: d.height, data: Array.from(d.data, (x) => (x === x ? x : null)) };
-    }, [cps, params] as const);
+    const gpu = await gpuDisplacement(page, cps, params);
+    const ref = deformGridReference(grid, cps, params);
+    const maxAbs = expectMatches(label, dem, grid, gpu, ref);
+    // The handle on a grid vertex moves that vertex exactly to its target.
+    for (let k = 0; k < 3 && i >= 0; k++) {
+      expect.soft(Math.abs(gpu.data[i * 3 + k]! - (cps[0].q[k] - cps[0].p[k])), `${label}: coincident vertex`).toBeLessThanOrEqual(1e-3 * maxAbs);
+    }
+  }
+}
+
+type GpuDisplacement = { width: number; height: number; data: Array<number | null> };
+
+/** The view's displacement, after setDeformation, as plain numbers (null for NaN). */
+async function gpuDisplacement(page: Page, cps: readonly ControlPoint[], params: DeformationParams): Promise<GpuDisplacement> {
+  return page.evaluate(async ([c, p]) => {
+    const view = window.berann.view;
+    await view.setDeformation(c, p);
+    const d = view.readDisplacement()!;
+    return { width: d.width, height: d.height, data: Array.from(d.data, (x) => (x === x ? x : null)) };
+  }, [cps, params] as const);
+}
+
+/** max |GPU − reference| ≤ 1e-3 × max |displacement|, nodata where the reference has nodata; returns max |d|. */
+function expectMatches(label: string, dem: Dem, grid: GridPoints, gpu: GpuDisplacement, ref: ReturnType<typeof deformGridReference>): number {
     expect(gpu.width, label).toBe(grid.width);
     expect(gpu.height, label).toBe(grid.height);
-    const ref = deformGridReference(grid, cps, params);
     let maxAbs = 0, maxErr = 0, nodataMismatch = 0;
     for (let i = 0; i < grid.width * grid.height; i++) {
       const r = [ref.dx[i], ref.dy[i], ref.dz[i]];
@@ -172,11 +192,7 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
     expect(ref.dx.some((x) => x !== x) === dem.elevations.some((z) => z !== z), `${label}: nodata kept`).toBe(true);
     expect(maxAbs, `${label}: the handles deform the terrain`).toBeGreaterThan(50);
     expect.soft(maxErr, `${label}: max |GPU − reference| (max |d| = ${maxAbs.toFixed(1)} m)`).toBeLessThanOrEqual(1e-3 * maxAbs);
-    // The handle on a grid vertex moves that vertex exactly to its target.
-    for (let k = 0; k < 3 && i >= 0; k++) {
-      expect.soft(Math.abs(gpu.data[i * 3 + k]! - (cps[0].q[k] - cps[0].p[k])), `${label}: coincident vertex`).toBeLessThanOrEqual(1e-3 * maxAbs);
-    }
-  }
+    return maxAbs;
 }
 
 test('GPU displacement equals the reference on the built-in sample (every handle kind, IDW and MLS, ± influence radius)', async ({ page }) => {
@@ -234,4 +250,78 @@ test('drag steps (targets moved, evaluated as increments) equal the reference', 
   // The steps after the first were increments, not fresh evaluations (an internal of the view, read for this check).
   const increments = await page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { increments: number } } }).terrain.gpu.increments);
   expect(increments).toBe(3);
+});
+
+/** The paper's 55° turn (as tests/unit/fold-free.test.ts): six handles on a ring around the middle of the grid, 22
+ *  cells in radius, turned by `deg`, and six unmoved counterweights outside it, at the grid's elevations. */
+function turnedRing(g: GridPoints, deg = 55): ControlPoint[] {
+  const a = g.transform, cell = Math.hypot(a[1], a[4]), e = extentOf(g);
+  const cx = (e.minX + e.maxX) / 2, cy = (e.minY + e.maxY) / 2, r = 22 * cell, t = (deg * Math.PI) / 180;
+  const det = a[1] * a[5] - a[2] * a[4];
+  const z = (x: number, y: number): number => {
+    const c = Math.round(((x - a[0]) * a[5] - (y - a[3]) * a[2]) / det), rw = Math.round(((y - a[3]) * a[1] - (x - a[0]) * a[4]) / det);
+    const h = g.elevations[rw * g.width + c];
+    return h === h ? h : 1000;
+  };
+  const point = (x: number, y: number, qx: number, qy: number): ControlPoint =>
+    ({ kind: 'point', p: [x, y, z(x, y)], q: [qx, qy, z(x, y)], radius: 0, strength: 0 });
+  const cps: ControlPoint[] = [];
+  for (let i = 0; i < 6; i++) {
+    const b = (i * Math.PI) / 3 + 0.2;
+    cps.push(point(cx + r * Math.cos(b), cy + r * Math.sin(b), cx + r * Math.cos(b + t), cy + r * Math.sin(b + t)));
+    const ox = cx + 2.2 * r * Math.cos(b + 0.5), oy = cy + 2.2 * r * Math.sin(b + 0.5);
+    cps.push(point(ox, oy, ox, oy));
+  }
+  return cps;
+}
+
+test('Prevent folds: the GPU fold-free steps equal the reference with the core K, and the 55° turn folds no cell', async ({ page }) => {
+  await page.goto('/');
+  await ready(page);
+  const dem = await shownDem(page);
+  const grid = gridPointsFor(dem);
+  const cps = turnedRing(grid);
+  const extent = Math.hypot(grid.transform[1], grid.transform[4]) * Math.max(grid.width, grid.height);
+  const sets: Array<[string, DeformationParams]> = [
+    ['IDW t=3', { method: 'idw', exponent: 3, alpha: 1, influenceRadius: null }],
+    ['MLS', { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null }],
+    ['IDW t=3, influence radius', { method: 'idw', exponent: 3, alpha: 1, influenceRadius: 0.3 * extent }],
+  ];
+  const gpuSteps = () => page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { steps: number | null } } }).terrain.gpu.steps);
+  for (const [label, plain] of sets) {
+    // Plain, the turn folds cells (on the GPU as in the core).
+    await gpuDisplacement(page, cps, plain);
+    const plainFolds = await page.evaluate(() => window.berann.view.foldOver().fraction);
+    expect(plainFolds, `${label}: plain folds`).toBeGreaterThan(0);
+    expect(detectFoldOver(grid, deformGrid(grid, cps, plain)).foldedCells, `${label}: plain folds in the core`).toBeGreaterThan(0);
+    const params = { ...plain, preventFolds: true };
+    const gpu = await gpuDisplacement(page, cps, params);
+    const K = await gpuSteps();
+    const core = deformGrid(grid, cps, params);
+    expect(K, `${label}: the GPU's K is the core's`).toBe(core.steps);
+    expect(K!, `${label}: more than one step`).toBeGreaterThan(1);
+    const ref = deformGridReference(grid, cps, params, K!);
+    expectMatches(`${label}, prevent folds (K = ${K})`, dem, grid, gpu, ref);
+    expect(await page.evaluate(() => window.berann.view.foldOver().fraction), `${label}: folds on the GPU`).toBe(0);
+    expect(detectFoldOver(grid, ref).foldedCells, `${label}: folds in the reference`).toBe(0);
+  }
+  // 120°: folds the steps cannot remove on this mesh, so K is doubled while that still removes most of them (the
+  // core's search, mirrored on the GPU with its fold count pass); compared with the core's kernel (the reference's
+  // float64 steps would take minutes here).
+  {
+    const label = 'IDW t=3, 120°';
+    const turned = turnedRing(grid, 120);
+    const params: DeformationParams = { ...sets[0][1], preventFolds: true };
+    const gpu = await gpuDisplacement(page, turned, params);
+    const K = await gpuSteps();
+    const core = deformGrid(grid, turned, params);
+    expect(K, `${label}: the GPU's K is the core's`).toBe(core.steps);
+    expect(K!, `${label}: K was doubled`).toBeGreaterThan(foldFreeStepCount(turned, params));
+    expectMatches(`${label}, prevent folds (K = ${K})`, dem, grid, gpu, core);
+    const folds = await page.evaluate(() => window.berann.view.foldOver().fraction);
+    expect(folds, `${label}: folded cells on the GPU as in the core`).toBeCloseTo(detectFoldOver(grid, core).fraction, 4);
+  }
+  // Back to plain: the textures follow the switch.
+  await gpuDisplacement(page, cps, sets[0][1]);
+  expect(await gpuSteps()).toBeNull();
 });
