@@ -145,7 +145,7 @@ function paramSets(g: GridPoints): Array<[string, DeformationParams]> {
 async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
   sets: (g: GridPoints) => Array<[string, DeformationParams]> = paramSets,
   drag: (cps: ControlPoint[], step: number) => ControlPoint[] = (cps) => cps, steps = 1,
-  handles: (g: GridPoints) => { cps: ControlPoint[]; onVertexIndex: number } = handlesFor): Promise<void> {
+  handles: (g: GridPoints) => { cps: ControlPoint[]; onVertexIndex: number } = handlesFor, kernelToo = false): Promise<void> {
   const dem = edit(await shownDem(page));
   const grid = gridPointsFor(dem);
   const { cps: cps0, onVertexIndex: i } = handles(grid);
@@ -155,6 +155,8 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
     const gpu = await gpuDisplacement(page, cps, params);
     const ref = deformGridReference(grid, cps, params);
     const maxAbs = expectMatches(label, dem, grid, gpu, ref);
+    // The export's fast path (the WASM kernel), which the preview should equal as well.
+    if (kernelToo) expectMatches(`${label} (kernel)`, dem, grid, gpu, deformGrid(grid, cps, params));
     // The handle on a grid vertex moves that vertex exactly to its target.
     for (let k = 0; k < 3 && i >= 0; k++) {
       expect.soft(Math.abs(gpu.data[i * 3 + k]! - (cps[0].q[k] - cps[0].p[k])), `${label}: coincident vertex`).toBeLessThanOrEqual(1e-3 * maxAbs);
@@ -191,7 +193,7 @@ function expectMatches(label: string, dem: Dem, grid: GridPoints, gpu: GpuDispla
     expect.soft(nodataMismatch, `${label}: nodata cells`).toBe(0);
     expect(ref.dx.some((x) => x !== x) === dem.elevations.some((z) => z !== z), `${label}: nodata kept`).toBe(true);
     expect(maxAbs, `${label}: the handles deform the terrain`).toBeGreaterThan(50);
-    expect.soft(maxErr, `${label}: max |GPU − reference| (max |d| = ${maxAbs.toFixed(1)} m)`).toBeLessThanOrEqual(1e-3 * maxAbs);
+    expect.soft(maxErr, `${label}: max |GPU − core| (max |d| = ${maxAbs.toFixed(1)} m)`).toBeLessThanOrEqual(1e-3 * maxAbs);
     return maxAbs;
 }
 
@@ -204,8 +206,8 @@ test('GPU displacement equals the reference on the built-in sample (every handle
 test('GPU displacement equals the reference at the UI\'s highest exponents, with handles 1 m and 50 km from vertices', async ({ page }) => {
   await page.goto('/');
   await ready(page);
-  await compareAll(page, (d) => d, highExponents, (c) => c, 1, nearAndFarHandles);
-  await compareAll(page, (d) => d, farParams, (c) => c, 1, farOnly);
+  await compareAll(page, (d) => d, highExponents, (c) => c, 1, nearAndFarHandles, true);
+  await compareAll(page, (d) => d, farParams, (c) => c, 1, farOnly, true);
 });
 
 test('GPU displacement equals the reference on a DEM with nodata cells', async ({ page }) => {
