@@ -1,6 +1,8 @@
 // The deformation of the grid vertices, evaluated once per edit. This mirrors src/core/deformation/reference.ts
 // (displacementAt) term by term; docs/rendering.md lists the rearrangements made for float32 and for speed:
 //  - the displacements u = q − p are stored (in float64 on the CPU) rather than q;
+//  - rows 0–1 give each handle as its nearest grid vertex and its offset from it, so that p − v is formed with exact
+//    integer grid steps and keeps float32's relative precision (absolute km-sized coordinates lose millimetres);
 //  - weights are normalised (shaders/weights.glsl): IDW's in units of the largest weight so far (the sums are
 //    rescaled when it rises), so that no weight overflows or underflows float32 at any exponent the UI allows;
 //  - the rigid-MLS sums are taken in a second loop over the non-vertical handles (row 3), about o, the position of
@@ -55,8 +57,8 @@ layout(location = 1) out vec4 out1;
 layout(location = 2) out vec4 out2;
 layout(location = 3) out vec4 out3;
 #if WRITE_STATE
-// What an increment needs (shaders/increment.frag.glsl), IDW only: the weight sums of dx, dy and of dz (with the
-// counterweight) and the index of the coincident handle for each (−1: none).
+// What an increment needs (shaders/increment.frag.glsl), IDW only: log2 of the weight sums of dx, dy and of dz (with
+// the counterweight; NO_SUM for 0) and the index of the coincident handle for each (−1: none).
 layout(location = 4) out vec4 state0;
 layout(location = 5) out vec4 state1;
 layout(location = 6) out vec4 state2;
