@@ -392,7 +392,10 @@ const CONDITION_LIMIT: f32 = 8000;
   const illCond = v128.and(f32x4.gt(kappa, f32x4.mul(f32x4.splat(CONDITION_KAPPA), mu)),
     f32x4.gt(f32x4.mul(gn, kappa), f32x4.mul(f32x4.splat(CONDITION_LIMIT), mu)));
   const cand = v128.or(candidate(W, f32x4.splat(hThr), vz), candidate(swz, f32x4.splat(zThr), vz));
-  flagLanes(v128.or(cand, v128.and(illCond, f32x4.eq(vz, vz))), base, FL, lanes);
+  // Sums that overflowed float32 (weights near 2^126 times moments of km², with an α of 5 or more and a radius of
+  // hundreds of km) leave a non-finite result on a lane whose weight sum is below the candidate threshold: x − x ≠ 0.
+  const nonFinite = v128.not(v128.and(f32x4.eq(f32x4.sub(fx, fx), zero), f32x4.eq(f32x4.sub(fy, fy), zero)));
+  flagLanes(v128.or(cand, v128.and(v128.or(illCond, nonFinite), f32x4.eq(vz, vz))), base, FL, lanes);
   const dz = f32x4.div(sz, f32x4.max(f32x4.add(swz, f32x4.splat(zCw)), f32x4.splat(1.1754944e-38)));
   storeVector(nanWhere(RDX, vz), OX + out, lanes);
   storeVector(nanWhere(RDY, vz), OY + out, lanes);

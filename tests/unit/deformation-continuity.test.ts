@@ -72,3 +72,20 @@ describe('the deformation is continuous across reach boundaries', () => {
     }
   });
 });
+
+describe('rigid MLS at the highest α the UI allows', () => {
+  it('a rigid turn of the handles moves a point 50 m from one of them rigidly at α = 10 (no cancellation noise)', () => {
+    // Far from the model-space origin, so that float64 rounds the handles' centroids (at 0 it would not).
+    const ox = -12881.633, oy = 8690.808, t = (20 * Math.PI) / 180, cx = ox + 1200, cy = oy - 800;
+    const turn = (x: number, y: number): Vec3 =>
+      [cx + Math.cos(t) * (x - cx) - Math.sin(t) * (y - cy), cy + Math.sin(t) * (x - cx) + Math.cos(t) * (y - cy), 1000];
+    const cps: ControlPoint[] = [[0, 0], [5000, 1000], [-2000, 4500]].map(([x, y]) => ({ kind: 'point', p: [ox + x, oy + y, 1000], q: turn(ox + x, oy + y), radius: 0, strength: 0 }));
+    // From 7 m to 1.4 km from the nearest handle: where the others' weights fall to the last bits of the strongest's.
+    for (const [x, y] of [[7, 3], [50, 0], [400, -300], [700, 500], [-900, 1100], [1000, 0], [4100, 1300], [-1500, 3800]]) {
+      const v: Vec3 = [ox + x, oy + y, 1000];
+      const d = displacementAt(v, cps, { method: 'mls', exponent: 2, alpha: 10, influenceRadius: null });
+      const r = turn(v[0], v[1]);
+      expect(Math.hypot(v[0] + d[0] - r[0], v[1] + d[1] - r[1])).toBeLessThan(1e-6);
+    }
+  });
+});

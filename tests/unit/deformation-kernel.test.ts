@@ -153,3 +153,28 @@ describe('the committed kernel', () => {
     expect(out).toMatch(/up to date/);
   }, 180_000);
 });
+
+describe('the fast path where float32 sums overflow or cancel (high α)', () => {
+  it('MLS with α of 4–10, with and without a radius of hundreds of km: finite, and equal to the reference (were NaN, or metres off)', () => {
+    const w = 120, h = 100, cell = 200;
+    const g: GridPoints = { width: w, height: h, elevations: new Float32Array(w * h).fill(1000),
+      transform: [-((w - 1) / 2) * cell, cell, 0, ((h - 1) / 2) * cell, 0, -cell] };
+    let s = 7;
+    const rnd = () => { s = (s * 16807) % 2147483647; return s / 2147483647; };
+    const cps: ControlPoint[] = [];
+    for (let i = 0; i < 12; i++) {
+      const x = (rnd() - 0.5) * 20000, y = (rnd() - 0.5) * 16000;
+      cps.push({ kind: 'point', p: [x, y, 1000], q: [x + (rnd() - 0.5) * 2000, y + (rnd() - 0.5) * 2000, 1000], radius: 0, strength: 0 });
+    }
+    for (const [alpha, R] of [[4, null], [5, null], [5, 1e6], [10, 1e5], [10, 1e6]] as const) {
+      const params = { method: 'mls' as const, exponent: 2, alpha, influenceRadius: R };
+      const d = deformGrid(g, cps, params), ref = deformGridReference(g, cps, params);
+      let worst = 0;
+      for (let i = 0; i < d.dx.length; i++) {
+        expect(Number.isFinite(d.dx[i]) && Number.isFinite(d.dy[i])).toBe(true);
+        worst = Math.max(worst, Math.abs(d.dx[i] - ref.dx[i]), Math.abs(d.dy[i] - ref.dy[i]));
+      }
+      expect(worst, `α ${alpha}, R ${R}`).toBeLessThan(1e-2);
+    }
+  });
+});

@@ -107,7 +107,11 @@ export function foldFreeDisplacementAt(v: Vec3, cps: readonly ControlPoint[], pa
 }
 
 /** One step's handles packed for fastFoldFreeHorizontal: positions and increments, float64. */
-interface PackedStep { n: number; px: Float64Array; py: Float64Array; pz: Float64Array; ux: Float64Array; uy: Float64Array }
+interface PackedStep {
+  n: number; px: Float64Array; py: Float64Array; pz: Float64Array; ux: Float64Array; uy: Float64Array;
+  /** Scratch: the MLS weights of the point being evaluated. */
+  m: Float64Array;
+}
 
 export interface FastFoldFreePlan { steps: PackedStep[]; radials: ControlPoint[]; e: number; w0: number; R: number | null }
 
@@ -115,7 +119,7 @@ export interface FastFoldFreePlan { steps: PackedStep[]; radials: ControlPoint[]
 export function fastFoldFreePlan(plan: FoldFreePlan, params: DeformationParams): FastFoldFreePlan {
   const steps = plan.steps.map((cps): PackedStep => {
     const n = cps.length, f = () => new Float64Array(n);
-    const s = { n, px: f(), py: f(), pz: f(), ux: f(), uy: f() };
+    const s = { n, px: f(), py: f(), pz: f(), ux: f(), uy: f(), m: f() };
     cps.forEach((c, i) => {
       s.px[i] = c.p[0]; s.py[i] = c.p[1]; s.pz[i] = c.p[2]; s.ux[i] = c.q[0] - c.p[0]; s.uy[i] = c.q[1] - c.p[1];
     });
@@ -166,30 +170,35 @@ export function fastFoldFreeHorizontal(vx: number, vy: number, z: number, plan: 
       }
       if (hit < 0 && sw > 0) { dx = sx / sw; dy = sy / sw; }
     } else {
-      let W = 0, mMax = 0, rest = 0, Px = 0, Py = 0, Ux = 0, Uy = 0;
+      // reference.ts mlsRigid: sums relative to the strongest handle k, leaving its own (zero) terms out.
+      let k = -1, mMax = 0;
       for (let i = 0; i < s.n; i++) {
         const ex = s.px[i] - x, ey = s.py[i] - y;
         const d2 = ex * ex + ey * ey;
         if (d2 < COINCIDENCE_EPS2) { hit = i; break; }
         const m = w(d2, e, R);
-        rest += Math.min(m, mMax); mMax = Math.max(m, mMax);
-        W += m; Px += m * s.px[i]; Py += m * s.py[i]; Ux += m * s.ux[i]; Uy += m * s.uy[i];
+        s.m[i] = m;
+        if (m > mMax) { mMax = m; k = i; }
       }
-      if (hit < 0 && W > 0) {
-        const pcx = Px / W, pcy = Py / W, ucx = Ux / W, ucy = Uy / W; // p*, and q* − p* = u*
-        let a = 0, b = 0;
+      if (hit < 0 && k >= 0) {
+        const pkx = s.px[k], pky = s.py[k], ukx = s.ux[k], uky = s.uy[k];
+        let rest = 0, Cx = 0, Cy = 0, Sx = 0, Sy = 0, cs = 0, cxs = 0;
         for (let i = 0; i < s.n; i++) {
-          const ex = s.px[i] - x, ey = s.py[i] - y;
-          const m = w(ex * ex + ey * ey, e, R);
-          const hx = s.px[i] - pcx, hy = s.py[i] - pcy, kx = hx + s.ux[i] - ucx, ky = hy + s.uy[i] - ucy;
-          a += m * (hx * kx + hy * ky); b += m * (hx * ky - hy * kx);
+          const m = s.m[i];
+          if (i === k || m === 0) continue;
+          const cx = s.px[i] - pkx, cy = s.py[i] - pky, sx = cx + s.ux[i] - ukx, sy = cy + s.uy[i] - uky;
+          rest += m; Cx += m * cx; Cy += m * cy; Sx += m * sx; Sy += m * sy;
+          cs += m * (cx * sx + cy * sy); cxs += m * (cx * sy - cy * sx);
         }
+        const W = mMax + rest;
+        const pcx = pkx + Cx / W, pcy = pky + Cy / W; // p*; q* − p* = u_k + (S − C)/W
+        const a = cs - (Cx * Sx + Cy * Sy) / W, b = cxs - (Cx * Sy - Cy * Sx) / W;
         const turn = rotationShare(rest, w0);
         const n = turn > 0 ? Math.hypot(a, b) : 0;
         const cos = n > 0 ? a / n : 1, sin = n > 0 ? b / n : 0;
         const rx = x - pcx, ry = y - pcy, blend = W / (W + w0);
-        dx = (turn * ((cos - 1) * rx - sin * ry) + ucx) * blend;
-        dy = (turn * (sin * rx + (cos - 1) * ry) + ucy) * blend;
+        dx = (turn * ((cos - 1) * rx - sin * ry) + ukx + (Sx - Cx) / W) * blend;
+        dy = (turn * (sin * rx + (cos - 1) * ry) + uky + (Sy - Cy) / W) * blend;
       }
     }
     if (hit >= 0) { dx = s.ux[hit]; dy = s.uy[hit]; }

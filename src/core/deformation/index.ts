@@ -33,7 +33,11 @@ export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], para
     }
     return;
   }
-  if (kernelSupports(g)) { kernelRows(g, cps, params, out, row0, row1); return; }
+  if (kernelSupports(g)) {
+    kernelRows(g, cps, params, out, row0, row1);
+    if (params.method === 'mls' && params.alpha > KERNEL_MAX_MLS_ALPHA) mlsHorizontalInto(g, cps, params, out, row0, row1);
+    return;
+  }
   const t = g.transform;
   const part: GridPoints = {
     width: W, height: row1 - row0, elevations: g.elevations.subarray(row0 * W, row1 * W),
@@ -41,6 +45,31 @@ export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], para
   };
   const d = deformGridReference(part, cps, params);
   out.dx.set(d.dx, row0 * W); out.dy.set(d.dy, row0 * W); out.dz.set(d.dz, row0 * W);
+}
+
+/** Above this α the float32 kernel's rigid-MLS sums lose too much to cancellation (errors of metres at α = 5, far from
+ *  the handles; ≤ 3 mm up to α = 4, tests/unit/deformation-kernel.test.ts), so the horizontal part is redone in
+ *  float64 (the kernel's dz, IDW, stays). */
+export const KERNEL_MAX_MLS_ALPHA = 4;
+
+/** The horizontal rigid-MLS displacement of rows [row0, row1) in float64 (the one-step plan of fold-free.ts, with the
+ *  radial fields of the plain definition: centred at p, evaluated at the grid point). */
+function mlsHorizontalInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
+  row0: number, row1: number): void {
+  const plan = fastFoldFreePlan({ ...foldFreePlan(cps, params, 1), radials: [] }, params);
+  const radials = cps.filter((c) => c.kind === 'radial');
+  const W = g.width, a = g.transform, d = new Float64Array(2);
+  for (let row = row0; row < row1; row++) {
+    for (let col = 0; col < W; col++) {
+      const i = row * W + col, z = g.elevations[i];
+      if (z !== z) continue;
+      const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
+      fastFoldFreeHorizontal(vx, vy, z, plan, params, d);
+      let dx = d[0], dy = d[1];
+      for (const c of radials) { const [rx, ry] = radialField([vx, vy, z], c); dx += rx; dy += ry; }
+      out.dx[i] = dx; out.dy[i] = dy;
+    }
+  }
 }
 
 /** Rows [row0, row1) of the fold-free composition (fold-free.ts) with K = steps: dz as usual, then the horizontal
@@ -52,7 +81,8 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
   deformRowsInto(g, cps, plainParams, out, row0, row1);
   const plan = foldFreePlan(cps, params, steps);
   const W = g.width, a = g.transform;
-  if (!kernelSupports(g) || plan.steps[0].length === 0) {
+  const kernelSteps = kernelSupports(g) && !(params.method === 'mls' && params.alpha > KERNEL_MAX_MLS_ALPHA);
+  if (!kernelSteps || plan.steps[0].length === 0) {
     const fast = fastFoldFreePlan(plan, params), d = new Float64Array(2);
     for (let row = row0; row < row1; row++) {
       for (let col = 0; col < W; col++) {

@@ -47,27 +47,33 @@ function idw(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): Vec3 
 function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): [number, number] {
   const R = p.influenceRadius;
   const e = 2 * p.alpha;
-  let W = 0, mMax = 0, rest = 0, px = 0, py = 0, qx = 0, qy = 0;
-  for (const c of cps) {
+  // The strongest handle k first: the sums are taken relative to it (c = p − p_k, s = q − q_k) and leave its own
+  // terms out, which are 0 there. Otherwise, at high α, k's weight is so much larger than the others' (1e11 at
+  // α = 10) that the rounding of its own terms in a, b swamps the other handles' real terms.
+  let k = -1, mMax = 0;
+  const m: number[] = [];
+  for (let i = 0; i < cps.length; i++) {
+    const c = cps[i];
     const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
     const d2 = ex * ex + ey * ey;
     if (d2 < COINCIDENCE_EPS2) return [c.q[0] - c.p[0], c.q[1] - c.p[1]];
-    const m = weight(d2, e, R); // eq. 3
-    rest += Math.min(m, mMax); // Σ of all weights but the largest, without the cancellation of W − m_max
-    mMax = Math.max(m, mMax);
-    W += m; px += m * c.p[0]; py += m * c.p[1]; qx += m * c.q[0]; qy += m * c.q[1];
+    m.push(weight(d2, e, R)); // eq. 3
+    if (m[i] > mMax) { mMax = m[i]; k = i; }
   }
-  if (W === 0) return [0, 0];
-  px /= W; py /= W; qx /= W; qy /= W; // eq. 4: the weighted centroids p*, q*
-  let a = 0, b = 0;
-  for (const c of cps) {
-    const ex = c.p[0] - v[0], ey = c.p[1] - v[1];
-    const m = weight(ex * ex + ey * ey, e, R);
-    const hx = c.p[0] - px, hy = c.p[1] - py; // p̂ᵢ
-    const kx = c.q[0] - qx, ky = c.q[1] - qy; // q̂ᵢ
-    a += m * (hx * kx + hy * ky);
-    b += m * (hx * ky - hy * kx);
+  if (k < 0) return [0, 0];
+  const pk = cps[k].p, qk = cps[k].q;
+  // rest = W − m_k, summed without the cancellation of W − m_max; C, S: Σ m c, Σ m s over the others.
+  let rest = 0, Cx = 0, Cy = 0, Sx = 0, Sy = 0, cs = 0, cxs = 0;
+  for (let i = 0; i < cps.length; i++) {
+    if (i === k || m[i] === 0) continue;
+    const cx = cps[i].p[0] - pk[0], cy = cps[i].p[1] - pk[1], sx = cps[i].q[0] - qk[0], sy = cps[i].q[1] - qk[1];
+    rest += m[i]; Cx += m[i] * cx; Cy += m[i] * cy; Sx += m[i] * sx; Sy += m[i] * sy;
+    cs += m[i] * (cx * sx + cy * sy); cxs += m[i] * (cx * sy - cy * sx);
   }
+  const W = mMax + rest;
+  // eq. 4: p* = p_k + C/W, q* = q_k + S/W; a = Σ m p̂·q̂ = Σ m c·s − C·S/W, b = Σ m p̂×q̂ = Σ m c×s − C×S/W.
+  const px = pk[0] + Cx / W, py = pk[1] + Cy / W, qx = qk[0] + Sx / W, qy = qk[1] + Sy / W;
+  const a = cs - (Cx * Sx + Cy * Sy) / W, b = cxs - (Cx * Sy - Cy * Sx) / W;
   const w0 = implicitCounterweight(e, R);
   const turn = rotationShare(rest, w0);
   const n = turn > 0 ? Math.hypot(a, b) : 0;
@@ -81,8 +87,8 @@ function mlsRigid(v: Vec3, cps: readonly ControlPoint[], p: DeformationParams): 
 }
 
 /** The share σ ∈ [0, 1] of the MLS rotation: σ = (W − m_max) / (W − m_max + w₀). A rotation needs a second handle;
- *  the weight beyond the strongest handle's, W − m_max (passed as `rest`), competes with the implicit counterweight w₀ as W does in the
- *  translation's blend. Without a radius (w₀ = 0) it is 1 with two or more handles in reach and 0 with one (where
+ *  the weight beyond the strongest handle's, W − m_max (passed as `rest`, summed over the other handles), competes
+ *  with the implicit counterweight w₀ as W does in the translation's blend. Without a radius (w₀ = 0) it is 1 with two or more handles in reach and 0 with one (where
  *  p̂ = q̂ = 0 and rounding would leave an arbitrary angle); with a radius it goes to 0 continuously as the
  *  second-strongest handle leaves reach, instead of the pair's full angle switching off at once. */
 export function rotationShare(rest: number, w0: number): number {
