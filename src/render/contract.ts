@@ -95,8 +95,9 @@ export interface TerrainView {
   project(point: Vec3, viewport?: ViewportId): [number, number] | null;
   /** Reads the GPU displacement texture back: dx, dy, dz per grid vertex, row-major (for tests). */
   readDisplacement(): { width: number; height: number; data: Float32Array } | null;
-  /** Folded area from the last deformation, m², and as a fraction of the DEM. */
-  foldOver(): { area: number; fraction: number };
+  /** Folded area from the last deformation, m², and as a fraction of the DEM; with Prevent folds, the number of
+   *  fold-free steps the GPU took (which can be more than foldFreeStepCount's estimate), else null. */
+  foldOver(): { area: number; fraction: number; steps: number | null };
   /** Renders one frame now and waits until its pixels are readable (for benchmarks and screenshots). */
   renderNow(): Promise<void>;
   dispose(): void;

@@ -366,16 +366,16 @@ export class ThreeTerrainView implements TerrainView {
     return { width: t.grid.width, height: t.grid.height, data };
   }
 
-  foldOver(): { area: number; fraction: number } {
+  foldOver(): { area: number; fraction: number; steps: number | null } {
     const t = this.terrain;
-    if (!t) return { area: 0, fraction: 0 };
+    if (!t) return { area: 0, fraction: 0, steps: null };
     if (!t.folds) {
       const n = t.gpu.countFolds();
       const a = t.grid.transform;
       // As src/core/foldover.ts: the fraction of the cells with four valid corners.
       t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: t.validCells > 0 ? n / t.validCells : 0 };
     }
-    return { ...t.folds };
+    return { ...t.folds, steps: t.gpu.steps };
   }
 
   async renderNow(): Promise<void> {

@@ -54,7 +54,8 @@ export interface AppState {
   drape: Drape | null;
   tool: Tool;
   /** Folded area of the last deformation (m², fraction of the DEM). */
-  foldOver: { area: number; fraction: number } | null;
+  /** The shown deformation's folds, and with Prevent folds the number of steps it took (view.foldOver()). */
+  foldOver: { area: number; fraction: number; steps?: number | null } | null;
   /** Pieces of work in flight (loading, deformation updates, exports): the page is "busy" while this is > 0. */
   pending: number;
   progress: Progress | null;
@@ -84,7 +85,7 @@ export type Action =
   | { type: 'setOverlays'; overlays: Partial<Overlays> }
   | { type: 'setDrape'; drape: Drape | null }
   | { type: 'setTool'; tool: Tool }
-  | { type: 'foldOver'; value: { area: number; fraction: number } | null }
+  | { type: 'foldOver'; value: { area: number; fraction: number; steps?: number | null } | null }
   | { type: 'workStarted' }
   | { type: 'workEnded' }
   | { type: 'progress'; progress: Progress | null }

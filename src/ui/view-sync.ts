@@ -9,7 +9,10 @@ import { deformedControlPoints } from '../core/handle-placement';
 import { modelSpaceFor } from '../core/model-space';
 import type { AppState, Store } from './store';
 
-let positionsMemo: { handles: AppState['handles']; params: AppState['params']; dem: AppState['dem']; at: Map<string, Vec3> } | null = null;
+let positionsMemo: { handles: AppState['handles']; params: AppState['params']; dem: AppState['dem']; steps: number | undefined; at: Map<string, Vec3> } | null = null;
+
+/** With Prevent folds, the step count of the deformation on screen (the GPU may have doubled the estimate). */
+const shownSteps = (s: AppState) => (s.params.preventFolds ? s.foldOver?.steps ?? undefined : undefined);
 
 /**
  * Where each handle is on the deformed terrain (model space, flat frame): the deformed position p + d(p) of its
@@ -19,12 +22,12 @@ let positionsMemo: { handles: AppState['handles']; params: AppState['params']; d
  */
 export function handlePositions(s: AppState): Map<string, Vec3> {
   if (!s.dem) return new Map();
-  const m = positionsMemo;
-  if (m && m.handles === s.handles && m.params === s.params && m.dem === s.dem) return m.at;
+  const m = positionsMemo, steps = shownSteps(s);
+  if (m && m.handles === s.handles && m.params === s.params && m.dem === s.dem && m.steps === steps) return m.at;
   const ms = modelSpaceFor(s.dem);
   const cps = s.handles.map((h) => toControlPoint(h, ms));
-  const at = deformedControlPoints(cps, s.params);
-  positionsMemo = { handles: s.handles, params: s.params, dem: s.dem, at: new Map(s.handles.map((h, i) => [h.id, at[i]])) };
+  const at = deformedControlPoints(cps, s.params, steps);
+  positionsMemo = { handles: s.handles, params: s.params, dem: s.dem, steps, at: new Map(s.handles.map((h, i) => [h.id, at[i]])) };
   return positionsMemo.at;
 }
 
@@ -112,7 +115,8 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     }
     if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();
     // The glyphs sit on the deformed terrain, so they move with the parameters too.
-    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params) scheduleGlyphs();
+    if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params
+      || shownSteps(s) !== shownSteps(prev)) scheduleGlyphs();
     if (s.exaggeration !== prev.exaggeration) view.setExaggeration(s.exaggeration);
     if (s.fov !== prev.fov) view.setFov(s.fov);
     if (s.viewMode !== prev.viewMode) view.setViewMode(s.viewMode);
@@ -128,8 +132,9 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
 
   return {
     settled: async () => {
-      if (glyphFrame) await new Promise<void>((r) => glyphWaiters.push(r));
+      // The deformation first: its step count can move the glyphs again.
       if (scheduled) await new Promise<void>((r) => waiters.push(r));
+      if (glyphFrame) await new Promise<void>((r) => glyphWaiters.push(r));
     },
   };
 }

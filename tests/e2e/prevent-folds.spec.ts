@@ -57,3 +57,36 @@ test('Prevent folds: the checkbox sets the project state, survives a reload and 
   expect(await setting(page)).toEqual({ store: false, project: false, stored: false });
   await ctx.close();
 });
+
+test('Prevent folds on the GPU: two handles dragged past each other fold far less, and the readout names the steps', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  // Two handles a fifth of the DEM apart, each dragged past the other's start, with two counterweights beside them.
+  await page.evaluate(async () => {
+    const d = window.berann.store.getState().fullDem!, t = d.georef.transform;
+    const at = (fx: number, fy: number): [number, number, number] => [t[0] + t[1] * d.width * fx, t[3] + t[5] * d.height * fy, 1500];
+    await window.berann.setHandles([
+      { id: 'a', kind: 'point', from: at(0.4, 0.5), to: at(0.62, 0.45) },
+      { id: 'b', kind: 'point', from: at(0.6, 0.5), to: at(0.38, 0.55) },
+      { id: 'c', kind: 'point', from: at(0.5, 0.25), to: at(0.5, 0.25) },
+      { id: 'd', kind: 'point', from: at(0.5, 0.75), to: at(0.5, 0.75) },
+    ]);
+    await window.berann.whenReady();
+  });
+  const folded = page.locator('#folded-area');
+  const plain = await page.evaluate(() => window.berann.view.foldOver());
+  expect(plain.area).toBeGreaterThan(0);
+  expect(plain.steps).toBeNull();
+  await expect(folded).not.toContainText('fold-free');
+
+  await page.getByRole('checkbox', { name: 'Prevent folds' }).check();
+  await page.evaluate(() => window.berann.whenReady());
+  const free = await page.evaluate(() => window.berann.view.foldOver());
+  expect(free.steps).toBeGreaterThan(1);
+  expect(free.area).toBeLessThan(0.2 * plain.area);
+  await expect(folded).toContainText(`${free.steps} fold-free steps`);
+  // The glyphs were placed with the GPU's step count.
+  expect(await page.evaluate(() => window.berann.store.getState().foldOver?.steps)).toBe(free.steps);
+  await ctx.close();
+});

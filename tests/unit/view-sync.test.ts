@@ -20,12 +20,12 @@ beforeEach(() => {
 });
 afterEach(() => { vi.unstubAllGlobals(); vi.restoreAllMocks(); });
 
-function fakeView(glyphs: HandleGlyph[][]): TerrainView {
+function fakeView(glyphs: HandleGlyph[][], steps: () => number | null = () => null): TerrainView {
   const noop = () => {};
   return new Proxy({
     setHandles: (g: readonly HandleGlyph[]) => { glyphs.push([...g]); },
     setDeformation: async () => {},
-    foldOver: () => ({ area: 0, fraction: 0 }),
+    foldOver: () => ({ area: 0, fraction: 0, steps: steps() }),
     getCamera: () => ({}),
   } as Record<string, unknown>, { get: (t, k: string) => (k in t ? t[k] : noop) }) as unknown as TerrainView;
 }
@@ -58,5 +58,31 @@ describe('connectView', () => {
     const g3 = glyphs[1].find((g) => g.id === 'h3')!;
     expect(g3.q[1]).toBeCloseTo(glyphs[0].find((g) => g.id === 'h3')!.q[1] + 200, 6);
     expect(glyphs[1].find((g) => g.id === 'h3')!.selected).toBe(false);
+  });
+
+  it('places the glyphs with the step count the GPU took, which can exceed the estimate (Prevent folds)', async () => {
+    const store = createStore();
+    let gpuSteps: number | null = 12;
+    const glyphs: HandleGlyph[][] = [];
+    const sync = connectView(store, fakeView(glyphs, () => gpuSteps));
+    store.dispatch({ type: 'demLoaded', fullDem: dem, dem, level: 0, levelCount: 1 });
+    store.dispatch({ type: 'setParams', params: { ...store.getState().params, preventFolds: true } } as never);
+    const spy = vi.spyOn(placement, 'deformedControlPoints');
+    store.dispatch({ type: 'setHandles', handles: [{ id: 'a', kind: 'point', from: [500300, 4097000, 1000], to: [500900, 4097000, 1000] },
+      { id: 'b', kind: 'point', from: [501000, 4097000, 1000], to: [500400, 4097000, 1000] }] } as never);
+    for (let k = 0; k < 4; k++) { runFrame(); await Promise.resolve(); }
+    await sync.settled();
+    runFrame();
+    await sync.settled();
+    expect(store.getState().foldOver?.steps).toBe(12);
+    expect(spy.mock.calls.at(-1)?.[2]).toBe(12);
+    // The next deformation took more steps: the glyphs follow.
+    gpuSteps = 24;
+    store.dispatch({ type: 'moveHandles', moves: [{ id: 'a', to: [500950, 4097000, 1000] }] });
+    for (let k = 0; k < 4; k++) { runFrame(); await Promise.resolve(); }
+    await sync.settled();
+    runFrame();
+    await sync.settled();
+    expect(spy.mock.calls.at(-1)?.[2]).toBe(24);
   });
 });

@@ -96,7 +96,8 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     syncValue(fov, String(s.fov));
     vectors.checked = s.overlays.vectors;
     foldOver.checked = s.overlays.foldOver;
-    foldedEl.textContent = s.foldOver ? describeFoldOver(s.foldOver) : '';
+    const steps = s.params.preventFolds && s.foldOver?.steps ? ` · ${s.foldOver.steps} fold-free step${s.foldOver.steps === 1 ? '' : 's'}` : '';
+    foldedEl.textContent = s.foldOver ? describeFoldOver(s.foldOver) + steps : '';
   };
 
   const rebuildLevels = () => {
