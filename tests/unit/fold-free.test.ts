@@ -1,7 +1,7 @@
 /** params.preventFolds (src/core/deformation/fold-free.ts, docs/deformation.md §7): no folded cell, handles on target. */
 import { describe, it, expect } from 'vitest';
 import fc from 'fast-check';
-import { deformGrid, deformGridReference, displacementAt, type GridPoints } from '../../src/core/deformation';
+import { deformGrid, deformGridReference, deformRowsInto, displacementAt, emptyDisplacement, type GridPoints } from '../../src/core/deformation';
 import { foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
 import { detectFoldOver } from '../../src/core/foldover';
 import { deformationField } from '../../src/core/deformation/field';
@@ -135,6 +135,23 @@ describe('Prevent folds', () => {
       }
       expect(worst).toBeLessThan(1e-3);
       expect(worstResidual(cps, prm, fast.steps)).toBeLessThan(1e-3); // the radial handle too: its own field is 0 at q
+    }
+  });
+
+  it('in bands of rows (as deformGridParallel hands them out) equals the whole grid, sub-bands of the kernel path included', () => {
+    const big = grid(300, 260, 30); // 78,000 points: more than one of foldFreeRowsInto's sub-bands
+    big.elevations[1234] = NaN;
+    const cps = [...rotation(70, 1500),
+      { kind: 'radial' as const, p: [0, 0, 1000] as Vec3, q: [60, -40, 1000] as Vec3, radius: 500, strength: 0.5 }];
+    for (const base of [{ ...IDW3, exponent: 2.5 }, { ...MLS, alpha: 1.5 }, { ...MLS, alpha: 6, influenceRadius: 2500 }]) {
+      const prm = { ...base, preventFolds: true };
+      const whole = deformGrid(big, cps, prm);
+      const banded = emptyDisplacement(big.width, big.height);
+      for (let r = 0; r < big.height; r += 37) deformRowsInto(big, cps, prm, banded, r, Math.min(big.height, r + 37), whole.steps);
+      for (let i = 0; i < whole.dx.length; i++) {
+        if (Number.isNaN(whole.dx[i])) { expect(Number.isNaN(banded.dx[i])).toBe(true); continue; }
+        expect(Math.abs(whole.dx[i] - banded.dx[i]) + Math.abs(whole.dy[i] - banded.dy[i]) + Math.abs(whole.dz[i] - banded.dz[i])).toBeLessThan(1e-6);
+      }
     }
   });
 

@@ -72,6 +72,9 @@ function mlsHorizontalInto(g: GridPoints, cps: readonly ControlPoint[], params: 
   }
 }
 
+/** Points per sub-band of the fold-free steps: bounds their scratch memory (about 36 bytes a point). */
+const FOLD_FREE_BAND_POINTS = 1 << 16;
+
 /** Rows [row0, row1) of the fold-free composition (fold-free.ts) with K = steps: dz as usual, then the horizontal
  *  displacement: each step by the kernel evaluated where the earlier steps took the points (shifted evaluation),
  *  accumulated in float64, then the radial fields; without the kernel, point by point in float64 JS. */
@@ -94,32 +97,40 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
     }
     return;
   }
-  // The band as a grid of its own, so that the scratch arrays are the band's size.
-  const part: GridPoints = { width: W, height: row1 - row0, elevations: g.elevations.subarray(row0 * W, row1 * W),
-    transform: [a[0] + row0 * a[2], a[1], a[2], a[3] + row0 * a[5], a[4], a[5]] };
-  const n = W * part.height;
-  const ax = new Float64Array(n), ay = new Float64Array(n);
-  const shift = { dx: new Float32Array(n), dy: new Float32Array(n) };
-  const step = emptyDisplacement(W, part.height);
-  for (const cpsK of plan.steps) {
-    kernelRows(part, cpsK, plainParams, step, 0, part.height, shift);
+  // Sub-bands of about 64k points, each a grid of its own, so that the scratch arrays stay small whatever the grid
+  // (each point's composition is independent of the others'); the kernel normalises lengths as for the whole grid.
+  const rowsPer = Math.max(1, Math.floor(FOLD_FREE_BAND_POINTS / W)), cap = W * Math.min(rowsPer, row1 - row0);
+  const AX = new Float64Array(cap), AY = new Float64Array(cap);
+  const SX = new Float32Array(cap), SY = new Float32Array(cap);
+  const STEP = emptyDisplacement(W, Math.min(rowsPer, row1 - row0));
+  for (let r0 = row0; r0 < row1; r0 += rowsPer) {
+    const r1 = Math.min(row1, r0 + rowsPer), n = W * (r1 - r0);
+    const part: GridPoints = { width: W, height: r1 - r0, elevations: g.elevations.subarray(r0 * W, r1 * W),
+      transform: [a[0] + r0 * a[2], a[1], a[2], a[3] + r0 * a[5], a[4], a[5]] };
+    const ax = AX.subarray(0, n), ay = AY.subarray(0, n);
+    const shift = { dx: SX.subarray(0, n), dy: SY.subarray(0, n) };
+    const step = { width: W, height: r1 - r0, dx: STEP.dx.subarray(0, n), dy: STEP.dy.subarray(0, n), dz: STEP.dz.subarray(0, n) };
+    ax.fill(0); ay.fill(0); shift.dx.fill(0); shift.dy.fill(0);
+    for (const cpsK of plan.steps) {
+      kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
+      for (let i = 0; i < n; i++) {
+        ax[i] += step.dx[i]; ay[i] += step.dy[i];
+        shift.dx[i] = ax[i]; shift.dy[i] = ay[i];
+      }
+    }
     for (let i = 0; i < n; i++) {
-      ax[i] += step.dx[i]; ay[i] += step.dy[i];
-      shift.dx[i] = ax[i]; shift.dy[i] = ay[i];
+      const j = r0 * W + i, z = part.elevations[i];
+      if (z !== z) continue;
+      let dx = ax[i], dy = ay[i];
+      if (plan.radials.length > 0) {
+        const col = i % W, row = r0 + (i - col) / W;
+        const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
+        let x = vx + dx, y = vy + dy;
+        for (const c of plan.radials) { const [rx, ry] = radialField([x, y, z], c); x += rx; y += ry; }
+        dx = x - vx; dy = y - vy;
+      }
+      out.dx[j] = dx; out.dy[j] = dy;
     }
-  }
-  for (let i = 0; i < n; i++) {
-    const j = row0 * W + i, z = part.elevations[i];
-    if (z !== z) continue;
-    let dx = ax[i], dy = ay[i];
-    if (plan.radials.length > 0) {
-      const col = i % W, row = row0 + (i - col) / W;
-      const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
-      let x = vx + dx, y = vy + dy;
-      for (const c of plan.radials) { const [rx, ry] = radialField([x, y, z], c); x += rx; y += ry; }
-      dx = x - vx; dy = y - vy;
-    }
-    out.dx[j] = dx; out.dy[j] = dy;
   }
 }
 

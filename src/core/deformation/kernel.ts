@@ -117,7 +117,7 @@ export interface GridShift { dx: Float32Array; dy: Float32Array }
  * kernelSupports(g) and that cps is not empty.
  */
 export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
-  row0: number, row1: number, shift?: GridShift): void {
+  row0: number, row1: number, shift?: GridShift, scaleOf: GridPoints = g): void {
   const k = kernel();
   if (!k) throw new Error('The deformation kernel is not available here.');
   // Non-vertical handles first: the kernel's horizontal part runs over [0, nH), the vertical over [0, nA).
@@ -175,7 +175,8 @@ export function kernelRows(g: GridPoints, cps: readonly ControlPoint[], params: 
   const a = g.transform;
   const R = params.influenceRadius;
   // Normalising length for general exponents: a typical handle distance, a quarter of the grid's diagonal.
-  const diag = Math.hypot(W * a[1], g.height * a[5]);
+  // (scaleOf: the grid whose size sets it, when g is a band of it, so that every band weighs alike.)
+  const diag = Math.hypot(scaleOf.width * scaleOf.transform[1], scaleOf.height * scaleOf.transform[5]);
   const Lg = Math.max(diag / 4, 1);
   const z = weightSetup(params.exponent, R, Lg);
   const h = params.method === 'mls' ? weightSetup(2 * params.alpha, R, Lg) : z;
