@@ -216,7 +216,8 @@ test('GPU displacement equals the reference on a DEM with nodata cells', async (
   const bytes = readFileSync(`${DATA}test/landlab_pre_runout_DEM.asc`);
   await page.evaluate((b) => window.berann.loadDemBytes(new Uint8Array(b), 'landlab_pre_runout_DEM.asc'), [...bytes]);
   await ready(page);
-  // The app fills voids when it loads a DEM, so the holes are punched here and the view is given the DEM directly.
+  // The app fills the interior voids of the level it shows, so the holes are punched here and the view is given the DEM
+  // directly.
   await page.evaluate(() => {
     const dem = window.berann.store.getState().dem!;
     const elevations = dem.elevations.slice();
