@@ -146,12 +146,8 @@ void main() {
     wz += w;
     sz += w * ur.z;
 #else
-    // In units of the new maximum: where this handle raises it, the old sums shrink by x and its weight is 1;
-    // elsewhere its weight is x.
-    vec4 x = exp2(-uExponent * abs(lz - Lz));
-    bvec4 rises = greaterThan(lz, Lz);
-    vec4 keep = mix(vec4(1.0), x, rises), w = mix(x, vec4(1.0), rises);
-    Lz = max(Lz, lz);
+    vec4 w, keep;
+    addLevel(lz, Lz, w, keep);
     wz = wz * keep + w;
     sz = sz * keep + w * ur.z;
 #endif
@@ -181,11 +177,8 @@ void main() {
     shx += w * horizontal * ur.x;
     shy += w * horizontal * ur.y;
 #else
-    vec4 lh = vertical ? vec4(NO_WEIGHT) : lz;
-    vec4 xh = exp2(-uExponent * abs(lh - Lh));
-    bvec4 risesH = greaterThan(lh, Lh);
-    vec4 keepH = mix(vec4(1.0), xh, risesH), wH = mix(xh, vec4(1.0), risesH);
-    Lh = max(Lh, lh);
+    vec4 wH, keepH;
+    addLevel(vertical ? vec4(NO_WEIGHT) : lz, Lh, wH, keepH);
     wh = wh * keepH + wH;
     shx = shx * keepH + wH * ur.x;
     shy = shy * keepH + wH * ur.y;

@@ -62,6 +62,17 @@ vec4 levelM(vec4 d2, bvec4 none) {
 #endif
 }
 
+// Online rescaling of IDW sums kept in units of their largest level L so far: a new weight of level l raises L where
+// l > L, and there the old sums shrink by `keep` and the new weight is 1; elsewhere it is 2^(t(l − L)) and keep = 1.
+// The caller updates each sum as s = s·keep + w·value.
+void addLevel(vec4 l, inout vec4 L, out vec4 w, out vec4 keep) {
+  vec4 x = exp2(-uExponent * abs(l - L));
+  bvec4 rises = greaterThan(l, L);
+  keep = mix(vec4(1.0), x, rises);
+  w = mix(x, vec4(1.0), rises);
+  L = max(L, l);
+}
+
 // The MLS weight of level l in units of the weight of level L (scaled), or the weight itself (plain; 0 for NO_WEIGHT).
 vec4 relM(vec4 l, vec4 L) {
 #if PLAIN_M
