@@ -19,8 +19,10 @@ export function emptyDisplacement(width: number, height: number, make: (n: numbe
 }
 
 /**
- * Rows [row0, row1) of the displacement into `out`. The kernel (WASM SIMD, float32) where it can run; otherwise —
- * no WASM SIMD, a browser main thread before preloadKernel(), or a rotated grid — the float64 reference.
+ * Rows [row0, row1) of the displacement into `out`. The kernel (WASM SIMD, float32) where it can run, with the
+ * horizontal part of MLS above KERNEL_MAX_MLS_ALPHA redone in float64; otherwise — no WASM SIMD, a browser main thread
+ * before preloadKernel(), or a rotated grid — the float64 reference. With params.preventFolds, the fold-free
+ * composition with `steps` steps (foldFreeStepCount's when absent).
  */
 export function deformRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number, steps?: number): void {
