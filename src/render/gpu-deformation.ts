@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
-import { FOLD_FREE_MAX_STEPS, foldFreeStep, foldFreeStepCount } from '../core/deformation/fold-free';
+import { foldFreeRadials, foldFreeStep, foldFreeStepCount, nextStepCount } from '../core/deformation/fold-free';
 import type { GridTransform } from '../core/model-space';
 import { KIND_CODE, MAX_HANDLES } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
@@ -320,9 +320,9 @@ export class GpuDeformation {
       last = K;
       this.runSurface();
       const folds = this.foldCount();
-      const improved = folds < 0.8 * bestFolds;
+      const next = nextStepCount(K, folds, bestFolds);
       if (folds < bestFolds) { best = K; bestFolds = folds; }
-      K = folds === 0 || K >= FOLD_FREE_MAX_STEPS || !improved ? 0 : Math.min(FOLD_FREE_MAX_STEPS, 2 * K);
+      K = next;
     }
     if (best !== last) this.runSteps(cps, params, best);
     this.steps = best;
@@ -332,7 +332,7 @@ export class GpuDeformation {
   /** K fold-free steps; the result lands in the current texture set. */
   private runSteps(cps: readonly ControlPoint[], params: DeformationParams, K: number): void {
     // The radial fields follow the last step, each centred where the steps took it (its target).
-    const radials = cps.filter((c) => c.kind === 'radial').map((c): ControlPoint => ({ ...c, p: [c.q[0], c.q[1], c.p[2]] }));
+    const radials = foldFreeRadials(cps);
     for (let k = 0; k < K; k++) {
       let handles: ControlPoint[] = foldFreeStep(cps, k, K);
       if (k === 0) {

@@ -68,9 +68,20 @@ export function foldFreeStep(cps: readonly ControlPoint[], k: number, K: number)
   });
 }
 
-/** A radial handle's field, centred where the steps took it (its target q). */
-function radialAtTarget(c: ControlPoint): ControlPoint {
-  return { ...c, p: [c.q[0], c.q[1], c.p[2]] };
+/** The radial handles' fields as the composition applies them after the steps: centred where the steps took each
+ *  handle (its target q). */
+export function foldFreeRadials(cps: readonly ControlPoint[]): ControlPoint[] {
+  return cps.filter((c) => c.kind === 'radial').map((c) => ({ ...c, p: [c.q[0], c.q[1], c.p[2]] }));
+}
+
+/**
+ * The grid evaluators' search for K (the core's and the GPU's alike): after K steps left `folds` folded cells, where
+ * the fewest so far were `bestFolds` (before this result), the next K to try, or 0 to stop. K doubles, up to
+ * FOLD_FREE_MAX_STEPS, while cells still fold and doubling still removes more than 20% of them.
+ */
+export function nextStepCount(K: number, folds: number, bestFolds: number): number {
+  const improved = folds < 0.8 * bestFolds;
+  return folds === 0 || K >= FOLD_FREE_MAX_STEPS || !improved ? 0 : Math.min(FOLD_FREE_MAX_STEPS, 2 * K);
 }
 
 /** Everything the composition needs, built once per evaluation of many points. */
@@ -82,7 +93,7 @@ export interface FoldFreePlan {
 export function foldFreePlan(cps: readonly ControlPoint[], params: DeformationParams, K = foldFreeStepCount(cps, params)): FoldFreePlan {
   const steps: ControlPoint[][] = [];
   for (let k = 0; k < K; k++) steps.push(foldFreeStep(cps, k, K));
-  return { steps, radials: cps.filter((c) => c.kind === 'radial').map(radialAtTarget) };
+  return { steps, radials: foldFreeRadials(cps) };
 }
 
 /** The horizontal displacement of the composition at v: the K steps, then the radial fields one after another. */

@@ -6,7 +6,7 @@ import type { ControlPoint } from '../handle';
 import { deformGridReference, radialField, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
-import { FOLD_FREE_MAX_STEPS, fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount } from './fold-free';
+import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, nextStepCount, type FoldFreePlan } from './fold-free';
 import { detectFoldOver } from '../foldover';
 
 export type { Displacement, GridPoints } from './reference';
@@ -58,17 +58,24 @@ export const KERNEL_MAX_MLS_ALPHA = 4;
  *  radial fields of the plain definition: centred at p, evaluated at the grid point). */
 function mlsHorizontalInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number): void {
-  const plan = fastFoldFreePlan({ ...foldFreePlan(cps, params, 1), radials: [] }, params);
-  const radials = cps.filter((c) => c.kind === 'radial');
+  const plan = { ...foldFreePlan(cps, params, 1), radials: [] };
+  horizontalRowsInto(g, plan, params, out, row0, row1, cps.filter((c) => c.kind === 'radial'));
+}
+
+/** dx, dy of rows [row0, row1) point by point in float64 (fastFoldFreeHorizontal of `plan`), plus the fields of
+ *  `radialsAtV` evaluated at the grid point itself; NaN cells are left as they are. */
+function horizontalRowsInto(g: GridPoints, plan: FoldFreePlan, params: DeformationParams, out: Displacement,
+  row0: number, row1: number, radialsAtV: readonly ControlPoint[]): void {
+  const fast = fastFoldFreePlan(plan, params);
   const W = g.width, a = g.transform, d = new Float64Array(2);
   for (let row = row0; row < row1; row++) {
     for (let col = 0; col < W; col++) {
       const i = row * W + col, z = g.elevations[i];
       if (z !== z) continue;
       const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
-      fastFoldFreeHorizontal(vx, vy, z, plan, params, d);
+      fastFoldFreeHorizontal(vx, vy, z, fast, params, d);
       let dx = d[0], dy = d[1];
-      for (const c of radials) { const [rx, ry] = radialField([vx, vy, z], c); dx += rx; dy += ry; }
+      for (const c of radialsAtV) { const [rx, ry] = radialField([vx, vy, z], c); dx += rx; dy += ry; }
       out.dx[i] = dx; out.dy[i] = dy;
     }
   }
@@ -87,18 +94,7 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
   const plan = foldFreePlan(cps, params, steps);
   const W = g.width, a = g.transform;
   const kernelSteps = kernelSupports(g) && !(params.method === 'mls' && params.alpha > KERNEL_MAX_MLS_ALPHA);
-  if (!kernelSteps || plan.steps[0].length === 0) {
-    const fast = fastFoldFreePlan(plan, params), d = new Float64Array(2);
-    for (let row = row0; row < row1; row++) {
-      for (let col = 0; col < W; col++) {
-        const i = row * W + col, z = g.elevations[i];
-        if (z !== z) continue; // NaN already
-        fastFoldFreeHorizontal(a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z, fast, params, d);
-        out.dx[i] = d[0]; out.dy[i] = d[1];
-      }
-    }
-    return;
-  }
+  if (!kernelSteps || plan.steps[0].length === 0) { horizontalRowsInto(g, plan, params, out, row0, row1, []); return; }
   // Sub-bands of about 64k points, each a grid of its own, so that the scratch arrays stay small whatever the grid
   // (each point's composition is independent of the others'); the kernel normalises lengths as for the whole grid.
   const rowsPer = Math.max(1, Math.floor(FOLD_FREE_BAND_POINTS / W)), cap = W * Math.min(rowsPer, row1 - row0);
@@ -156,9 +152,9 @@ function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: Defo
     /** Records the result of K steps; the next K to try, or 0 to stop. */
     next(K: number, d: Displacement): number {
       const folds = detectFoldOver(grid, d).foldedCells;
-      const improved = folds < 0.8 * bestFolds;
+      const next = nextStepCount(K, folds, bestFolds);
       if (folds < bestFolds) { best = { ...d, steps: K }; bestFolds = folds; }
-      return folds === 0 || K >= FOLD_FREE_MAX_STEPS || !improved ? 0 : Math.min(FOLD_FREE_MAX_STEPS, 2 * K);
+      return next;
     },
     best: (): Displacement => best!,
   };
