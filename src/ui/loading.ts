@@ -11,6 +11,7 @@ import { track, type Store } from './store';
 import type { ReadRequest } from './workers/protocol';
 import { runWorker } from './workers/run';
 import { describeDem } from './format';
+import { fileNameOfUrl, hasCredentials } from '../core/project/remote-dem';
 
 /** Vertices the interactive preview may have: SwiftShader (no GPU) stays usable at this size. */
 export const PREVIEW_VERTEX_BUDGET = 400_000;
@@ -114,7 +115,8 @@ export function urlRequest(url: string): ReadRequest {
     throw new DemError(`"${url}" is not a web address.`);
   }
   if (u.protocol !== 'https:' && u.protocol !== 'http:') throw new DemError(`${url} is not an http(s) address.`);
-  const name = decodeURIComponent(u.pathname.split('/').pop() || u.hostname);
+  if (hasCredentials(u)) throw new DemError(`The address on ${u.host} contains a user name or password; Berann does not send credentials written in an address.`);
+  const name = fileNameOfUrl(u); // a malformed % escape is shown as written, not as "URI malformed"
   return { kind: 'url', name, url: u.href };
 }
 
