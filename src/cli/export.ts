@@ -4,7 +4,9 @@ import { availableParallelism } from 'node:os';
 import { fillVoidsOf, parseProject } from '../core/project';
 import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
-import { AtomicOutput, checkReportPath, CliError, readInput, readText, sha256Hex, siblingPrjNames } from './files';
+import { AtomicOutput, checkOutputPath, checkReportPath, CliError, readInput, readProjectText, sha256Hex, siblingPrjNames } from './files';
+import { checkExportResult } from './result-check';
+import { printable } from './terminal';
 import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
@@ -34,12 +36,8 @@ export function textureMime(path: string, b: Uint8Array): 'image/png' | 'image/j
 
 const count = (n: number) => n.toLocaleString('en-US');
 
-/** Lets a pending SIGINT/SIGTERM run its handler: signal handlers are macrotasks, and the stages between awaits are
- *  long synchronous stretches, so without this an interrupt would only be seen after the output was written. */
-const checkpoint = () => new Promise<void>((resolve) => setImmediate(resolve));
-
 function warn(text: string): void {
-  process.stderr.write(`berann: warning: ${text}\n`);
+  process.stderr.write(`berann: warning: ${printable(text)}\n`);
 }
 
 export async function exportCommand(argv: readonly string[]): Promise<number> {
@@ -66,27 +64,27 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   const progress: Progress = createProgress(a.flags.has('quiet'));
   const timer = new PhaseTimer();
   const reportPath = a.values.get('report');
-  if (reportPath !== undefined) {
-    checkReportPath(reportPath, [
-      { role: 'DEM', path: demPath }, { role: 'project file', path: projectPath }, { role: 'texture', path: texturePath },
-      ...siblingPrjNames(demPath).map((path) => ({ role: '.prj beside the DEM', path })), { role: 'output (--out)', path: out },
-    ]);
-  }
+  // No output is ever written over an input (docs/cli.md); checked before anything is read.
+  const inputs = [
+    { role: 'DEM', path: demPath }, { role: 'project file', path: projectPath }, { role: 'texture', path: texturePath },
+    ...siblingPrjNames(demPath).map((path) => ({ role: '.prj beside the DEM', path })),
+  ];
+  checkOutputPath(out, inputs);
+  if (reportPath !== undefined) checkReportPath(reportPath, [...inputs, { role: 'output (--out)', path: out }]);
 
   // Everything cheap is checked before the DEM is read, so mistakes fail fast.
-  const parsed = parseProject(readText(projectPath), basename(projectPath));
+  const parsed = parseProject(readProjectText(projectPath), basename(projectPath));
   // --prevent-folds turns the project's deformation.preventFolds on for this export only.
   const preventFoldsFlag = a.flags.has('prevent-folds');
   const project = preventFoldsFlag ? { ...parsed, deformation: { ...parsed.deformation, preventFolds: true } } : parsed;
   const texture = texturePath !== undefined ? (() => {
-    const bytes = readInput(texturePath);
+    const bytes = readInput(texturePath, 'texture');
     return { bytes, mimeType: textureMime(texturePath, bytes) };
   })() : undefined;
   const output = new AtomicOutput(out);
   const reportOutput = reportPath !== undefined ? new AtomicOutput(reportPath) : null;
   try {
     const { dem, bytes } = await loadDem(demPath, { tile, encoding }, progress);
-    await checkpoint();
     const demSha256 = sha256Hex(bytes);
     const mismatch = demHashWarning(project, demSha256, basename(demPath));
     if (mismatch) { progress.done(); warn(mismatch); }
@@ -119,12 +117,12 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     if (missed) { progress.done(); warn(missed); }
     timer.lap('analyse');
 
-    await checkpoint();
     // The displacement GeoTIFF is the local deformation alone (docs/cli.md), so only the other formats bend.
     if (deformed.bending !== null && format !== 'displacement') progress.stage(`bending ${count(points)} points…`);
     const displacement = displacementFor(format, deformed, (x) => progress.fraction(x));
     timer.lap('bend');
-    await checkpoint();
+    // Beyond float32 (a project's numbers out of range) the result is non-finite or empty: an error, not a file.
+    checkExportResult(basename(projectPath), format, deformed.dem, deformed.grid, displacement, deformed.modelSpace);
     progress.stage(`writing ${basename(out)} (${format})…`);
     const result = exportBytes(format, {
       dem: deformed.dem,
@@ -135,13 +133,12 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       extras: projectExtras(project, { level, generator: `berann ${version}`, bending }),
       onProgress: (x) => progress.fraction(x),
     });
-    await checkpoint();
     // Both files are written in full before either replaces anything: a report that cannot be written leaves the
     // output as it was (the catch below removes both temporary files).
-    output.write(result);
+    await output.write(result);
     timer.lap('write');
     if (reportOutput) {
-      reportOutput.write(new TextEncoder().encode(reportText({
+      await reportOutput.write(new TextEncoder().encode(reportText({
         generator: `berann ${version}`,
         dem: { file: demPath, name: basename(demPath), sha256: demSha256 },
         project: { file: projectPath, name: project.name ?? null, demSha256: project.dem.sha256, handles: project.handles.length },
@@ -154,8 +151,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     output.commit();
     reportOutput?.commit();
     progress.done();
-    if (!a.flags.has('quiet')) process.stderr.write(`wrote ${out} (${count(result.byteLength)} bytes)\n`);
-    if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${reportPath} (report)\n`);
+    if (!a.flags.has('quiet')) process.stderr.write(`wrote ${printable(out)} (${count(result.byteLength)} bytes)\n`);
+    if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${printable(reportPath)} (report)\n`);
     return 0;
   } catch (e) {
     output.discard();

@@ -5,6 +5,7 @@ import { parseArgs, UsageError } from './args';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { INFO_HELP } from './help';
 import { createProgress } from './progress';
+import { printable, printableJson } from './terminal';
 
 export interface DemInfo {
   name: string;
@@ -75,19 +76,20 @@ const n = (v: number) => v.toLocaleString('en-US');
 const c = (v: number) => String(Number(v.toPrecision(12)));
 
 export function formatInfo(i: DemInfo): string {
-  const unit = i.geographic ? '°' : i.unit === 'metre' ? ' m' : i.unit === 'unknown' ? '' : ` ${i.unit}`;
+  const unit = i.geographic ? '°' : i.unit === 'metre' ? ' m' : i.unit === 'unknown' ? '' : ` ${printable(i.unit)}`;
   const lines = [
-    `${i.name}`,
+    // Names and notices come from the file (its name, its .prj): printable, one line each.
+    printable(i.name),
     `  size        ${n(i.width)} × ${n(i.height)} cells (${n(i.cells)})`,
-    `  data type   ${i.dtype}${i.nodata !== null ? `, nodata ${i.nodata}` : ''}`,
-    `  CRS         ${i.crs ?? 'none given'}${i.geographic ? ' (geographic)' : ''}`,
+    `  data type   ${printable(i.dtype)}${i.nodata !== null ? `, nodata ${i.nodata}` : ''}`,
+    `  CRS         ${i.crs === null ? 'none given' : printable(i.crs)}${i.geographic ? ' (geographic)' : ''}`,
     `  cell size   ${c(i.cellSize[0])}${unit} × ${c(i.cellSize[1])}${unit}`,
     `  extent      west ${c(i.extent.west)}, south ${c(i.extent.south)}, east ${c(i.extent.east)}, north ${c(i.extent.north)}`,
     `  elevation   ${i.min === null ? 'no valid cells' : `${c(i.min)} … ${c(i.max!)} m`}`,
     `  voids       ${n(i.nodataCells)} cells${i.cells ? ` (${((100 * i.nodataCells) / i.cells).toFixed(2)}%)` : ''}`,
     `  levels      0 … ${i.levels - 1} (export --level)`,
   ];
-  for (const notice of i.notices) lines.push(`  note        ${notice}`);
+  for (const notice of i.notices) lines.push(`  note        ${printable(notice)}`);
   return lines.join('\n') + '\n';
 }
 
@@ -99,6 +101,6 @@ export async function infoCommand(argv: readonly string[]): Promise<number> {
   const progress = createProgress(true);
   const { dem } = await loadDem(a.positionals[0], { tile: tileOption('info', a.values.get('tile')), encoding: encodingOption('info', a.values.get('encoding')) }, progress);
   const info = describeDem(dem);
-  process.stdout.write(a.flags.has('json') ? JSON.stringify(info) + '\n' : formatInfo(info));
+  process.stdout.write(a.flags.has('json') ? printableJson(JSON.stringify(info)) + '\n' : formatInfo(info));
   return 0;
 }

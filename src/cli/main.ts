@@ -6,6 +6,7 @@ import { UsageError } from './args';
 import { exportCommand } from './export';
 import { MAIN_HELP } from './help';
 import { infoCommand } from './info';
+import { printable } from './terminal';
 import { version } from './version';
 
 function oneLine(s: string): string {
@@ -23,7 +24,8 @@ export async function main(argv: string[]): Promise<number> {
   } catch (e) {
     if (process.env.BERANN_DEBUG === '1' && e instanceof Error && e.stack) process.stderr.write(`${e.stack}\n`);
     const msg = e instanceof Error ? e.message : String(e);
-    process.stderr.write(`berann: ${oneLine(msg) || 'failed'}\n`);
+    // The message can quote a file name, a project's name or a handle id: never raw control characters.
+    process.stderr.write(`berann: ${printable(oneLine(msg)) || 'failed'}\n`);
     code = e instanceof UsageError ? 2 : 1;
   }
   reportRss();

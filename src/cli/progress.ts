@@ -10,6 +10,8 @@ export interface Progress {
   done(): void;
 }
 
+import { printable } from './terminal';
+
 export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = process.stderr): Progress {
   if (quiet) return { stage() {}, fraction() {}, done() {} };
   const tty = stream.isTTY === true;
@@ -23,9 +25,10 @@ export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = proc
   return {
     stage(text) {
       end();
-      current = text;
+      // File names reach the stage lines; the only control characters written are the display's own.
+      current = printable(text);
       lastPct = -1;
-      stream.write(tty ? `\r\x1b[K${text}` : text);
+      stream.write(tty ? `\r\x1b[K${current}` : current);
       open = true;
     },
     fraction(f) {

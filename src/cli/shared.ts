@@ -33,7 +33,7 @@ export async function loadDem(
   opts: { tile?: { z: number; x: number; y: number }; encoding?: 'terrarium' | 'terrainrgb' },
   progress: Progress,
 ): Promise<LoadedDem> {
-  const bytes = readInput(path);
+  const bytes = readInput(path, 'DEM');
   const prj = siblingPrj(path);
   progress.stage(`reading ${basename(path)}…`);
   const dem = await readDem(bytes, {
