@@ -3,12 +3,14 @@
  * A raster beyond maxCells is read from the largest overview that fits, else as a nearest-neighbour decimation
  * read block row by block row, so that the full grid is never held in memory.
  */
-import { fromArrayBuffer, fromUrl, type GeoTIFFImage, type TypedArray } from 'geotiff';
+import { fromArrayBuffer, fromCustomClient, type GeoTIFFImage, type TypedArray } from 'geotiff';
 import { type Dem, DemError, type GeoTransform, MAX_CELLS } from '../dem';
 import {
   asDemError, checkDimensions, decimatedSize, decimationNotice, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
 } from './common';
 import { crsFromGeoKeys, extentFitsDegrees, type GeoKeys, rawTransform, toCornerTransform, verticalScale } from './geokeys';
+import { looksLikeHtml } from './html';
+import { BoundedClient, checkRemoteAddress } from './remote';
 import { countTiffImages } from './tiff-structure';
 
 export interface GeoTiffReadOptions {
@@ -26,6 +28,11 @@ const KNOWN_UNDECODABLE = new Map<number, string>([
   [2, 'CCITT RLE'], [3, 'CCITT Group 3'], [4, 'CCITT Group 4'], [34712, 'JPEG 2000'], [34925, 'LZMA'],
   [34926, 'Zstandard (old code)'], [34927, 'WebP (old code)'],
 ]);
+/** Most cells one read may decode, padding of partial blocks and interleaved bands included: 2³⁰ (about 32,768²),
+ *  64 times MAX_CELLS, for a DEM without overviews read thinned. */
+export const MAX_DECODED_CELLS = 2 ** 30;
+/** Bytes a compressed block may have beyond twice its raw cells (codec headers on tiny blocks). */
+const MAX_BLOCK_OVERHEAD = 64 * 1024;
 /** Largest decoded block (tile or strip) accepted: 512 MiB. */
 const MAX_BLOCK_BYTES = 512 * 1024 * 1024;
 const IMAGE_PHOTOMETRICS = new Map<number, string>([[2, 'RGB colours'], [3, 'palette colours'], [5, 'CMYK colours'], [6, 'YCbCr colours'], [8, 'CIE Lab colours']]);
@@ -48,13 +55,17 @@ export async function readGeoTiffBytes(bytes: Uint8Array, opts: GeoTiffReadOptio
   }
 }
 
-/** Reads a (Cloud-Optimized) GeoTIFF over HTTP(S) with range requests: only the chosen image's blocks are fetched. */
-export async function readGeoTiffFromUrl(url: string, opts: GeoTiffReadOptions): Promise<Dem> {
+/** Reads a (Cloud-Optimized) GeoTIFF over HTTP(S) with range requests: only the chosen image's blocks are fetched,
+ *  never more than MAX_REMOTE_BYTES in all (remote.ts). */
+export async function readGeoTiffFromUrl(url: string, opts: GeoTiffReadOptions & { maxBytes?: number }): Promise<Dem> {
   const { name } = opts;
+  const client = new BoundedClient(checkRemoteAddress(url), name, opts.maxBytes);
   let tiff;
   try {
-    tiff = await fromUrl(url);
+    tiff = await fromCustomClient(client);
   } catch (e) {
+    if (e instanceof DemError) throw e;
+    if (client.firstBytes && looksLikeHtml(client.firstBytes)) throw client.webPage();
     throw new DemError(`${name} could not be opened as a GeoTIFF over the network (${e instanceof Error ? e.message : String(e)}).`);
   }
   try {
@@ -64,11 +75,11 @@ export async function readGeoTiffFromUrl(url: string, opts: GeoTiffReadOptions):
       try {
         images.push(await tiff.getImage(i));
       } catch (e) {
-        if (i === 0) throw e;
+        if (i === 0 || e instanceof DemError) throw e;
         break;
       }
     }
-    return await readFromImages(images, opts, null);
+    return await readFromImages(images, opts, client.fileSize, client);
   } catch (e) {
     throw asDemError(name, e);
   }
@@ -80,9 +91,18 @@ interface Layout {
   dtype: string;
   bytesPerSample: number;
   compression: number;
+  /** A block (tile or strip) as geotiff.js decodes it, in cells. */
+  blockWidth: number;
+  blockHeight: number;
+  /** Samples a decoded block holds per cell: all of them when the samples are interleaved (planar 1). */
+  samplesPerBlockCell: number;
+  /** Byte counts of the first band's blocks, row by row. */
+  byteCounts: ArrayLike<number>;
 }
 
-async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, fileLength: number | null): Promise<Dem> {
+async function readFromImages(
+  images: GeoTIFFImage[], opts: GeoTiffReadOptions, fileLength: number | null, remote: BoundedClient | null = null,
+): Promise<Dem> {
   const { name } = opts;
   const maxCells = opts.maxCells ?? MAX_CELLS;
   const main = images[0];
@@ -115,6 +135,7 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
 
   // Choose what to read: the whole image, the largest overview within the limit, or a decimation.
   let image = main;
+  let imageLayout = layout;
   let outW = W, outH = H;
   let decimate = false;
   if (W * H > maxCells) {
@@ -141,13 +162,15 @@ async function readFromImages(images: GeoTIFFImage[], opts: GeoTiffReadOptions, 
       decimate = true;
       notices.push(decimationNotice(name, W, H, maxCells, outW, outH, src !== undefined));
     }
-    if (image !== main) await checkImage(name, image, fileLength, false);
+    if (image !== main) imageLayout = await checkImage(name, image, fileLength, false);
   }
+  const plan = blockPlan(imageLayout, decimate ? outW : imageLayout.width, decimate ? outH : imageLayout.height);
+  checkWork(name, imageLayout, plan, outW, outH, remote);
   reportProgress(opts.onProgress, 0.05);
 
   const ndCmp = nodata === null ? null : layout.dtype === 'float32' || layout.dtype === 'float16' ? Math.fround(nodata) : nodata;
   const elevations = decimate
-    ? await readDecimated(image, outW, outH, ndCmp, zScale, opts.onProgress)
+    ? await readDecimated(image, imageLayout, plan, outW, outH, ndCmp, zScale, opts.onProgress)
     : toMetres((await image.readRasters({ samples: [0] }))[0], ndCmp, zScale);
   reportProgress(opts.onProgress, 1);
 
@@ -263,15 +286,96 @@ async function checkImage(name: string, image: GeoTIFFImage, fileLength: number 
   if (!offs || !cnts || offs.length < blocks || cnts.length < blocks) {
     throw new DemError(`${name} is corrupt: it lists ${offs?.length ?? 0} data blocks where its size needs ${fmtCount(blocks)}.`);
   }
-  if (fileLength !== null) {
-    for (let i = 0; i < blocks; i++) {
-      const o = Number(offs[i]), c = Number(cnts[i]);
-      if (c > 0 && o + c > fileLength) {
-        throw new DemError(`${name} is truncated: its data runs to byte ${fmtCount(o + c)} but the file has only ${fmtCount(fileLength)} bytes.`);
-      }
+  checkBlocks(name, offs, cnts, blocks, blockBytes, fileLength);
+  const bandBlocks = planar === 2 ? blocks / spp : blocks;
+  return {
+    width, height, dtype: `${kind}${bps}`, bytesPerSample, compression,
+    blockWidth: bw, blockHeight: Math.min(bh, height), samplesPerBlockCell: planar === 2 ? 1 : spp,
+    byteCounts: Array.prototype.slice.call(cnts, 0, bandBlocks) as number[],
+  };
+}
+
+/**
+ * The data blocks' byte ranges: inside the file, no larger than their cells can need, and each its own. A "tile
+ * bomb" points many blocks at the same few compressed bytes, so that a tiny file makes the decoder inflate them over
+ * and over; real files never share bytes between blocks (GDAL's sparse files write empty blocks with no bytes at all).
+ */
+function checkBlocks(
+  name: string, offs: ArrayLike<number>, cnts: ArrayLike<number>, blocks: number, blockBytes: number, fileLength: number | null,
+): void {
+  // Compressed data is at most slightly larger than the raw cells (a JPEG or LERC header on a tiny block).
+  const maxCount = 2 * blockBytes + MAX_BLOCK_OVERHEAD;
+  const used: number[] = [];
+  for (let i = 0; i < blocks; i++) {
+    const o = Number(offs[i]), c = Number(cnts[i]);
+    if (!Number.isSafeInteger(o) || !Number.isSafeInteger(c) || o < 0 || c < 0) {
+      throw new DemError(`${name} is corrupt: data block ${fmtCount(i + 1)} lies at byte ${o} with ${c} bytes.`);
+    }
+    if (c === 0) continue;
+    if (c > maxCount) {
+      throw new DemError(
+        `${name} is corrupt: data block ${fmtCount(i + 1)} declares ${fmtCount(c)} bytes, where a block of its size needs at most ${fmtCount(maxCount)}.`,
+      );
+    }
+    if (fileLength !== null && o + c > fileLength) {
+      throw new DemError(`${name} is truncated: its data runs to byte ${fmtCount(o + c)} but the file has only ${fmtCount(fileLength)} bytes.`);
+    }
+    used.push(i);
+  }
+  used.sort((a, b) => Number(offs[a]) - Number(offs[b]));
+  for (let k = 1; k < used.length; k++) {
+    const a = used[k - 1], b = used[k];
+    if (Number(offs[b]) < Number(offs[a]) + Number(cnts[a])) {
+      const [first, second] = a < b ? [a, b] : [b, a];
+      throw new DemError(
+        `${name} is corrupt or deliberately malformed: its data blocks ${fmtCount(first + 1)} and ${fmtCount(second + 1)} point at the same bytes ` +
+          `of the file, which real GeoTIFFs never do (such a file can keep a reader busy for hours); Berann does not read it.`,
+      );
     }
   }
-  return { width, height, dtype: `${kind}${bps}`, bytesPerSample, compression };
+}
+
+/** Which blocks a read decodes: every block row and column holding a cell that the output samples. */
+interface BlockPlan {
+  /** Source row and column of each output row and column. */
+  rows: Int32Array;
+  cols: Int32Array;
+  blockRows: number[];
+  blockCols: number[];
+}
+
+function blockPlan(layout: Layout, w: number, h: number): BlockPlan {
+  const rows = nearestIndices(h, layout.height), cols = nearestIndices(w, layout.width);
+  const distinct = (idx: Int32Array, size: number) => {
+    const out: number[] = [];
+    for (const i of idx) {
+      const b = Math.floor(i / size);
+      if (out[out.length - 1] !== b) out.push(b);
+    }
+    return out;
+  };
+  return { rows, cols, blockRows: distinct(rows, layout.blockHeight), blockCols: distinct(cols, layout.blockWidth) };
+}
+
+/**
+ * Bounds the work of a read before it starts: the cells decoded (a block is decoded whole, so a big block for a few
+ * output cells costs all its cells) and, from a server, the bytes downloaded. Compression lets a small file declare
+ * far more cells than it could hold uncompressed; LERC and Zstandard encode a constant block in a few bytes.
+ */
+function checkWork(name: string, layout: Layout, plan: BlockPlan, outW: number, outH: number, remote: BoundedClient | null): void {
+  const cells = plan.blockRows.length * plan.blockCols.length * layout.blockWidth * layout.blockHeight * layout.samplesPerBlockCell;
+  if (cells > MAX_DECODED_CELLS) {
+    throw new DemError(
+      `${name}: reading it at ${fmtCount(outW)} × ${fmtCount(outH)} cells would decode ${fmtCount(cells)} cells, more than Berann's limit of ` +
+        `${fmtCount(MAX_DECODED_CELLS)}; add overviews (gdaladdo ${name}) or make a smaller copy (gdal_translate -outsize 25% 25%).`,
+    );
+  }
+  if (remote) {
+    const across = Math.ceil(layout.width / layout.blockWidth);
+    let bytes = 0;
+    for (const r of plan.blockRows) for (const c of plan.blockCols) bytes += Number(layout.byteCounts[r * across + c] ?? 0);
+    if (bytes > remote.maxBytes) throw remote.tooMuch();
+  }
 }
 
 /** Raw samples → metres, nodata → NaN, in one pass. */
@@ -296,18 +400,23 @@ function toMetres(src: TypedArray, nd: number | null, scale: number): Float32Arr
   return out;
 }
 
-/** Nearest-neighbour decimation, reading one band of block rows (in bounded column chunks) at a time. */
+/** Nearest-neighbour decimation, reading one band of block rows at a time, and in it only the block columns the output
+ *  samples, in runs of at most a few million cells. */
 async function readDecimated(
-  image: GeoTIFFImage, w: number, h: number, nd: number | null, scale: number, onProgress: Progress,
+  image: GeoTIFFImage, layout: Layout, plan: BlockPlan, w: number, h: number, nd: number | null, scale: number, onProgress: Progress,
 ): Promise<Float32Array> {
-  const W = image.getWidth(), H = image.getHeight();
-  const cols = nearestIndices(w, W);
-  const rows = nearestIndices(h, H);
-  const bh = Math.max(1, Math.min(H, image.getTileHeight() || H));
-  const bw = Math.max(1, image.getTileWidth() || W);
+  const { width: W, height: H, blockWidth: bw, blockHeight: bh } = layout;
+  const { rows, cols } = plan;
   const out = new Float32Array(w * h);
   const CHUNK = 1 << 22;
-  const chunkW = Math.max(bw, Math.floor(CHUNK / bh / bw) * bw);
+  const chunkBlocks = Math.max(1, Math.floor(CHUNK / bh / bw));
+  // Runs of adjacent block columns that hold sampled columns, each read as one window.
+  const runs: Array<[number, number]> = [];
+  for (const b of plan.blockCols) {
+    const last = runs[runs.length - 1];
+    if (last && last[1] === b && b - last[0] < chunkBlocks) last[1] = b + 1;
+    else runs.push([b, b + 1]);
+  }
   let r = 0;
   while (r < h) {
     const y0 = Math.floor(rows[r] / bh) * bh;
@@ -315,8 +424,9 @@ async function readDecimated(
     let rEnd = r;
     while (rEnd < h && rows[rEnd] < y1) rEnd++;
     let c = 0;
-    for (let x0 = 0; x0 < W && c < w; x0 += chunkW) {
-      const x1 = Math.min(W, x0 + chunkW);
+    for (const [b0, b1] of runs) {
+      const x0 = b0 * bw, x1 = Math.min(W, b1 * bw);
+      while (c < w && cols[c] < x0) c++;
       let cEnd = c;
       while (cEnd < w && cols[cEnd] < x1) cEnd++;
       if (cEnd === c) continue;

@@ -6,6 +6,7 @@ import { type Dem, DemError, MAX_CELLS } from '../dem';
 import { readAsc, looksLikeAsc } from './asc';
 import { asDemError, reportProgress } from './common';
 import { readGeoTiffBytes, readGeoTiffFromUrl } from './geotiff';
+import { looksLikeHtml } from './html';
 import { hgtCorner, hgtSizeFor, readHgt } from './hgt';
 import { isPngSignature, readPngTile } from './png';
 import { isTiffSignature } from './tiff-structure';
@@ -60,6 +61,9 @@ export async function readDem(input: ArrayBuffer | Uint8Array, opts: ReadOptions
         dem = readPngTile(bytes, { name, tile: opts.tile, encoding: opts.encoding, maxCells });
         break;
       default:
+        if (looksLikeHtml(bytes)) {
+          throw new DemError(`${name} is a web page (HTML), not a DEM; it was probably saved from a download page. Download the DEM file itself.`);
+        }
         throw new DemError(unknownFormatMessage(name, bytes));
     }
     reportProgress(opts.onProgress, 1);
@@ -69,13 +73,14 @@ export async function readDem(input: ArrayBuffer | Uint8Array, opts: ReadOptions
   }
 }
 
-/** A (Cloud-Optimized) GeoTIFF over HTTP(S), read with range requests (geotiff.js fromUrl), for the app. */
+/** A (Cloud-Optimized) GeoTIFF over HTTP(S), read with range requests, for the app. An address with a user name or
+ *  password is refused before any request; at most `maxBytes` (default MAX_REMOTE_BYTES, 1 GiB) are downloaded. */
 export async function readGeoTiffUrl(
   url: string,
-  opts: Omit<ReadOptions, 'prj' | 'tile' | 'encoding' | 'name'> & { name?: string } = {},
+  opts: Omit<ReadOptions, 'prj' | 'tile' | 'encoding' | 'name'> & { name?: string; maxBytes?: number } = {},
 ): Promise<Dem> {
   const name = opts.name || url.split(/[?#]/)[0].split('/').pop() || url;
-  return readGeoTiffFromUrl(url, { name, maxCells: validMaxCells(opts.maxCells), onProgress: opts.onProgress });
+  return readGeoTiffFromUrl(url, { name, maxCells: validMaxCells(opts.maxCells), onProgress: opts.onProgress, maxBytes: opts.maxBytes });
 }
 
 function validMaxCells(m: number | undefined): number {
@@ -94,3 +99,6 @@ function unknownFormatMessage(name: string, b: Uint8Array): string {
     `ESRI ASCII grid (.asc) and Terrarium or Terrain-RGB PNG tiles.`
   );
 }
+
+export { MAX_DECODED_CELLS } from './geotiff';
+export { MAX_REMOTE_BYTES } from './remote';
