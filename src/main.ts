@@ -1,4 +1,6 @@
 // Entry point of the app; the interface lives in src/ui, the rendering in src/render.
+// First: zod must be jitless before any schema parses, or the Content-Security-Policy refuses its eval probe.
+import './core/project/zod-config';
 import './ui/style.css';
 import { startApp, type BerannApi } from './ui/app';
 import { createTerrainView } from './render/index';

@@ -1,6 +1,7 @@
 /// <reference lib="webworker" />
 /** Exports in the background with the CLI's own pipeline (deformForProject + exportBytes), so the files are the
  *  same as `berann export` writes for the same DEM, project and level. The page terminates it to cancel. */
+import '../../core/project/zod-config'; // first: the worker parses projects under the app's CSP
 import { DemError, type Dem } from '../../core/dem';
 import { readDem } from '../../core/readers/index';
 import { deformForProject, displacementFor, exportBytes, projectExtras } from '../../core/pipeline';
