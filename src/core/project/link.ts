@@ -9,6 +9,7 @@
  */
 import { Inflate, deflateSync } from 'fflate';
 import { PROJECT_FORMAT, PROJECT_VERSION, ProjectError, parseProject, serializeProject, type Project } from './index';
+import { remoteDemAddress, type RemoteDemAddress } from './remote-dem';
 
 /** Version of the link encoding (not of the project format, which the JSON carries itself). */
 export const LINK_VERSION = 1;
@@ -25,7 +26,9 @@ export const MAX_LINK_INFLATED_BYTES = 2 * 1024 * 1024;
  *  the size check runs again. */
 const INFLATE_STEP = 1024;
 
-export type LinkProblem = 'damaged' | 'too-large' | 'foreign' | 'newer';
+/** `unsafe`: the link is readable but asks for something Berann does not do for a link (credentials in its DEM
+ *  address). */
+export type LinkProblem = 'damaged' | 'too-large' | 'foreign' | 'newer' | 'unsafe';
 
 /** A link we refuse. `message` is a plain sentence for the user; `problem` lets the page choose how to react. */
 export class LinkError extends Error {
@@ -221,19 +224,30 @@ export function decodeProjectLink(fragment: string): Project {
   }
 }
 
-/** Where the page gets the DEM of an opened link. Whatever the kind, the bytes it gets are checked with
+/** Where the page gets the DEM of an opened link. Whatever the kind, the bytes it gets whole are checked with
  *  matchesSha256(bytes, sha256) (src/core/sha256.ts) before the handles are shown on them. */
 export type LinkedDem =
   | { kind: 'sample'; id: string; name: string; sha256: string }
+  /** A remote file: nothing is fetched before the user, told its host (remoteDemAddress), agrees (docs/links.md). */
   | { kind: 'https'; url: string; name: string; sha256: string }
   /** A local file: look it up in browser storage by sha256, else ask the user for the file called `name`. */
   | { kind: 'file'; name: string; sha256: string };
 
+/** Where a link's DEM comes from. Throws LinkError('unsafe') for an address with a user name or password, which the
+ *  schema's https check lets through. */
 export function linkedDem(p: Project): LinkedDem {
   const { name, sha256, source } = p.dem;
   if (source.startsWith('sample:')) return { kind: 'sample', id: source.slice('sample:'.length), name, sha256 };
-  if (source.startsWith('https://')) return { kind: 'https', url: source, name, sha256 };
+  if (source.startsWith('https://')) {
+    linkedDemAddress(source);
+    return { kind: 'https', url: source, name, sha256 };
+  }
   return { kind: 'file', name, sha256 };
+}
+
+/** What the page tells the user before a link's remote DEM is fetched; LinkError('unsafe') for credentials. */
+export function linkedDemAddress(url: string): RemoteDemAddress {
+  return remoteDemAddress(url, (sentence) => new LinkError('unsafe', `This link cannot be opened: ${sentence.charAt(0).toLowerCase()}${sentence.slice(1)}`));
 }
 
 /** `base` with its fragment replaced by the project's link (`…#p=b1.…`). */

@@ -13,6 +13,9 @@ import { button, el, isTyping, toolbarGroup } from './dom';
 import { buildProjectsDialog } from './dialog';
 import { buildShare } from './share';
 import { askForLinkedFile } from './link-file';
+import { askToLoadRemoteDem } from './remote-consent';
+import { linkedRemoteDem } from './remote-dem';
+import { linkedDemAddress } from '../../core/project/link';
 import type { Project } from '../../core/project';
 
 export interface ProjectsApi {
@@ -111,7 +114,25 @@ export function startProjects(api: BerannApi): ProjectsApi {
       if (c.kind === 'link') {
         history.replaceState(null, '', location.pathname + location.search);
         let bytes: ArrayBuffer | undefined;
-        if (c.dem.kind === 'file') {
+        let consented = true;
+        let remoteNote: string | null = null;
+        if (c.dem.kind === 'https') {
+          // Nothing is requested from the link's host before the user, told which host it is, chooses Load.
+          const address = linkedDemAddress(c.dem.url);
+          session.held = 0;
+          release();
+          consented = await askToLoadRemoteDem(address);
+          if (consented) {
+            const label = `Fetching ${c.dem.name} from ${address.host}`;
+            api.store.dispatch({ type: 'progress', progress: { label, fraction: null } });
+            const got = await linkedRemoteDem(c.dem.url, c.dem.sha256, { name: c.dem.name, host: address.host })
+              .finally(() => api.store.dispatch({ type: 'progress', progress: null }));
+            bytes = got.bytes;
+            remoteNote = got.note;
+          } else {
+            banner.show(`The linked DEM ${address.fileName} was not loaded: ${address.host} was not contacted, and the terrain shown is unchanged. Open the link again to load it.`);
+          }
+        } else if (c.dem.kind === 'file') {
           if (c.storedDem) bytes = c.storedDem.bytes instanceof Blob ? await c.storedDem.bytes.arrayBuffer() : c.storedDem.bytes;
           else {
             // The page is usable while it asks.
@@ -121,8 +142,9 @@ export function startProjects(api: BerannApi): ProjectsApi {
           }
           if (bytes) await storage.putDem(c.dem.name, bytes);
         }
-        if (c.dem.kind !== 'file' || bytes) {
+        if (consented && (c.dem.kind !== 'file' || bytes)) {
           const note = await session.open(c.project, { id: null, demBytes: bytes });
+          if (remoteNote) banner.show(remoteNote);
           if (note) banner.show(note);
           session.schedule();
         } else {

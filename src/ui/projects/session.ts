@@ -7,9 +7,11 @@ import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type P
 import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
+import { fileNameOfUrl } from '../../core/project/remote-dem';
+import { fingerprintRemoteDem, type RemoteFingerprint } from './remote-dem';
 import type { CameraState, ViewMode } from '../../render/contract';
 import type { BerannApi } from '../app';
-import { changeLevel, loadDem, setFillVoids, urlRequest, SAMPLE_NAME, SAMPLE_URL } from '../loading';
+import { changeLevel, loadDem, setFillVoids, SAMPLE_NAME, SAMPLE_URL } from '../loading';
 import { encodedDrape } from '../drape';
 import type { AppState } from '../store';
 import { Autosaver, flushOnHide } from '../persistence/autosave';
@@ -43,8 +45,9 @@ export interface ViewSection {
   demPrjSha256?: string;
 }
 
-/** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API). */
-interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer>; prj?: Promise<string | undefined> }
+/** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API).
+ *  A typed address has `remote` instead of `bytes`: it is read whole only when small (remote-dem.ts). */
+interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer>; prj?: Promise<string | undefined>; remote?: Promise<RemoteFingerprint> }
 
 export class ProjectSession {
   meta: ProjectMeta | null = null;
@@ -182,13 +185,17 @@ export class ProjectSession {
       const t = e.target as HTMLFormElement;
       if (t.id !== 'url-form') return;
       const input = document.getElementById('url-input') as HTMLInputElement | null;
+      let u: URL;
       try {
-        const req = urlRequest(input?.value.trim() ?? '');
-        if (req.kind === 'url') {
-          const source = req.url.startsWith('https://') ? req.url : 'file';
-          this.origin = { name: req.name, source, bytes: fetch(req.url).then((r) => r.arrayBuffer()) };
-        }
-      } catch { /* the app reports a bad address */ }
+        u = new URL(input?.value.trim() ?? '', location.href);
+      } catch { return; /* the app reports a bad address */ }
+      if (u.protocol !== 'https:' && u.protocol !== 'http:') return;
+      // The project records an https address itself; a plain-http file is kept in storage like a local file.
+      const source = u.protocol === 'https:' ? u.href : 'file';
+      // Started now, beside the reader's range requests; a big COG is identified, not downloaded (remote-dem.ts).
+      const remote = fingerprintRemoteDem(u.href);
+      remote.catch(() => undefined);
+      this.origin = { name: fileNameOfUrl(u), source, remote };
     }, { capture: true });
   }
 
@@ -223,6 +230,11 @@ export class ProjectSession {
     let prjSha256: string | undefined;
     if (!origin && name === SAMPLE_NAME) {
       dem = { name, sha256: await this.sampleSha256(), source: SAMPLE_SOURCE };
+    } else if (origin?.remote) {
+      const print = await origin.remote;
+      // A plain-http file can only reopen from storage, which needs its bytes; a big one is named but not stored.
+      const sha256 = print.kind === 'whole' && origin.source === 'file' ? await this.storage.putDem(name, print.bytes) : print.sha256;
+      dem = { name, sha256, source: origin.source };
     } else if (origin?.bytes) {
       const bytes = await origin.bytes;
       const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
@@ -292,7 +304,8 @@ export class ProjectSession {
           if ((await sha256Hex(bytes)) !== project.dem.sha256) notes.push(`The built-in sample differs from the one this project was made on; handles may be misplaced.`);
           await this.rawLoadBytes(bytes, SAMPLE_NAME);
         } else if (src.startsWith('https://')) {
-          await loadDem(this.api.store, urlRequest(src));
+          // By range requests; the project's own name for the file, so an odd escape in the address cannot fail here.
+          await loadDem(this.api.store, { kind: 'url', name: project.dem.name, url: src });
         } else {
           throw new Error(`${project.dem.name} is not stored in this browser; open it with "Open DEM" first.`);
         }
