@@ -57,7 +57,8 @@ describe('chooseStartup', () => {
   it('a damaged link gives a message, falls back to the last project and changes nothing stored', async () => {
     const factory = new IDBFactory();
     const s = await fresh(factory);
-    const saved = await s.saveProject({ project: project('Mine', '1'.repeat(64)) });
+    const sha = await s.putDem('dem.tif', new Uint8Array([7, 8]).buffer);
+    const saved = await s.saveProject({ project: project('Mine', sha) });
     await s.setLastProjectId(saved.id);
     const before = await snapshot(factory);
     const link = encodeProjectLink(project('Shared', '2'.repeat(64)));

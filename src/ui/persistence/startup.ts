@@ -5,7 +5,7 @@
  */
 import { LINK_PARAM, LinkError, decodeProjectLink, linkedDem, type LinkedDem } from '../../core/project/link';
 import { ProjectError, type Project } from '../../core/project';
-import type { ProjectStorage, StoredDem, StoredProject } from './storage';
+import { demUnavailableMessage, type ProjectStorage, type StoredDem, type StoredProject } from './storage';
 
 export type StartupChoice =
   /** Open the linked project. Save it as a NEW project (never over the one open last), and clear the fragment
@@ -20,6 +20,11 @@ export interface Startup {
   choice: StartupChoice;
   /** A sentence to show (a refused link, an unreadable saved project), or null. */
   message: string | null;
+}
+
+/** Joins sentences, adding a full stop only where one is missing (messages may end with their own). */
+export function sentences(...parts: string[]): string {
+  return parts.map((p) => p.trim()).filter(Boolean).map((p) => (/[.!?…]$/.test(p) ? p : `${p}.`)).join(' ');
 }
 
 /** Whether a fragment is meant as a Berann link (other fragments, such as `#help`, are left alone). */
@@ -37,18 +42,23 @@ export async function chooseStartup(storage: ProjectStorage, hash: string): Prom
       return { choice: { kind: 'link', project, dem, storedDem: await storage.getDem(dem.sha256) }, message: null };
     } catch (e) {
       if (!(e instanceof LinkError)) throw e;
-      message = `${e.message} Your saved projects are unchanged.`;
+      message = sentences(e.message, 'Your saved projects are unchanged.');
     }
   }
   const id = await storage.getLastProjectId();
   if (id !== null) {
     try {
       const stored = await storage.getProject(id);
-      if (stored) return { choice: { kind: 'last', stored, dem: await storage.getDem(stored.demSha256) }, message };
+      if (stored) {
+        const found = await storage.lookupDem(stored.demSha256);
+        if (found.kind === 'stored') return { choice: { kind: 'last', stored, dem: found.dem }, message };
+        // A local file must come from this browser's copy; a sample or URL is loaded again.
+        if (stored.project.dem.source !== 'file') return { choice: { kind: 'last', stored, dem: undefined }, message };
+        return { choice: { kind: 'none' }, message: sentences(message ?? '', demUnavailableMessage(stored.name, stored.project.dem.name, found)) };
+      }
     } catch (e) {
       if (!(e instanceof ProjectError)) throw e;
-      const note = `${e.message}. It is kept as it is; open another project from the projects dialog.`;
-      message = message ? `${message} ${note}` : note;
+      message = sentences(message ?? '', e.message, 'It is kept as it is; open another project from the projects dialog.');
     }
   }
   return { choice: { kind: 'none' }, message };

@@ -7,7 +7,7 @@
  * save, and reports through onWarning. DEMs are stored once, keyed by their SHA-256; projects refer to them.
  */
 import type { IDBPDatabase } from 'idb';
-import { parseProject, serializeProject, type Project } from '../../core/project';
+import { ProjectError, parseProject, serializeProject, type Project } from '../../core/project';
 import { sha256Hex } from '../../core/sha256';
 import {
   IdbBackend, KEY_PATHS, MemoryBackend, OverlayBackend, STORE_NAMES, openIdb, type Backend, type WriteOp,
@@ -43,6 +43,8 @@ export interface ProjectSummary {
   updated: number;
   demSha256: string;
   demName: string;
+  /** Set when the stored record cannot be opened (why, in the user's words): the dialog offers only Delete. */
+  damaged?: string;
 }
 
 export interface StoredProject extends ProjectSummary {
@@ -80,6 +82,9 @@ export interface OpenStorageOptions {
   openTimeoutMs?: number;
   now?: () => number;
 }
+
+/** What a DEM record holds: usable, absent, or present but unusable (why). */
+export type DemLookup = { kind: 'stored'; dem: StoredDem } | { kind: 'missing' } | { kind: 'damaged'; reason: string };
 
 /** Records as stored: the project as its JSON text (serializeProject), so what is read back is re-validated. */
 interface ProjectRecord extends ProjectSummary {
@@ -128,11 +133,95 @@ function sizeOf(v: unknown): number {
   if (typeof v === 'string') return v.length * 2;
   if (v instanceof ArrayBuffer) return v.byteLength;
   if (typeof Blob !== 'undefined' && v instanceof Blob) return v.size;
-  return JSON.stringify(v)?.length ?? 0;
+  try {
+    return JSON.stringify(v)?.length ?? 0;
+  } catch {
+    return 0; // a damaged record with a cycle in it
+  }
 }
 
 function summary(r: ProjectRecord): ProjectSummary {
   return { id: r.id, name: r.name, thumbnail: r.thumbnail, updated: r.updated, demSha256: r.demSha256, demName: r.demName };
+}
+
+const isRecord = (v: unknown): v is Record<string, unknown> => typeof v === 'object' && v !== null && !Array.isArray(v);
+const isBlob = (v: unknown): v is Blob => typeof Blob !== 'undefined' && v instanceof Blob;
+
+/** A stored project record as read back, checked field by field: records can be damaged on disk, written by
+ *  another program or an older Berann. The project text is the truth; name, DEM and date are copies of it for the
+ *  list, so a missing copy is taken from the project rather than counted as damage. */
+interface CheckedProject {
+  summary: ProjectSummary;
+  project?: Project;
+}
+
+function checkProjectRecord(raw: unknown, key: string): CheckedProject {
+  const r = isRecord(raw) ? raw : {};
+  const storedName = typeof r.name === 'string' && r.name.trim() ? r.name : undefined;
+  let project: Project | undefined;
+  let damaged: string | undefined;
+  if (!isRecord(raw)) damaged = `Saved project ${key} is damaged (its record is not readable)`;
+  else if (typeof r.project !== 'string') damaged = `Saved project "${storedName ?? key}" is damaged (its project text is missing)`;
+  else {
+    try {
+      project = parseProject(r.project, `Saved project "${storedName ?? key}"`);
+    } catch (e) {
+      damaged = e instanceof Error ? e.message : String(e);
+    }
+  }
+  const thumbnail = (typeof r.thumbnail === 'string' && r.thumbnail.startsWith('data:image/')) || isBlob(r.thumbnail) ? r.thumbnail : null;
+  const summary: ProjectSummary = {
+    id: typeof r.id === 'string' ? r.id : key,
+    name: storedName ?? project?.name ?? project?.dem.name ?? 'Unnamed project',
+    thumbnail,
+    // 0: the date is unknown (listed last).
+    updated: typeof r.updated === 'number' && Number.isFinite(r.updated) ? r.updated : 0,
+    demSha256: project?.dem.sha256 ?? (typeof r.demSha256 === 'string' ? r.demSha256 : ''),
+    demName: project?.dem.name ?? (typeof r.demName === 'string' ? r.demName : ''),
+  };
+  if (damaged) summary.damaged = damaged;
+  return { summary, project };
+}
+
+function checkDemRecord(raw: unknown, sha256: string): DemLookup {
+  if (raw === undefined) return { kind: 'missing' };
+  if (!isRecord(raw)) return { kind: 'damaged', reason: 'its record is not readable' };
+  const bytes = raw.bytes;
+  if (!(bytes instanceof ArrayBuffer) && !isBlob(bytes)) return { kind: 'damaged', reason: 'its bytes are missing' };
+  const size = bytes instanceof ArrayBuffer ? bytes.byteLength : bytes.size;
+  if (typeof raw.size === 'number' && raw.size !== size) return { kind: 'damaged', reason: `${size} of its ${raw.size} bytes are left` };
+  return {
+    kind: 'stored',
+    dem: {
+      sha256, bytes, size,
+      name: typeof raw.name === 'string' ? raw.name : '',
+      added: typeof raw.added === 'number' && Number.isFinite(raw.added) ? raw.added : 0,
+    },
+  };
+}
+
+/** The stored files (DEM, draped image, .prj) a project or trash record refers to, by SHA-256. Read from the
+ *  project text without validating it, so that a damaged record still keeps its files until it is deleted. */
+function filesOf(record: unknown): string[] {
+  if (!isRecord(record)) return [];
+  const out: string[] = [];
+  if (typeof record.demSha256 === 'string') out.push(record.demSha256);
+  if (typeof record.project === 'string') {
+    try {
+      const p = JSON.parse(record.project) as Record<string, Record<string, unknown> | undefined> | null;
+      for (const sha of [p?.dem?.sha256, p?.texture?.sha256, p?.view?.demPrjSha256]) if (typeof sha === 'string') out.push(sha);
+    } catch { /* not JSON: only demSha256 is known */ }
+  }
+  return out;
+}
+
+/** What to say when a saved project's local-file DEM cannot be read from this browser. Opening the file with
+ *  "Open DEM" stores it again (putDem replaces a damaged copy); the project then opens from the Projects dialog. */
+export function demUnavailableMessage(projectName: string, demName: string, lookup: DemLookup): string {
+  const what = lookup.kind === 'damaged'
+    ? `the copy of its DEM ${demName} stored in this browser is damaged (${lookup.reason})`
+    : `its DEM ${demName} is not stored in this browser`;
+  return `Saved project "${projectName}" cannot open: ${what}. Open ${demName} with "Open DEM", then open the project from the Projects dialog.`;
 }
 
 function upgrade(db: IDBPDatabase, oldVersion: number): void {
@@ -206,16 +295,24 @@ export class ProjectStorage {
     const buf = bytes instanceof ArrayBuffer ? bytes : await bytes.arrayBuffer();
     const sha256 = await sha256Hex(buf);
     this.pinned.add(sha256);
-    const existing = await this.read((b) => b.get('dems', sha256));
-    if (existing) return sha256;
+    const existing = checkDemRecord(await this.read((b) => b.get('dems', sha256)), sha256);
+    // A damaged copy is replaced: storing the file again is how the user repairs it.
+    if (existing.kind === 'stored') return sha256;
     const size = bytes instanceof ArrayBuffer ? bytes.byteLength : bytes.size;
     const record: StoredDem & Record<string, unknown> = { sha256, name, bytes, size, added: this.now() };
     await this.write([{ store: 'dems', put: record }]);
     return sha256;
   }
 
+  /** A stored DEM (or draped image, or .prj); undefined when it is not stored or its record is damaged (lookupDem
+   *  tells which). `size` is always the bytes' own length. */
   async getDem(sha256: string): Promise<StoredDem | undefined> {
-    return (await this.read((b) => b.get('dems', sha256))) as StoredDem | undefined;
+    const found = await this.lookupDem(sha256);
+    return found.kind === 'stored' ? found.dem : undefined;
+  }
+
+  async lookupDem(sha256: string): Promise<DemLookup> {
+    return checkDemRecord(await this.read((b) => b.get('dems', sha256)), sha256);
   }
 
   // ---- projects
@@ -241,27 +338,41 @@ export class ProjectStorage {
     return summary(record);
   }
 
-  /** A saved project; undefined when there is none with this id. Throws ProjectError when the stored project no
-   *  longer validates (the message names it). */
+  /** A saved project; undefined when there is none with this id. Throws ProjectError when the stored record is
+   *  damaged or its project no longer validates (the message names it). */
   async getProject(id: string): Promise<StoredProject | undefined> {
-    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
-    if (!r) return undefined;
-    return { ...summary(r), project: parseProject(r.project, `Saved project "${r.name}"`), history: r.history ?? null };
+    const r = await this.read((b) => b.get('projects', id));
+    if (r === undefined) return undefined;
+    const { summary: s, project } = checkProjectRecord(r, id);
+    if (!project) throw new ProjectError(s.damaged!);
+    return { ...s, project, history: (r as ProjectRecord).history ?? null };
   }
 
-  /** Saved projects, newest first. */
+  /** Saved projects, newest first. Each record is checked: a damaged one is listed with `damaged` set (it can
+   *  only be deleted) and never hides the others. */
   async listProjects(): Promise<ProjectSummary[]> {
-    const all = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
-    return all.map(summary).sort((a, b) => b.updated - a.updated || a.name.localeCompare(b.name));
+    const all = await this.read((b) => b.getAll('projects'));
+    return all.map((r, i) => checkProjectRecord(r, `#${i + 1}`).summary)
+      .sort((a, b) => b.updated - a.updated || a.name.localeCompare(b.name));
+  }
+
+  /** The stored record as a checked project; ProjectError when it is damaged. */
+  private async editable(id: string): Promise<{ record: ProjectRecord; project: Project } | undefined> {
+    const r = await this.read((b) => b.get('projects', id));
+    if (r === undefined) return undefined;
+    const { summary: s, project } = checkProjectRecord(r, id);
+    if (!project) throw new ProjectError(s.damaged!);
+    return { record: { ...(r as ProjectRecord), ...s }, project };
   }
 
   /** Renames a project (its record and the project's own name). Returns false when there is no such project.
    *  Renaming the open project: change the app's project name too, or its next autosave writes the old one back. */
   async renameProject(id: string, name: string): Promise<boolean> {
-    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
-    if (!r) return false;
+    const found = await this.editable(id);
+    if (!found) return false;
+    const r = found.record;
     const clean = name.trim().slice(0, 200);
-    const { name: _old, ...project } = parseProject(r.project, `Saved project "${r.name}"`);
+    const { name: _old, ...project } = found.project;
     // An empty name removes it: the project is then listed under its DEM's name.
     const renamed: Project = clean ? { ...project, name: clean } : project;
     const record: ProjectRecord = { ...r, name: clean || project.dem.name, project: serializeProject(renamed), updated: this.now() };
@@ -271,10 +382,10 @@ export class ProjectStorage {
 
   /** A copy under a new id, named "<name> (copy)" unless a name is given; undefined when there is no such project. */
   async duplicateProject(id: string, name?: string): Promise<ProjectSummary | undefined> {
-    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
-    if (!r) return undefined;
+    const found = await this.editable(id);
+    if (!found) return undefined;
+    const { record: r, project } = found;
     const copyName = (name ?? `${r.name} (copy)`).slice(0, 200);
-    const project = parseProject(r.project, `Saved project "${r.name}"`);
     const copy: ProjectRecord = { ...r, id: newId(), name: copyName, project: serializeProject({ ...project, name: copyName }), updated: this.now() };
     await this.write([{ store: 'projects', put: copy }]);
     return summary(copy);
@@ -283,8 +394,9 @@ export class ProjectStorage {
   /** Moves a project to the trash, from where undeleteProject restores it for `trashMs` (30 s by default), until
    *  it is purged (then, or at the next start). Returns false when there is no such project. */
   async deleteProject(id: string): Promise<boolean> {
+    // Not checked: a damaged record can be deleted (and undeleted) as it is.
     const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
-    if (!r) return false;
+    if (r === undefined) return false;
     const t: TrashRecord = { id, deletedAt: this.now(), record: r };
     await this.write([{ store: 'trash', put: t }, { store: 'projects', del: id }]);
     this.schedulePurge(t.deletedAt + this.trashMs);
@@ -293,8 +405,8 @@ export class ProjectStorage {
 
   /** Restores a deleted project that was not purged yet. Returns false when it is gone. */
   async undeleteProject(id: string): Promise<boolean> {
-    const t = (await this.read((b) => b.get('trash', id))) as TrashRecord | undefined;
-    if (!t) return false;
+    const t = await this.read((b) => b.get('trash', id));
+    if (!isRecord(t) || !isRecord(t.record)) return false;
     await this.write([{ store: 'projects', put: t.record }, { store: 'trash', del: id }]);
     return true;
   }
@@ -303,14 +415,16 @@ export class ProjectStorage {
    *  schedules the next purge for what is left in the trash. Runs by itself after a delete and at open. */
   async purgeTrash(): Promise<number> {
     const now = this.now();
-    const trash = (await this.read((b) => b.getAll('trash'))) as TrashRecord[];
-    const expired = trash.filter((t) => now - t.deletedAt >= this.trashMs);
+    const trash = ((await this.read((b) => b.getAll('trash'))) as unknown[]).filter(isRecord) as TrashRecord[];
+    // An entry without a valid date cannot be restored on time either: it goes now.
+    const expired = trash.filter((t) => !(typeof t.deletedAt === 'number' && now - t.deletedAt < this.trashMs));
     const left = trash.filter((t) => !expired.includes(t));
     if (expired.length > 0) {
-      const projects = (await this.read((b) => b.getAll('projects'))) as ProjectRecord[];
-      const inUse = new Set([...projects.map((p) => p.demSha256), ...left.map((t) => t.record.demSha256), ...this.pinned]);
-      const ops: WriteOp[] = expired.map((t) => ({ store: 'trash', del: t.id }));
-      for (const sha of new Set(expired.map((t) => t.record.demSha256))) if (!inUse.has(sha)) ops.push({ store: 'dems', del: sha });
+      const projects = await this.read((b) => b.getAll('projects'));
+      // Every stored file a remaining project refers to stays: its DEM, draped image and .prj.
+      const inUse = new Set([...projects.flatMap(filesOf), ...left.flatMap((t) => filesOf(t.record)), ...this.pinned]);
+      const ops: WriteOp[] = expired.filter((t) => typeof t.id === 'string').map((t) => ({ store: 'trash', del: t.id }));
+      for (const sha of new Set(expired.flatMap((t) => filesOf(t.record)))) if (!inUse.has(sha)) ops.push({ store: 'dems', del: sha });
       await this.write(ops);
     }
     if (left.length > 0) this.schedulePurge(Math.min(...left.map((t) => t.deletedAt + this.trashMs)));
@@ -354,11 +468,12 @@ export class ProjectStorage {
       } catch { /* fall through to counting */ }
     }
     let bytes = 0;
-    for (const d of (await this.read((b) => b.getAll('dems'))) as StoredDem[]) bytes += d.size;
+    // Sizes of what is there, not the records' own `size` (which a damaged record may lack).
+    for (const d of await this.read((b) => b.getAll('dems'))) if (isRecord(d)) bytes += sizeOf(d.bytes);
     for (const store of ['projects', 'trash'] as const) {
-      for (const r of (await this.read((b) => b.getAll(store))) as (ProjectRecord | TrashRecord)[]) {
-        const p = 'record' in r ? (r as TrashRecord).record : (r as ProjectRecord);
-        bytes += sizeOf(p.project) + sizeOf(p.history) + sizeOf(p.thumbnail);
+      for (const r of await this.read((b) => b.getAll(store))) {
+        const p = isRecord(r) && store === 'trash' ? r.record : r;
+        if (isRecord(p)) bytes += sizeOf(p.project) + sizeOf(p.history) + sizeOf(p.thumbnail);
       }
     }
     return { bytes, quota: null, source: 'counted' };

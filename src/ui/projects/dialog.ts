@@ -1,5 +1,6 @@
-/** The "Projects" dialog: the saved projects with thumbnail, name, date and DEM; open, rename, duplicate, delete. */
-import type { ProjectSummary } from '../persistence/storage';
+/** The "Projects" dialog: the saved projects with thumbnail, name, date and DEM; open, rename, duplicate, delete.
+ *  A damaged record is listed as damaged, with why, and can only be deleted. */
+import { demUnavailableMessage, type ProjectSummary } from '../persistence/storage';
 import { button, el, formatBytes } from './dom';
 import type { ProjectMeta, ProjectSession } from './session';
 
@@ -41,22 +42,30 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
     if (p.thumbnail instanceof Blob && src) thumbUrls.push(src);
     const img = src ? el('img', { src, alt: `Thumbnail of ${p.name}`, width: '96' }) : el('div', { class: 'thumb-empty', text: 'no picture' });
     const isOpen = session.meta?.id === p.id;
-    const name = el('strong', { class: 'project-name', text: p.name + (isOpen ? ' (open)' : '') });
-    const info = el('span', { class: 'muted', text: `${new Date(p.updated).toLocaleString()} · ${p.demName}` });
+    const name = el('strong', { class: 'project-name', text: p.name + (isOpen ? ' (open)' : '') + (p.damaged ? ' (damaged)' : '') });
+    const date = p.updated > 0 ? new Date(p.updated).toLocaleString() : 'date unknown';
+    const info = el('span', { class: 'muted', text: [date, p.demName].filter(Boolean).join(' · ') });
     const openB = button('Open', `Open ${p.name}`);
     const renameB = button('Rename', `Rename ${p.name}`);
     const dupB = button('Duplicate', `Make a copy of ${p.name}`);
     const delB = button('Delete', `Delete ${p.name}`);
-    const actions = el('div', { class: 'row' }, openB, renameB, dupB, delB);
-    li.append(img, el('div', { class: 'project-text' }, name, info, actions));
+    const actions = p.damaged ? el('div', { class: 'row' }, delB) : el('div', { class: 'row' }, openB, renameB, dupB, delB);
+    const text = el('div', { class: 'project-text' }, name, info);
+    if (p.damaged) text.append(el('span', { class: 'damaged', role: 'note', text: `${p.damaged}. It cannot be opened; delete it to tidy the list.` }));
+    text.append(actions);
+    li.append(img, text);
 
     openB.addEventListener('click', async () => {
       hide();
       try {
         const stored = await storage.getProject(p.id);
         if (!stored) { alert(`The project ${p.name} is no longer saved.`); return; }
-        const dem = stored.project.dem.source === 'file' ? await storage.getDem(stored.demSha256) : undefined;
-        const bytes = dem ? (dem.bytes instanceof Blob ? await dem.bytes.arrayBuffer() : dem.bytes) : undefined;
+        let bytes: ArrayBuffer | undefined;
+        if (stored.project.dem.source === 'file') {
+          const found = await storage.lookupDem(stored.demSha256);
+          if (found.kind !== 'stored') { alert(demUnavailableMessage(stored.name, stored.project.dem.name, found)); return; }
+          bytes = found.dem.bytes instanceof Blob ? await found.dem.bytes.arrayBuffer() : found.dem.bytes;
+        }
         const note = await session.open(stored.project, { id: stored.id, demBytes: bytes, history: stored.project.history ?? stored.history });
         await storage.setLastProjectId(stored.id);
         if (note) alert(note);
@@ -93,7 +102,7 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
       yes.addEventListener('click', async () => {
         const openMeta = session.meta?.id === p.id ? session.meta : null;
         if (openMeta) await session.saver.flush();
-        await storage.deleteProject(p.id);
+        if (!(await storage.deleteProject(p.id))) { alert(`${p.name} could not be deleted: it is no longer saved under its name.`); await render(); return; }
         // The open project stays on screen; its next edit saves it as a new project rather than reviving this one.
         if (openMeta) openMeta.id = null;
         showUndo(p, openMeta);
