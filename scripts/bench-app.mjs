@@ -1,6 +1,7 @@
 // `npm run bench:app`: the app's rendering speed in headless Chromium on SwiftShader, on the Fuji sample at the pyramid
 // level whose mesh is closest to 1M vertices, with 71 handles. Writes bench/results/app.json and app.md.
 // Bars (the issue's): deformed frame ≤ 1.15 × undeformed frame; deformation update ≤ 0.3 × undeformed frame.
+// First, at the app's default level: the latency of a real drag (pointer move → painted frame), per method.
 import { spawn } from 'node:child_process';
 import { createServer } from 'node:net';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
@@ -12,7 +13,9 @@ import { CHROMIUM, ensureAppBuilt, ensureChromium, ensureNodeModules, root } fro
 const HANDLES = 71;
 const RUNS = Number(process.env.BERANN_BENCH_RUNS || 5);
 const TARGET_VERTICES = 1_000_000;
-const BARS = { frameRatio: 1.15, updateToFrame: 0.3 };
+const BARS = { frameRatio: 1.15, updateToFrame: 0.3, dragLatencyMs: 250 };
+const DRAG_HANDLES = 6;
+const DRAG_MOVES = Number(process.env.BERANN_BENCH_DRAG_MOVES || 20);
 
 /** The Chromium flags of playwright.config.ts (a TypeScript file, so read rather than imported). */
 function chromiumArgs() {
@@ -118,6 +121,72 @@ async function measure(page, method) {
   }, { HANDLES, RUNS, method });
 }
 
+/**
+ * A drag as the user makes it, at the level the app chose: DRAG_HANDLES point handles on a ring round the DEM's
+ * centre, then the mouse grabs one and makes DRAG_MOVES moves of 6 px. Each move is timed from the pointermove
+ * event's arrival in the page to the end of the first frame drawn once the store holds the move and no deformation
+ * work is pending (a one-pixel readback after that frame's draw waits for the GPU). Moves are made one at a time.
+ */
+async function dragLatency(page, method) {
+  const start = await page.evaluate(({ DRAG_HANDLES, method }) => {
+    const b = window.berann, s = b.store.getState(), dem = s.dem, t = dem.georef.transform;
+    b.store.dispatch({ type: 'setHandles', handles: [] });
+    b.store.dispatch({ type: 'setParams', params: { ...s.params, method } });
+    const at = (c, r) => [t[0] + (c + 0.5) * t[1] + (r + 0.5) * t[2], t[3] + (c + 0.5) * t[4] + (r + 0.5) * t[5]];
+    const handles = [];
+    for (let i = 0; i < DRAG_HANDLES; i++) {
+      const a = (2 * Math.PI * i) / DRAG_HANDLES;
+      const c = Math.round(dem.width * (0.5 + 0.2 * Math.cos(a))), r = Math.round(dem.height * (0.5 + 0.2 * Math.sin(a)));
+      const z = dem.elevations[r * dem.width + c];
+      const [X, Y] = at(c, r);
+      handles.push({ id: `d${i}`, kind: 'point', from: [X, Y, z === z ? z : 0], to: [X, Y, z === z ? z : 0] });
+    }
+    b.store.dispatch({ type: 'setHandles', handles });
+    return null;
+  }, { DRAG_HANDLES, method });
+  void start;
+  await page.evaluate(() => window.berann.whenReady());
+  const xy = await page.evaluate(() => {
+    const b = window.berann, h = b.store.getState().handles[0], ms = b.modelSpace();
+    const q = [(h.to[0] - ms.origin[0]) * ms.scale[0], (h.to[1] - ms.origin[1]) * ms.scale[1], h.to[2]];
+    return b.view.project(q, 'perspective');
+  });
+  if (!xy) throw new Error('the dragged handle is not on screen');
+  await page.evaluate(() => {
+    window.__drag = { t0: 0, handles: null };
+    window.addEventListener('pointermove', () => {
+      window.__drag.t0 = performance.now();
+      window.__drag.handles = window.berann.store.getState().handles;
+    }, { capture: true });
+  });
+  const waitPainted = () => page.evaluate(() => new Promise((resolve) => {
+    const b = window.berann, gl = document.querySelector('#viewport canvas').getContext('webgl2');
+    const poll = () => {
+      const s = b.store.getState();
+      if (s.handles === window.__drag.handles || s.pending > 0) { requestAnimationFrame(poll); return; }
+      // This frame's callbacks run after the view's draw, which was requested before the deformation ended.
+      requestAnimationFrame(() => {
+        gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+        resolve(performance.now() - window.__drag.t0);
+      });
+    };
+    requestAnimationFrame(poll);
+  }));
+  await page.mouse.move(xy[0], xy[1]);
+  await page.mouse.down();
+  const times = [];
+  for (let i = 1; i <= DRAG_MOVES + 1; i++) {
+    await page.mouse.move(xy[0] + 6 * i, xy[1] - 3 * i);
+    const ms = await waitPainted();
+    if (i > 1) times.push(ms); // the first move also starts the drag
+  }
+  await page.mouse.up();
+  await page.evaluate(() => window.berann.whenReady());
+  await page.evaluate(() => window.berann.store.dispatch({ type: 'setHandles', handles: [] }));
+  await page.evaluate(() => window.berann.whenReady());
+  return times;
+}
+
 async function main() {
   ensureNodeModules();
   ensureChromium();
@@ -135,6 +204,13 @@ async function main() {
     const loadToFirstFrame = Date.now() - t0;
     const firstFrameSinceNavigation = await page.evaluate(() => performance.now());
     const full = await page.evaluate(() => { const s = window.berann.store.getState(); return { width: s.fullDem.width, height: s.fullDem.height, levelCount: s.levelCount, level: s.level }; });
+    const dragShown = await page.evaluate(() => { const d = window.berann.store.getState().dem; return { width: d.width, height: d.height }; });
+    const drag = {};
+    for (const method of ['idw', 'mls']) {
+      console.error(`berann: dragging with ${method.toUpperCase()} …`);
+      const times = await dragLatency(page, method);
+      drag[method] = { medianMs: round(median(times)), samplesMs: times.map((x) => round(x)), pass: median(times) <= BARS.dragLatencyMs };
+    }
     const level = closestLevel(full.width, full.height, full.levelCount);
     if (level !== full.level) {
       await page.selectOption('#p-level', String(level));
@@ -160,7 +236,8 @@ async function main() {
       date: new Date().toISOString(), machine: { cpus: os.cpus().length, loadAverageStart: round(load0, 2), loadAverageEnd: round(os.loadavg()[0], 2) },
       browser: `Chromium ${browser.version()} (SwiftShader)`, viewport: '1280×800', runs: RUNS,
       dem: { name: shown.name, full: `${full.width}×${full.height}`, level, width: shown.width, height: shown.height, vertices: shown.width * shown.height },
-      handles: HANDLES, bars: BARS, loadToFirstFrameMs: loadToFirstFrame, firstFrameSinceNavigationMs: round(firstFrameSinceNavigation), results,
+      handles: HANDLES, bars: BARS,
+      drag: { level: full.level, width: dragShown.width, height: dragShown.height, handles: DRAG_HANDLES, moves: DRAG_MOVES, results: drag }, loadToFirstFrameMs: loadToFirstFrame, firstFrameSinceNavigationMs: round(firstFrameSinceNavigation), results,
     };
     mkdirSync(join(root, 'bench', 'results'), { recursive: true });
     writeFileSync(join(root, 'bench', 'results', 'app.json'), JSON.stringify(report, null, 2) + '\n');
@@ -186,6 +263,17 @@ ${r.date} · ${r.browser} · ${r.viewport} · ${r.machine.cpus} CPU cores, load 
 DEM: ${r.dem.name} (${r.dem.full}) at pyramid level ${r.dem.level}: ${r.dem.width}×${r.dem.height} = ${r.dem.vertices.toLocaleString('en')} vertices (the level closest to 1M).
 ${r.handles} handles (${Object.entries(r.results.idw.kinds).map(([k, n]) => `${n} ${k}`).join(', ')}). Medians of ${r.runs} runs (frames: ${2 * r.runs} each), ms.
 Page load to first frame: ${r.loadToFirstFrameMs} ms (navigation start to the first rendered terrain: ${r.firstFrameSinceNavigationMs} ms), at the app's default level.
+
+## Dragging at the default level
+
+A real drag at the level the app opens the sample with (level ${r.drag.level}, ${r.drag.width}×${r.drag.height}), ${r.drag.handles} point
+handles, ${r.drag.moves} mouse moves of 6 px one at a time: pointer move → painted frame, ms. Bar: median ≤ ${r.bars.dragLatencyMs} ms.
+
+| method | median | samples |
+|---|---|---|
+${Object.entries(r.drag.results).map(([m, x]) => `| ${m.toUpperCase()} | ${x.medianMs} (${ok(x.pass)}) | ${x.samplesMs.join(', ')} |`).join('\n')}
+
+## Deformation updates at the level closest to 1M vertices
 
 Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation update ≤ ${r.bars.updateToFrame} × undeformed frame.
 

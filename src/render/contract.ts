@@ -51,6 +51,15 @@ export interface CameraState {
 export interface TerrainView {
   /** Shows a DEM (already at the chosen pyramid level); model space is derived from its georef. */
   setTerrain(dem: Dem): void;
+  /**
+   * While a handle is dragged: draws, deforms and picks `dem` instead, a coarser pyramid level of the DEM shown (same
+   * extent; src/ui/drag-detail.ts chooses it), so that a drag step stays interactive without a GPU. The camera stays.
+   * null: back to the DEM of setTerrain, shown from the next setDeformation on, so the detail never appears with the
+   * deformation from before the drag.
+   */
+  setDragPreview(dem: Dem | null): void;
+  /** Whether WebGL runs on the CPU (SwiftShader, llvmpipe): every vertex drawn then costs CPU time. */
+  readonly softwareRendering: boolean;
   /** Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. */
   setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void>;
   setHandles(glyphs: readonly HandleGlyph[]): void;

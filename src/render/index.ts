@@ -73,6 +73,13 @@ function elevationTexture(dem: Dem): THREE.DataTexture {
   return t;
 }
 
+/** WebGL on the CPU (SwiftShader, Mesa's llvmpipe/softpipe, Microsoft's WARP): every vertex drawn costs CPU time. */
+function isSoftwareRenderer(gl: WebGLRenderingContext | WebGL2RenderingContext): boolean {
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(gl.getParameter(info ? info.UNMASKED_RENDERER_WEBGL : gl.RENDERER) ?? '');
+  return /swiftshader|llvmpipe|softpipe|software|warp/i.test(name);
+}
+
 export class ThreeTerrainView implements TerrainView {
   private readonly renderer: THREE.WebGLRenderer;
   private readonly scene = new THREE.Scene();
@@ -83,13 +90,21 @@ export class ThreeTerrainView implements TerrainView {
   private readonly bending = new TerrainBending();
   private flatGlyphs: readonly HandleGlyph[] = [];
   private readonly resizeObserver: ResizeObserver;
-  private terrain: Terrain | null = null;
+  /** The terrain of the DEM given to setTerrain. */
+  private detail: Terrain | null = null;
+  /** A coarser level of the same DEM shown while a handle is dragged (setDragPreview), kept for the next drag. */
+  private preview: Terrain | null = null;
+  private showing: Terrain | null = null;
+  /** Whether the next setDeformation goes to the detail and shows it again (the drag ended). */
+  private swapBack = false;
   private drape: THREE.Texture | null = null;
   private exaggeration = 1;
   private overlays = { vectors: false, foldOver: false };
   private frameRequest = 0;
   private size = { width: 0, height: 0 };
   private disposed = false;
+
+  readonly softwareRendering: boolean;
 
   constructor(private readonly container: HTMLElement) {
     if (getComputedStyle(container).position === 'static') container.style.position = 'relative';
@@ -98,6 +113,7 @@ export class ThreeTerrainView implements TerrainView {
     const canvas = this.renderer.domElement;
     Object.assign(canvas.style, { position: 'absolute', top: '0', left: '0', width: '100%', height: '100%', display: 'block' });
     container.appendChild(canvas);
+    this.softwareRendering = isSoftwareRenderer(this.renderer.getContext());
     this.scene.background = new THREE.Color(0xdde6ee);
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
     this.scene.add(this.glyphs.group, this.vectors.lines);
@@ -108,7 +124,31 @@ export class ThreeTerrainView implements TerrainView {
   }
 
   setTerrain(dem: Dem): void {
-    this.disposeTerrain();
+    this.disposeTerrains();
+    this.detail = this.buildTerrain(dem);
+    this.show(this.detail);
+    this.vectors.update(this.detail.grid, null, 0);
+    this.frameCameras();
+    this.invalidate();
+  }
+
+  setDragPreview(dem: Dem | null): void {
+    if (!this.detail) return;
+    if (dem === null || dem === this.detail.dem) {
+      // Back to the detail, once it shows the handles where the drag left them (the next setDeformation).
+      if (this.showing !== this.detail) this.swapBack = true;
+      return;
+    }
+    this.swapBack = false;
+    if (this.preview?.dem !== dem) {
+      if (this.preview) this.disposeTerrain(this.preview);
+      this.preview = this.buildTerrain(dem);
+    }
+    this.show(this.preview);
+  }
+
+  /** One DEM's textures, deformation passes and mesh, added to the scene hidden. */
+  private buildTerrain(dem: Dem): Terrain {
     const grid = gridPointsFor(dem);
     let range = elevationRange(dem.elevations);
     if (!(range.min <= range.max)) range = { min: 0, max: 0 };
@@ -123,20 +163,37 @@ export class ThreeTerrainView implements TerrainView {
     mesh.setShowFolds(this.overlays.foldOver);
     if (this.drape) mesh.setDrape(this.drape);
     this.scene.add(mesh.group);
-    this.terrain = { dem, grid, range, elevation, gpu, mesh, readback: null, surface: null, folds: null, validCells: countValidCells(grid) };
-    this.vectors.update(grid, null, 0);
-    this.frameCameras();
+    mesh.group.visible = false;
+    return { dem, grid, range, elevation, gpu, mesh, readback: null, surface: null, folds: null, validCells: countValidCells(grid) };
+  }
+
+  /** Makes `t` the terrain drawn, picked and deformed. */
+  private show(t: Terrain): void {
+    for (const x of this.terrains()) x.mesh.group.visible = x === t;
+    t.mesh.group.visible = true;
+    this.showing = t;
+    if (this.overlays.vectors) this.updateVectors();
     this.invalidate();
   }
 
+  private terrains(): Terrain[] {
+    return [this.detail, this.preview].filter((t): t is Terrain => t !== null);
+  }
+
+  /** The terrain on screen: the detail, or while a handle is dragged the coarser preview (setDragPreview). */
+  private get terrain(): Terrain | null {
+    return this.showing;
+  }
+
   async setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void> {
-    const t = this.terrain;
+    const t = this.swapBack ? this.detail : this.terrain;
     if (!t) return;
     t.gpu.run(cps, params);
     t.mesh.setPosition(t.gpu.position);
     t.readback = null;
     t.surface = null;
     t.folds = null;
+    if (this.swapBack) { this.swapBack = false; this.show(t); return; }
     if (this.overlays.vectors) this.updateVectors();
     this.invalidate();
   }
@@ -170,7 +227,7 @@ export class ThreeTerrainView implements TerrainView {
     v.controls.target.y *= s;
     v.controls.update();
     this.exaggeration = factor;
-    this.terrain?.mesh.setExaggeration(factor);
+    for (const t of this.terrains()) t.mesh.setExaggeration(factor);
     this.glyphs.setExaggeration(factor);
     if (this.overlays.vectors) this.updateVectors();
     this.invalidate();
@@ -178,7 +235,7 @@ export class ThreeTerrainView implements TerrainView {
 
   setOverlays(o: { vectors: boolean; foldOver: boolean }): void {
     this.overlays = { ...o };
-    this.terrain?.mesh.setShowFolds(o.foldOver);
+    for (const t of this.terrains()) t.mesh.setShowFolds(o.foldOver);
     this.vectors.lines.visible = o.vectors;
     if (o.vectors) this.updateVectors();
     this.invalidate();
@@ -186,7 +243,7 @@ export class ThreeTerrainView implements TerrainView {
 
   setBending(b: Bending | null, frame: BendingFrame | null): void {
     this.bending.set(b, frame);
-    if (this.terrain) this.terrain.surface = null;
+    for (const t of this.terrains()) t.surface = null;
     this.setHandles(this.flatGlyphs);
     this.invalidate();
   }
@@ -264,7 +321,7 @@ export class ThreeTerrainView implements TerrainView {
       t.needsUpdate = true;
       this.drape = t;
     }
-    this.terrain?.mesh.setDrape(this.drape);
+    for (const t of this.terrains()) t.mesh.setDrape(this.drape);
     this.invalidate();
   }
 
@@ -389,7 +446,7 @@ export class ThreeTerrainView implements TerrainView {
     this.disposed = true;
     cancelAnimationFrame(this.frameRequest);
     this.resizeObserver.disconnect();
-    this.disposeTerrain();
+    this.disposeTerrains();
     this.glyphs.dispose();
     this.vectors.dispose();
     this.bending.dispose();
@@ -504,13 +561,16 @@ export class ThreeTerrainView implements TerrainView {
     return [v.x, -v.z, v.y / this.exaggeration];
   }
 
-  private disposeTerrain(): void {
-    const t = this.terrain;
-    if (!t) return;
+  private disposeTerrain(t: Terrain): void {
     this.scene.remove(t.mesh.group);
     t.mesh.dispose();
     t.gpu.dispose();
     t.elevation.dispose();
-    this.terrain = null;
+  }
+
+  private disposeTerrains(): void {
+    for (const t of this.terrains()) this.disposeTerrain(t);
+    this.detail = this.preview = this.showing = null;
+    this.swapBack = false;
   }
 }

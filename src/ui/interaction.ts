@@ -229,7 +229,10 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     if (!g || e.pointerId !== g.pointerId) return;
     if (g.kind === 'handles') {
       g.lastX = e.clientX; g.lastY = e.clientY;
-      if (Math.hypot(e.clientX - g.startX, e.clientY - g.startY) > 1) g.moved = true;
+      if (!g.moved && Math.hypot(e.clientX - g.startX, e.clientY - g.startY) > 1) {
+        g.moved = true;
+        store.dispatch({ type: 'dragging', value: true });
+      }
       scheduleDrag();
       e.stopPropagation();
     } else if (g.kind === 'box') {
@@ -250,7 +253,9 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
       if (!cancelled && done.moved) {
         done.lastX = e.clientX; done.lastY = e.clientY;
         applyDrag(done);
-      } else if (!done.moved && done.deselectOnClick) {
+      }
+      if (done.moved) store.dispatch({ type: 'dragging', value: false });
+      else if (!done.moved && done.deselectOnClick) {
         store.dispatch({ type: 'select', ids: store.getState().selection.filter((i) => i !== done.grabbed) });
       }
     } else if (done.kind === 'box') {
@@ -285,6 +290,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     if (frame) { cancelAnimationFrame(frame); frame = 0; }
     if (done.kind === 'handles' && done.moved) {
       store.dispatch({ type: 'moveHandles', moves: [...done.startTo].map(([id, to]) => ({ id, to })) });
+      store.dispatch({ type: 'dragging', value: false });
     }
     showBox(null);
     el.classList.remove('dragging');

@@ -65,6 +65,8 @@ export interface AppState {
   exportResolution: 'level' | 'full';
   /** Progressive bending, fg/bg exaggeration and horizon curvature (src/ui/bending/); DEFAULT_BENDING: unbent. */
   bending: Bending;
+  /** A handle is being dragged (it has moved since the pointer went down): the view may show a coarser level. */
+  dragging: boolean;
 }
 
 export type Action =
@@ -78,6 +80,7 @@ export type Action =
   | { type: 'resetHandles'; ids: readonly string[] }
   | { type: 'setHandles'; handles: readonly Handle[] }
   | { type: 'select'; ids: readonly string[] }
+  | { type: 'dragging'; value: boolean }
   | { type: 'setParams'; params: Partial<DeformationParams> }
   | { type: 'setExaggeration'; value: number }
   | { type: 'setFov'; value: number }
@@ -118,6 +121,7 @@ export const INITIAL_STATE: AppState = {
   helpOpen: false,
   exportResolution: 'level',
   bending: DEFAULT_BENDING,
+  dragging: false,
 };
 
 /** The next free handle id, "h1", "h2", …; ids are never reused while the handle list is in memory. */
@@ -163,6 +167,8 @@ export function reduce(s: AppState, a: Action): AppState {
     }
     case 'select':
       return { ...s, selection: [...new Set(a.ids)] };
+    case 'dragging':
+      return a.value === s.dragging ? s : { ...s, dragging: a.value };
     case 'setParams':
       return { ...s, params: { ...s.params, ...a.params } };
     case 'setExaggeration':

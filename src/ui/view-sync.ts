@@ -8,6 +8,9 @@ import { toControlPoint, type Vec3 } from '../core/handle';
 import { deformedControlPoints } from '../core/handle-placement';
 import { modelSpaceFor } from '../core/model-space';
 import type { AppState, Store } from './store';
+import type { Dem } from '../core/dem';
+import { filledLevel } from '../core/voids';
+import { DragDetail, levelVertices } from './drag-detail';
 
 let positionsMemo: { handles: AppState['handles']; params: AppState['params']; dem: AppState['dem']; steps: number | undefined; at: Map<string, Vec3> } | null = null;
 
@@ -48,6 +51,7 @@ export interface ViewSync {
 }
 
 export function connectView(store: Store, view: TerrainView): ViewSync {
+  const drag = dragPreview(store, view, () => scheduleDeformation());
   let scheduled = false;
   let running = false;
   let dirty = false;
@@ -60,7 +64,9 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     if (!s.dem) return;
     const ms = modelSpaceFor(s.dem);
     const cps = s.handles.map((h) => toControlPoint(h, ms));
+    const t0 = performance.now();
     await view.setDeformation(cps, s.params);
+    if (s.dragging) drag.timeStep(t0);
     const f = view.foldOver();
     store.dispatch({ type: 'foldOver', value: cps.length > 0 ? f : null });
   };
@@ -110,9 +116,11 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
       // Another level of the same DEM keeps the camera; a new DEM gets the view's default framing.
       const keep = s.fullDem === prev.fullDem ? view.getCamera() : null;
       view.setTerrain(s.dem);
+      drag.reset();
       if (keep) view.setCamera(keep);
       scheduleDeformation();
     }
+    if (s.dragging !== prev.dragging) drag.toggle(s.dragging);
     if (s.handles !== prev.handles || s.params !== prev.params) scheduleDeformation();
     // The glyphs sit on the deformed terrain, so they move with the parameters too.
     if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem || s.params !== prev.params
@@ -136,5 +144,55 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
       if (scheduled) await new Promise<void>((r) => waiters.push(r));
       if (glyphFrame) await new Promise<void>((r) => glyphWaiters.push(r));
     },
+  };
+}
+
+/**
+ * While a handle is dragged, the view draws a coarser pyramid level of the DEM (drag-detail.ts chooses which, from
+ * the vertex budget and the steps' measured times); on release it goes back to the level shown, deformed with the
+ * handles where the drag left them. Each drag step is timed from the start of its deformation update to the second
+ * animation frame after it, by when the frame with the update has been drawn (a software renderer delays the frame
+ * after a costly one).
+ */
+function dragPreview(store: Store, view: TerrainView, redeform: () => void) {
+  const detail = new DragDetail(view.softwareRendering === true);
+  let level: number | null = null; // the level the drag is drawn on; null: no drag
+  let cache: { full: Dem; fill: boolean; level: number; dem: Dem } | null = null;
+  const levelDem = (s: AppState, l: number): Dem => {
+    if (l === s.level) return s.dem!;
+    if (!cache || cache.full !== s.fullDem || cache.fill !== s.fillVoids || cache.level !== l) {
+      cache = { full: s.fullDem!, fill: s.fillVoids, level: l, dem: filledLevel(s.fullDem!, l, s.fillVoids ? 'all' : 'interior').dem };
+    }
+    return cache.dem;
+  };
+  const vertices = (s: AppState, l: number) => levelVertices(s.fullDem!.width, s.fullDem!.height, l);
+  const choose = () => {
+    const s = store.getState();
+    if (!s.fullDem || !s.dem) return;
+    const l = detail.level(s.fullDem.width, s.fullDem.height, s.level, s.levelCount);
+    if (l === level) return;
+    level = l;
+    view.setDragPreview(l === s.level ? null : levelDem(s, l));
+    redeform();
+  };
+  return {
+    toggle(on: boolean) {
+      const s = store.getState();
+      if (on) { level = s.level; choose(); return; }
+      if (level === null) return;
+      if (s.fullDem) detail.end(vertices(s, level));
+      level = null;
+      view.setDragPreview(null);
+      redeform(); // the detail is deformed with the handles where the drag left them, then shown
+    },
+    timeStep(t0: number) {
+      const l = level;
+      requestAnimationFrame(() => requestAnimationFrame(() => {
+        const s = store.getState();
+        if (l === null || l !== level || !s.dragging || !s.fullDem) return;
+        if (detail.record(performance.now() - t0, vertices(s, l))) choose();
+      }));
+    },
+    reset() { level = null; cache = null; },
   };
 }
