@@ -4,30 +4,35 @@ import { newProject, type Project, type ProjectHandle } from '../../src/core/pro
 import { LinkError, decodeProjectLink, encodeProjectLink } from '../../src/core/project/link';
 
 const coord = fc.double({ noNaN: true, noDefaultInfinity: true, min: -1e7, max: 1e7 });
-const vec3 = fc.tuple(coord, coord, coord);
+// Elevations are bounded to ±100 km by the schema.
+const vec3 = fc.tuple(coord, coord, fc.double({ noNaN: true, noDefaultInfinity: true, min: -1e5, max: 1e5 }));
 const handle = (id: string): fc.Arbitrary<ProjectHandle> =>
   fc.oneof(
     fc.record({ id: fc.constant(id), kind: fc.constantFrom('point' as const, 'vertical' as const), from: vec3, to: vec3 }),
     fc.record({
       id: fc.constant(id), kind: fc.constant('radial' as const), from: vec3, to: vec3,
-      radius: fc.double({ min: 1e-3, max: 1e6, noNaN: true }), strength: fc.double({ min: -0.9, max: 0.9, noNaN: true }),
+      radius: fc.double({ min: 1e-2, max: 1e6, noNaN: true }), strength: fc.double({ min: -0.9, max: 0.9, noNaN: true }),
     }),
   );
 
 const projectArb: fc.Arbitrary<Project> = fc
   .record({
-    name: fc.option(fc.string({ unit: 'grapheme', maxLength: 60 }), { nil: undefined }),
+    // The schema refuses control characters in names.
+    name: fc.option(fc.string({ unit: 'grapheme', maxLength: 60 }).filter((s) => !/[\u0000-\u001f\u007f-\u009f]/.test(s)), { nil: undefined }),
     sha: fc.stringMatching(/^[0-9a-f]{64}$/),
     source: fc.constantFrom('file', 'sample:fuji', 'https://example.org/d.tif'),
     n: fc.integer({ min: 0, max: 12 }),
     exponent: fc.double({ min: 1, max: 8, noNaN: true }),
-    view: fc.option(fc.dictionary(fc.string({ maxLength: 8 }), fc.oneof(fc.double({ noNaN: true, noDefaultInfinity: true }), fc.string(), fc.boolean())), { nil: undefined }),
+    view: fc.option(fc.record({ exaggeration: fc.double({ min: 0.1, max: 20, noNaN: true }), fov: fc.integer({ min: 5, max: 120 }), viewMode: fc.constantFrom('perspective' as const, 'map' as const, 'split' as const), level: fc.nat(8) }, { requiredKeys: [] }), { nil: undefined }),
+    // A reserved section stays free-form.
+    opaque: fc.option(fc.dictionary(fc.string({ maxLength: 8 }), fc.oneof(fc.double({ noNaN: true, noDefaultInfinity: true }), fc.string(), fc.boolean())), { nil: undefined }),
   })
-  .chain(({ name, sha, source, n, exponent, view }) =>
+  .chain(({ name, sha, source, n, exponent, view, opaque }) =>
     fc.tuple(...Array.from({ length: n }, (_, i) => handle(`h${i}`))).map((handles) => {
       const p = newProject({ name: 'dem.tif', sha256: sha, source }, name);
       const out: Project = { ...p, deformation: { ...p.deformation, exponent }, handles };
       if (view) out.view = view;
+      if (opaque) out.exaggeration = opaque;
       return out;
     }),
   );

@@ -28,7 +28,7 @@ function projectWith(n: number, seed = 1): Project {
     handles.push(kind === 'radial' ? { id: `h${i}`, kind, from, to, radius: 100 + r() * 5000, strength: r() * 1.6 - 0.8 } : { id: `h${i}`, kind, from, to });
   }
   const p = withHandles(newProject({ name: 'fuji_srtm1_cog.tif', sha256: SHA, source: 'sample:fuji' }, 'Fuji'), handles);
-  return { ...p, view: { camera: [1, 2, 3], target: [4, 5, 6], fov: 35 } };
+  return { ...p, view: { camera: { position: [1, 2, 3], target: [4, 5, 6], fov: 35, mapCentre: [4, 5], mapHeight: 900 }, fov: 35 } };
 }
 
 function refusal(f: () => unknown): LinkError {

@@ -100,7 +100,7 @@ describe('the bending section', () => {
     ['a negative distance', bent((b) => { b.curve[0].distance = -5; }), 'p.json: bending.curve[0].distance: must be 0 or more metres from the foreground edge'],
     ['a direction of 360', bent((b) => { b.axis.direction = 360; }), 'p.json: bending.axis.direction: must be an azimuth from 0° up to (not including) 360°'],
     ['an exaggeration of 0', bent((b) => { b.exaggeration.background = 0; }), 'p.json: bending.exaggeration.background: must be a factor from 0.1 to 20'],
-    ['a zero horizon radius', bent((b) => { b.horizon.radius = 0; }), 'p.json: bending.horizon.radius: must be more than 0 metres, or null for none'],
+    ['a zero horizon radius', bent((b) => { b.horizon.radius = 0; }), 'p.json: bending.horizon.radius: must be more than 0.001 and less than 100,000,000 metres, or null for none'],
     ['a missing horizon', bent((b) => { delete b.horizon; }), 'p.json: bending.horizon: missing (expected an object)'],
     ['an unknown key', bent((b) => { b.curve[0].weight = 2; }), 'p.json: bending.curve[0]: unknown field "weight"'],
     ['too many points', bent((b) => { b.curve = Array.from({ length: 33 }, (_, i) => ({ distance: i * 10, angle: 0 })); }), 'p.json: bending.curve: may have at most 32 points'],

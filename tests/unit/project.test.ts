@@ -65,11 +65,11 @@ describe('parseProject: valid projects', () => {
 
   it('accepts and preserves the reserved sections as opaque objects', () => {
     const p = mutate((p) => {
-      p.view = { azimuth: 120, camera: { fov: 40 } };
+      p.exaggeration = { azimuth: 120, camera: { fov: 40 } };
       p.history = { steps: [1, 2, 3] };
     });
     const back = parseProject(serializeProject(parseProject(p)));
-    expect(back.view).toEqual({ azimuth: 120, camera: { fov: 40 } });
+    expect(back.exaggeration).toEqual({ azimuth: 120, camera: { fov: 40 } });
     expect(back.history).toEqual({ steps: [1, 2, 3] });
     expect(problem(mutate((p) => { p.view = 3; }))).toBe('p.json: view: expected an object, got a number');
   });
@@ -86,8 +86,8 @@ describe('parseProject: valid projects', () => {
   });
 
   it('does not rewrite brackets inside strings', () => {
-    const p = parseProject(mutate((p) => { p.name = '[1,2]\n[3]'; }));
-    expect(parseProject(serializeProject(p)).name).toBe('[1,2]\n[3]');
+    const p = parseProject(mutate((p) => { p.name = '[1,2] [3]'; }));
+    expect(parseProject(serializeProject(p)).name).toBe('[1,2] [3]');
   });
 
   it('serializeProject refuses an invalid project rather than writing it', () => {
@@ -126,17 +126,17 @@ describe('parseProject: each bad field is named', () => {
     ['a missing kind', mutate((p) => { delete p.handles[0].kind; }), 'p.json: handles[0].kind: missing (expected one of "point", "vertical", "radial")'],
     ['a radial handle without radius', mutate((p) => { delete p.handles[2].radius; }), 'p.json: handles[2].radius: missing (expected a number)'],
     ['a radial handle without strength', mutate((p) => { delete p.handles[2].strength; }), 'p.json: handles[2].strength: missing (expected a number)'],
-    ['a zero radius', mutate((p) => { p.handles[2].radius = 0; }), 'p.json: handles[2].radius: must be greater than 0'],
-    ['strength above the limit', mutate((p) => { p.handles[2].strength = RADIAL_STRENGTH_LIMIT + 0.01; }), `p.json: handles[2].strength: must be at most ${RADIAL_STRENGTH_LIMIT}`],
-    ['strength below the limit', mutate((p) => { p.handles[2].strength = -1; }), `p.json: handles[2].strength: must be at least ${-RADIAL_STRENGTH_LIMIT}`],
+    ['a zero radius', mutate((p) => { p.handles[2].radius = 0; }), 'p.json: handles[2].radius: must be a number of metres more than 0.001 and less than 100,000,000'],
+    ['strength above the limit', mutate((p) => { p.handles[2].strength = RADIAL_STRENGTH_LIMIT + 0.01; }), `p.json: handles[2].strength: must be a strength from ${-RADIAL_STRENGTH_LIMIT} to ${RADIAL_STRENGTH_LIMIT}`],
+    ['strength below the limit', mutate((p) => { p.handles[2].strength = -1; }), `p.json: handles[2].strength: must be a strength from ${-RADIAL_STRENGTH_LIMIT} to ${RADIAL_STRENGTH_LIMIT}`],
     ['radius on a point handle', mutate((p) => { p.handles[0].radius = 10; }), 'p.json: handles[0]: "radius" is allowed only on radial handles'],
     ['an unknown handle field', mutate((p) => { p.handles[0].weight = 10; }), 'p.json: handles[0]: unknown field "weight"'],
     ['duplicate ids', mutate((p) => { p.handles[2].id = 'h1'; }), 'p.json: handles[2].id: duplicate handle id "h1" (also used by handles[0])'],
     ['too many handles', mutate((p) => { p.handles = Array.from({ length: MAX_HANDLES + 1 }, (_, i) => ({ id: `h${i}`, kind: 'point', from: [0, 0, 0], to: [0, 0, 1] })); }), `p.json: handles: too many handles (at most ${MAX_HANDLES})`],
     ['handles not an array', mutate((p) => { p.handles = {}; }), 'p.json: handles: expected an array, got an object'],
     ['a bad method', mutate((p) => { p.deformation.method = 'tps'; }), 'p.json: deformation.method: expected "idw" or "mls"'],
-    ['an exponent below 1', mutate((p) => { p.deformation.exponent = 0.5; }), 'p.json: deformation.exponent: must be at least 1'],
-    ['alpha 0', mutate((p) => { p.deformation.alpha = 0; }), 'p.json: deformation.alpha: must be greater than 0'],
+    ['an exponent below 1', mutate((p) => { p.deformation.exponent = 0.5; }), 'p.json: deformation.exponent: must be an IDW exponent from 1 to 10'],
+    ['alpha 0', mutate((p) => { p.deformation.alpha = 0; }), 'p.json: deformation.alpha: must be an MLS exponent from 0.1 to 10'],
     ['a negative influence radius', mutate((p) => { p.deformation.influenceRadius = -5; }), /^p\.json: deformation\.influenceRadius: /],
     ['an http source', mutate((p) => { p.dem.source = 'http://example.org/a.tif'; }), /^p\.json: dem\.source: expected "file", "sample:<id>".* or an https:\/\/ URL$/],
     ['a javascript: source', mutate((p) => { p.dem.source = 'javascript:alert(1)'; }), /^p\.json: dem\.source: /],

@@ -43,7 +43,7 @@ describe('project storage (IndexedDB)', () => {
     expect(s1.persistent).toBe(true);
     expect(s1.warning).toBeNull();
     const sha = await s1.putDem('fuji_srtm1_cog.tif', fuji);
-    const p = { ...project(sha, 'Fuji «south» 富士'), view: { camera: [1.5, 2, 3], fov: 35 }, texture: { kind: 'hillshade' } };
+    const p = { ...project(sha, 'Fuji «south» 富士'), view: { camera: { position: [1.5, 2, 3] as [number, number, number], target: [0, 0, 0] as [number, number, number], fov: 35, mapCentre: [0, 0] as [number, number], mapHeight: 500 }, fov: 35 }, texture: { kind: 'hillshade' } };
     const h = new History(p.handles);
     h.push(withHandles(p, []).handles, 'Delete handles');
     h.undo();

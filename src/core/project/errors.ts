@@ -31,7 +31,7 @@ function describeValue(v: unknown): string {
 
 const TYPE_NAMES: Record<string, string> = {
   number: 'a number', string: 'a string', array: 'an array', object: 'an object', boolean: 'true or false',
-  null: 'null', record: 'an object',
+  null: 'null', record: 'an object', tuple: 'an array',
 };
 
 const HANDLE_KEYS_RADIAL_ONLY = new Set(['radius', 'strength']);
@@ -45,8 +45,9 @@ function ownWording(issue: z.core.$ZodIssue & { input?: unknown }): boolean {
 export function describeIssue(issue: z.core.$ZodIssue & { input?: unknown }): string {
   const field = fieldPath(issue.path);
   const at = (msg: string) => (field ? `${field}: ${msg}` : msg);
-  // The bending schema words its own limits (in degrees, metres, factors); generic wording would lose the unit.
-  if (issue.path[0] === 'bending' && ownWording(issue)) return at(issue.message);
+  // The bending schema and the bounds in schema.ts word their own limits (in degrees, metres, factors); generic
+  // wording would lose the unit. zod's own messages start "Too big", "Too small" or "Invalid".
+  if ((issue.path[0] === 'bending' || !/^(Too (big|small)|Invalid)\b/.test(issue.message)) && ownWording(issue)) return at(issue.message);
   switch (issue.code) {
     case 'invalid_type': {
       const expected = TYPE_NAMES[issue.expected] ?? issue.expected;

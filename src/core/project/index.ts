@@ -9,14 +9,14 @@ import type { Bending } from '../bending/types';
 import type { VoidFill } from '../voids';
 import { ProjectError, describeIssue } from './errors';
 import {
-  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema,
+  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema, withoutControlCharacters,
   type DemReference, type Project, type ProjectHandle,
 } from './schema';
 
 export { ProjectError } from './errors';
 export {
-  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema, handleSchema,
-  type Project, type ProjectHandle, type DemReference,
+  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema, handleSchema, viewSchema, withoutControlCharacters,
+  type Project, type ProjectHandle, type DemReference, type ViewSection,
 } from './schema';
 
 /** Largest project text we parse; far beyond any real project (1024 handles are ~200 kB). */
@@ -150,11 +150,12 @@ export function newProject(dem: DemReference, name?: string): Project {
   const p: Project = {
     format: PROJECT_FORMAT,
     version: PROJECT_VERSION,
-    dem: { name: dem.name, sha256: dem.sha256, source: dem.source },
+    // A file name may hold control characters (Linux allows them) that the schema refuses; spaces keep it saveable.
+    dem: { name: withoutControlCharacters(dem.name), sha256: dem.sha256, source: dem.source },
     // The file's shape: preventFolds is written only when on (serializeProject), so a new project has none.
     deformation: { method: DEFAULT_PARAMS.method, exponent: DEFAULT_PARAMS.exponent, alpha: DEFAULT_PARAMS.alpha, influenceRadius: DEFAULT_PARAMS.influenceRadius },
     handles: [],
   };
-  if (name !== undefined) p.name = name;
+  if (name !== undefined) p.name = withoutControlCharacters(name);
   return p;
 }

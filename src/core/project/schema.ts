@@ -6,6 +6,10 @@
 import { z } from 'zod';
 import { MAX_HANDLES, RADIAL_STRENGTH_LIMIT } from '../deformation/constants';
 import { bendingSchema } from '../bending/schema';
+import {
+  MAX_ALPHA, MAX_CAMERA_COORDINATE, MAX_COORDINATE, MAX_ELEVATION, MAX_EXPONENT, MAX_FOV, MAX_LENGTH, MAX_LEVEL,
+  MAX_VIEW_EXAGGERATION, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH, MIN_VIEW_EXAGGERATION,
+} from './bounds';
 
 export const PROJECT_FORMAT = 'berann-project';
 export const PROJECT_VERSION = 1;
@@ -16,14 +20,15 @@ export const MAX_DEM_NAME_LENGTH = 255;
 export const MAX_ID_LENGTH = 64;
 export const MAX_SOURCE_LENGTH = 2048;
 
-/** Optional top-level sections later format revisions fill in; v1 accepts them as opaque objects and keeps them.
- *  `bending` was one of them and is now a real section (docs/bending.md). `exaggeration` stays reserved: the
+/** Optional top-level sections later format revisions fill in; v1 accepts them as opaque objects (with finite
+ *  numbers) and keeps them. `bending` was one of them and is now a real section (docs/bending.md); `view`, which the
+ *  app writes, now has its own schema (viewSchema) but stays in this list, which fixes the order sections are written. `exaggeration` stays reserved: the
  *  exported model's vertical exaggeration is `bending.exaggeration`, so this section changes no export. */
 export const RESERVED_SECTIONS = ['view', 'exaggeration', 'texture', 'history'] as const;
 
 const SAMPLE_SOURCE = /^sample:[a-z0-9-]{1,64}$/;
-// A URL without whitespace or control characters; the refinement below also requires it to parse.
-const HTTPS_SOURCE = /^https:\/\/[^\s\u0000-\u001f]+$/;
+// A URL without whitespace or control characters (C0, DEL, C1); the refinement below also requires it to parse.
+const HTTPS_SOURCE = /^https:\/\/[^\s\u0000-\u001f\u007f-\u009f]+$/;
 
 function isHttpsUrl(s: string): boolean {
   try {
@@ -34,13 +39,39 @@ function isHttpsUrl(s: string): boolean {
   }
 }
 
-const finite = z.number();
+export * from './bounds';
+
+const fmt = (n: number) => n.toLocaleString('en-US', { maximumFractionDigits: 3 });
+
+/** A number in [lo, hi] (or (lo, hi) for the open ends), refused in the user's words: `must be <what> from lo to hi`. */
+function bounded(lo: number, hi: number, what: string, open: { lo?: boolean; hi?: boolean } = {}): z.ZodNumber {
+  const range = `${open.lo ? 'more than' : 'from'} ${fmt(lo)} ${open.lo && open.hi ? 'and less than' : open.hi ? 'to less than' : 'to'} ${fmt(hi)}`;
+  const error = { error: `must be ${what} ${range}` };
+  const n = z.number();
+  const withLo = open.lo ? n.gt(lo, error) : n.min(lo, error);
+  return open.hi ? withLo.lt(hi, error) : withLo.max(hi, error);
+}
+
+const coordinate = bounded(-MAX_COORDINATE, MAX_COORDINATE, 'a coordinate of the DEM\'s CRS,', { lo: true, hi: true });
+const elevation = bounded(-MAX_ELEVATION, MAX_ELEVATION, 'an elevation in metres,');
+const length = (what: string) => bounded(MIN_LENGTH, MAX_LENGTH, what, { lo: true, hi: true });
 const vec3 = z
-  .tuple([finite, finite, finite])
-  .describe('CRS X, CRS Y (degrees for a geographic CRS), elevation in metres');
+  .tuple([coordinate, coordinate, elevation])
+  .describe(`CRS X, CRS Y (degrees for a geographic CRS), |X|, |Y| < ${MAX_COORDINATE}; elevation in metres, |z| <= ${MAX_ELEVATION}`);
+
+/** C0 controls, DEL and C1 controls: printed raw they can retitle a terminal or fake a line of output. */
+const CONTROL_CHARACTERS = /[\u0000-\u001f\u007f-\u009f]/g;
+const NO_CONTROL_CHARACTERS = /^[^\u0000-\u001f\u007f-\u009f]*$/;
+const plainText = (max: number, min = 0) =>
+  z.string().min(min).max(max).regex(NO_CONTROL_CHARACTERS, { error: 'must not contain control characters (tabs, line breaks, escape codes)' });
+
+/** A name the schema accepts: control characters become spaces. For names taken from elsewhere (a file name). */
+export function withoutControlCharacters(s: string): string {
+  return s.replace(CONTROL_CHARACTERS, ' ');
+}
 
 const demRef = z.strictObject({
-  name: z.string().min(1).max(MAX_DEM_NAME_LENGTH).describe('File name or sample id of the DEM, for messages'),
+  name: plainText(MAX_DEM_NAME_LENGTH, 1).describe('File name or sample id of the DEM, for messages'),
   sha256: z.string().regex(/^[0-9a-f]{64}$/, { error: 'expected 64 lower-case hexadecimal digits (a SHA-256)' }),
   source: z
     .string()
@@ -58,16 +89,16 @@ const demRef = z.strictObject({
 
 const deformation = z.strictObject({
   method: z.enum(['idw', 'mls']),
-  exponent: finite.min(1),
-  alpha: finite.positive(),
-  influenceRadius: finite.positive().nullable(),
+  exponent: bounded(MIN_EXPONENT, MAX_EXPONENT, 'an IDW exponent'),
+  alpha: bounded(MIN_ALPHA, MAX_ALPHA, 'an MLS exponent'),
+  influenceRadius: length('a number of metres').nullable(),
   preventFolds: z
     .boolean()
     .optional()
     .describe('Compose the deformation from small steps so the terrain folds far less: no fold in the continuous map, a few cells of the mesh can remain, and a handle whose path meets another\'s can miss its target (docs/deformation.md §7); absent = false'),
 });
 
-const handleId = z.string().min(1).max(MAX_ID_LENGTH);
+const handleId = plainText(MAX_ID_LENGTH, 1);
 
 const pointLike = (kind: 'point' | 'vertical') =>
   z.strictObject({ id: handleId, kind: z.literal(kind), from: vec3, to: vec3 });
@@ -77,24 +108,67 @@ const radial = z.strictObject({
   kind: z.literal('radial'),
   from: vec3,
   to: vec3,
-  radius: finite.positive().describe('Radius of influence in metres'),
-  strength: finite.min(-RADIAL_STRENGTH_LIMIT).max(RADIAL_STRENGTH_LIMIT),
+  radius: length('a number of metres').describe('Radius of influence in metres'),
+  strength: bounded(-RADIAL_STRENGTH_LIMIT, RADIAL_STRENGTH_LIMIT, 'a strength'),
 });
 
 export const handleSchema = z.discriminatedUnion('kind', [pointLike('point'), pointLike('vertical'), radial]);
 
-const opaqueSection = z.record(z.string(), z.unknown());
+const cameraCoordinate = bounded(-MAX_CAMERA_COORDINATE, MAX_CAMERA_COORDINATE, 'a model-space coordinate in metres,', { lo: true, hi: true });
+const cameraPoint = z.tuple([cameraCoordinate, cameraCoordinate, cameraCoordinate]);
+
+/** The app's camera (CameraState in src/render/contract.ts): what `setCamera` is given on reopening. */
+const camera = z.strictObject({
+  position: cameraPoint.describe('Perspective camera position, model-space metres'),
+  target: cameraPoint.describe('Point the perspective camera looks at, model-space metres'),
+  fov: bounded(0, 180, 'an angle in degrees', { lo: true, hi: true }).describe('Vertical field of view of the perspective camera, degrees'),
+  mapCentre: z.tuple([cameraCoordinate, cameraCoordinate]).describe('Centre of the map view, model-space x, y in metres'),
+  mapHeight: bounded(MIN_LENGTH, MAX_CAMERA_COORDINATE, 'a number of metres', { lo: true, hi: true }).describe('Visible height of the map view, metres'),
+});
+
+/** What the app saves of its view (ViewSection): restored on reopening, never part of an export. */
+export const viewSchema = z.strictObject({
+  camera: camera.optional(),
+  exaggeration: bounded(MIN_VIEW_EXAGGERATION, MAX_VIEW_EXAGGERATION, 'a factor').optional().describe('Vertical exaggeration of the view only'),
+  fov: bounded(MIN_FOV, MAX_FOV, 'an angle in degrees').optional().describe('Field of view of the Parameters panel, degrees'),
+  viewMode: z.enum(['perspective', 'map', 'split']).optional(),
+  level: z.int().min(0).max(MAX_LEVEL).optional().describe('Pyramid level of the preview; 0 = full resolution'),
+  demPrjSha256: z.string().regex(/^[0-9a-f]{64}$/, { error: 'expected 64 lower-case hexadecimal digits (a SHA-256)' }).optional()
+    .describe('SHA-256 of the .prj stored with an ESRI grid, to reopen it with its CRS'),
+});
+
+export type ViewSection = z.infer<typeof viewSchema>;
+
+/** Where a reserved section holds a number that is not finite (an overflowing literal such as 1e999 parses to
+ *  Infinity), or null. Iterative, so a deeply nested section cannot overflow the stack. */
+function nonFiniteAt(root: unknown): PropertyKey[] | null {
+  const stack: Array<[unknown, PropertyKey[]]> = [[root, []]];
+  while (stack.length > 0) {
+    const [v, path] = stack.pop()!;
+    if (typeof v === 'number') {
+      if (!Number.isFinite(v)) return path;
+    } else if (typeof v === 'object' && v !== null) {
+      for (const [k, child] of Object.entries(v)) stack.push([child, [...path, Array.isArray(v) ? Number(k) : k]]);
+    }
+  }
+  return null;
+}
+
+const opaqueSection = z.record(z.string(), z.unknown()).superRefine((section, ctx) => {
+  const at = nonFiniteAt(section);
+  if (at) ctx.addIssue({ code: 'custom', path: at, input: undefined, message: 'must be a finite number (an overflowing literal such as 1e999 is refused)' });
+});
 
 export const projectSchema = z
   .strictObject({
     format: z.literal(PROJECT_FORMAT),
     version: z.literal(PROJECT_VERSION),
-    name: z.string().max(MAX_NAME_LENGTH).optional(),
+    name: plainText(MAX_NAME_LENGTH).optional(),
     dem: demRef,
     deformation,
     handles: z.array(handleSchema).max(MAX_HANDLES),
     bending: bendingSchema.optional().describe('Progressive bending, fg/bg exaggeration and horizon curvature (docs/bending.md); absent = unbent'),
-    view: opaqueSection.optional(),
+    view: viewSchema.optional().describe('The app\'s view: camera, view settings, pyramid level (docs/project-format.md)'),
     exaggeration: opaqueSection.optional(),
     texture: opaqueSection.optional(),
     history: opaqueSection.optional(),
