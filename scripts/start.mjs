@@ -1,4 +1,5 @@
 // `npm start`: installs what is missing, builds the app if needed and serves it on http://127.0.0.1:$PORT/.
+// preview() reads vite.config.ts, whose preview.headers send the Content-Security-Policy (docs/hosting.md).
 import { ensureNodeModules, ensureAppBuilt, root } from './ensure.mjs';
 import { join } from 'node:path';
 import { pathToFileURL } from 'node:url';
