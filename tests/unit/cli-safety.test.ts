@@ -212,10 +212,10 @@ describe('signals stop an export at once, in any stage, with nothing left behind
   const stoppedBy = (r: { code: number | null; signal: NodeJS.Signals | null }, sig: NodeJS.Signals) =>
     r.signal === sig || r.code === 128 + constants.signals[sig];
 
-  /** Starts a full-resolution Fuji export and sends `sig` as soon as stderr shows `stage`. */
-  function interrupt(sig: NodeJS.Signals, stage: RegExp, out: string): Promise<{ code: number | null; signal: NodeJS.Signals | null; afterSignalMs: number; stderr: string }> {
+  /** Starts an export and sends `sig` as soon as stderr shows `stage`. */
+  function interrupt(sig: NodeJS.Signals, stage: RegExp, args: string[]): Promise<{ code: number | null; signal: NodeJS.Signals | null; afterSignalMs: number; stderr: string }> {
     return new Promise((resolve, reject) => {
-      const p = spawn(process.execPath, [bin, 'export', 'fuji.tif', '--project', 'p.json', '--out', out, '--threads', '2'], { cwd: dir });
+      const p = spawn(process.execPath, [bin, 'export', ...args], { cwd: dir });
       let stderr = '';
       let sentAt = 0;
       p.stderr.setEncoding('utf8').on('data', (d: string) => {
@@ -227,14 +227,40 @@ describe('signals stop an export at once, in any stage, with nothing left behind
     });
   }
 
-  for (const [stage, pattern] of [['reading (decode)', /reading fuji\.tif/], ['deforming', /deforming /], ['writing (encode)', /writing /]] as const) {
-    it(`during ${stage}: SIGINT, SIGTERM, SIGHUP each end it within 2 s, no output, no temporary file`, async () => {
+  beforeAll(() => {
+    // A 4096² ESRI ASCII grid (134 MB of text, ~1.5 s to parse on one core): a long synchronous decode.
+    const n = 4096;
+    const row = Array.from({ length: n }, (_, c) => (1500 + ((c * 37) % 2000) + 0.25).toFixed(2)).join(' ') + '\n';
+    writeFileSync(at('big.asc'), `ncols ${n}\nnrows ${n}\nxllcorner 500000\nyllcorner 4000000\ncellsize 30\nNODATA_value -9999\n` + row.repeat(n));
+    writeFileSync(at('big.json'), JSON.stringify({
+      format: 'berann-project', version: 1, dem: { name: 'big.asc', sha256: '0'.repeat(64), source: 'file' },
+      deformation: { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null },
+      handles: [{ id: 'a', kind: 'point', from: [560000, 4060000, 2000], to: [560100, 4060000, 2000] }],
+    }));
+    // 96 handles on one thread: a deformation of seconds on the main thread.
+    const many = Array.from({ length: 96 }, (_, k) => {
+      const x = 138.6 + 0.25 * ((k % 12) / 12), y = 35.25 + 0.2 * (Math.floor(k / 12) / 8);
+      return { id: `h${k}`, kind: 'point', from: [x, y, 1500], to: [x + 0.001, y, 1500 + (k % 3) * 50] };
+    });
+    fujiProject('many.json', many);
+  });
+  afterAll(() => rmSync(at('big.asc'), { force: true }));
+
+  // Each stage made long and synchronous, where a JavaScript signal handler cannot run: the decode of a big grid,
+  // the deformation on the main thread (--threads 1), the GLB encoding into 16-vertex tiles (~20 s).
+  const stages = [
+    ['reading (decode)', /reading big\.asc/, ['big.asc', '--project', 'big.json']],
+    ['deforming', /deforming /, ['fuji.tif', '--project', 'many.json', '--threads', '1']],
+    ['writing (encode)', /writing /, ['fuji.tif', '--project', 'p.json', '--tile-vertices', '16']],
+  ] as const;
+  for (const [stage, pattern, args] of stages) {
+    it(`during ${stage}: SIGINT, SIGTERM, SIGHUP each end it within 1 s, no output, no temporary file`, async () => {
       for (const sig of SIGNALS) {
         const out = `sig-${sig}-${stage.split(' ')[0]}.glb`;
-        const r = await interrupt(sig, pattern, out);
+        const r = await interrupt(sig, pattern, [...args, '--out', out]);
         expect(r.afterSignalMs, `${sig}: ${r.stderr}`).toBeGreaterThanOrEqual(0);
         expect(stoppedBy(r, sig), `${sig} during ${stage}: code ${r.code}, signal ${r.signal}; ${r.stderr}`).toBe(true);
-        expect(r.afterSignalMs, `${sig} during ${stage}`).toBeLessThan(2000);
+        expect(r.afterSignalMs, `${sig} during ${stage}`).toBeLessThan(1000);
         expect(existsSync(at(out))).toBe(false);
         expect(temporaries()).toEqual([]);
       }
