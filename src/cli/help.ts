@@ -37,7 +37,8 @@ folds or --report) when a handle misses its target by more than a grid cell.
 
 options:
   --project <file>     the project file (required)
-  --out <file>         the output file (required); written only when complete
+  --out <file>         the output file (required); never an input file; written only when complete, then an
+                       existing file is replaced atomically and keeps its permissions
   --format <f>         glb (textured mesh), displacement (GeoTIFF dx, dy, dz) or dem (deformed DEM GeoTIFF);
                        default: dem for a .tif/.tiff output, glb otherwise
   --level <n>          pyramid level to export: 0 full resolution (default), each level halves it
