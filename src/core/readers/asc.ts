@@ -4,7 +4,8 @@
  */
 import { type Dem, DemError, type Georef, MAX_CELLS } from '../dem';
 import { checkDimensions, decimateDem, fmtCount, type Progress, reportProgress, requireValid } from './common';
-import { looksLikeDegrees } from './geokeys';
+import { extentFitsDegrees, looksLikeDegrees } from './geokeys';
+import { MAX_COORDINATE } from '../project/bounds';
 import { crsFromWkt } from './wkt';
 
 export interface AscReadOptions {
@@ -17,6 +18,13 @@ export interface AscReadOptions {
 const HEADER_KEYS = new Set(['ncols', 'nrows', 'xllcorner', 'xllcenter', 'yllcorner', 'yllcenter', 'cellsize', 'dx', 'dy', 'nodata_value', 'nodata']);
 const ESRI_DEFAULT_NODATA = -9999;
 const POW10 = Array.from({ length: 23 }, (_, k) => 10 ** k);
+/** A decimal number as ESRI writes one. Number() also takes "0x10", "Infinity" and "" (as 0), which no grid means. */
+const DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
+/** Smallest cell side, in CRS units: a tenth of a millimetre in degrees, far below any survey. Below it (1e-320 is a
+ *  legal double) model-space steps underflow and cells collapse onto one place. */
+const MIN_CELL_SIZE = 1e-9;
+/** A cell must be this fraction of its coordinates at least, or float64 cannot tell its corners apart. */
+const MIN_RELATIVE_CELL = 1e-12;
 
 /** Whether the bytes start like an ESRI ASCII grid header. */
 export function looksLikeAsc(b: Uint8Array): boolean {
@@ -59,8 +67,11 @@ function readHeader(name: string, b: Uint8Array): Header {
       throw new DemError(`${name} is not an ESRI ASCII grid: its header has "${key.slice(0, 20)}" where a key like ncols, xllcorner or cellsize belongs.`);
     }
     const v = Number(raw);
-    if (raw === '' || !Number.isFinite(v)) throw new DemError(`${name}: the header value of ${key} ("${raw.slice(0, 20)}") is not a number.`);
-    values.set(key === 'nodata' ? 'nodata_value' : key, v);
+    if (!DECIMAL.test(raw) || !Number.isFinite(v)) throw new DemError(`${name}: the header value of ${key} ("${raw.slice(0, 20)}") is not a number.`);
+    const k = key === 'nodata' ? 'nodata_value' : key;
+    // A second value would silently win over the first: the header is ambiguous, not just redundant.
+    if (values.has(k)) throw new DemError(`${name}: its header gives ${key} twice; which one is meant is unclear.`);
+    values.set(k, v);
   }
   const need = (k: string) => {
     const v = values.get(k);
@@ -68,7 +79,16 @@ function readHeader(name: string, b: Uint8Array): Header {
     return v;
   };
   const ncols = need('ncols'), nrows = need('nrows');
+  for (const [k, v, what] of [['ncols', ncols, 'columns'], ['nrows', nrows, 'rows']] as const) {
+    // Rounding would shift every row after the first: the values would no longer line up with their cells.
+    if (!Number.isInteger(v)) throw new DemError(`${name}: its header gives ${k} ${v}, but the number of ${what} must be a whole number.`);
+  }
   checkDimensions(name, ncols, nrows);
+  for (const axis of ['x', 'y'] as const) {
+    if (values.has(`${axis}llcorner`) && values.has(`${axis}llcenter`)) {
+      throw new DemError(`${name}: its header gives both ${axis}llcorner and ${axis}llcenter; which one is meant is unclear.`);
+    }
+  }
   const xCentre = values.has('xllcenter'), yCentre = values.has('yllcenter');
   const x = values.get('xllcorner') ?? values.get('xllcenter');
   const y = values.get('yllcorner') ?? values.get('yllcenter');
@@ -78,6 +98,9 @@ function readHeader(name: string, b: Uint8Array): Header {
   const dx = values.get('dx') ?? cs, dy = values.get('dy') ?? cs;
   if (dx === undefined || dy === undefined) throw new DemError(`${name} is not a complete ESRI ASCII grid: its header lacks cellsize (or dx and dy).`);
   if (!(dx > 0) || !(dy > 0)) throw new DemError(`${name} declares a cell size of ${dx} × ${dy}; it must be positive.`);
+  if (dx < MIN_CELL_SIZE || dy < MIN_CELL_SIZE) {
+    throw new DemError(`${name} declares a cell size of ${dx} × ${dy}, too small to be a DEM (at least ${MIN_CELL_SIZE} in its CRS's unit).`);
+  }
   return { ncols, nrows, x, y, xCentre, yCentre, dx, dy, nodata: values.get('nodata_value') ?? null, dataStart: i };
 }
 
@@ -104,6 +127,7 @@ export function readAsc(bytes: Uint8Array, opts: AscReadOptions): Dem {
   const x0 = h.xCentre ? h.x - h.dx / 2 : h.x;
   const yBottom = h.yCentre ? h.y - h.dy / 2 : h.y;
   const transform: Georef['transform'] = [x0, h.dx, 0, yBottom + h.nrows * h.dy, 0, -h.dy];
+  checkExtent(name, x0, yBottom, h);
   const georef: Georef = {
     transform,
     ...crsOf(name, opts.prj ?? null, transform, h.ncols, h.nrows, notices),
@@ -120,6 +144,27 @@ export function readAsc(bytes: Uint8Array, opts: AscReadOptions): Dem {
     notices,
   };
   return decimateDem(requireValid(dem), opts.maxCells ?? MAX_CELLS);
+}
+
+/**
+ * Refuses a georeference that overflows or collapses, as the GeoTIFF reader does with its transform: corners beyond
+ * any CRS's range (an xllcorner of 1e308 gives "east Infinity" downstream) or cells too small for their coordinates.
+ * The range is the project format's (MAX_COORDINATE), so every cell can carry a handle.
+ */
+function checkExtent(name: string, x0: number, y0: number, h: Header): void {
+  const x1 = x0 + h.ncols * h.dx, y1 = y0 + h.nrows * h.dy;
+  const fmt = (v: number) =>
+    Math.abs(v) < 1e9 ? v.toLocaleString('en-US', { maximumSignificantDigits: 9 }) : v.toPrecision(3).replace(/\.?0+e/, 'e');
+  if (![x0, x1, y0, y1].every((v) => Math.abs(v) < MAX_COORDINATE)) {
+    throw new DemError(
+      `${name} declares an extent from ${fmt(x0)}, ${fmt(y0)} to ${fmt(x1)}, ${fmt(y1)}; coordinates beyond ±${MAX_COORDINATE.toLocaleString('en-US')} ` +
+        `are not on Earth in any CRS, so its header (xllcorner, yllcorner, cellsize) is corrupt.`,
+    );
+  }
+  const span = Math.max(Math.abs(x0), Math.abs(x1), Math.abs(y0), Math.abs(y1));
+  if (Math.min(h.dx, h.dy) < MIN_RELATIVE_CELL * span) {
+    throw new DemError(`${name} declares a cell size of ${h.dx} × ${h.dy}, too small to tell its cells apart at coordinates near ${fmt(span)}.`);
+  }
 }
 
 function crsOf(
@@ -143,6 +188,9 @@ function crsOf(
     notices.push(`The .prj of ${name} uses the unit "${crs.unknownUnit.name}" (${crs.unknownUnit.factor} m), which Berann does not know; its coordinates were taken as metres.`);
   } else if (!crs.geographic && crs.unit === 'unknown') {
     notices.push(`The .prj of ${name} does not state a linear unit; its coordinates were taken as metres.`);
+  }
+  if (crs.geographic && !extentFitsDegrees(t, w, h)) {
+    throw new DemError(`The .prj of ${name} declares a geographic CRS but the grid's coordinates are not longitudes and latitudes.`);
   }
   return { epsg: crs.epsg, wkt, geographic: crs.geographic, unit: crs.unit };
 }
@@ -197,13 +245,17 @@ function scanValues(
     } else {
       while (i < n && b[i] > 32) i++;
       const token = String.fromCharCode(...b.subarray(s, Math.min(i, s + 40)));
-      v = Number(token);
-      if (Number.isNaN(v)) {
-        if (!/^[-+]?nan$/i.test(token)) {
-          throw new DemError(`${name}: "${token.slice(0, 20)}" on line ${lineOf(b, s)} is not a number.`);
+      if (DECIMAL.test(token)) {
+        v = Number(token);
+        if (/[eE.]/.test(token)) isFloat = true;
+        // Beyond float32 the elevation would be stored as Infinity; the nodata value itself may lie there.
+        if (!Number.isFinite(Math.fround(v)) && v !== nd) {
+          throw new DemError(`${name}: the value ${token.slice(0, 20)} on line ${lineOf(b, s)} is too large to be an elevation.`);
         }
-      } else if (/[eE.]/.test(token)) {
-        isFloat = true;
+      } else if (/^[-+]?nan$/i.test(token)) {
+        v = NaN;
+      } else {
+        throw new DemError(`${name}: "${token.slice(0, 20)}" on line ${lineOf(b, s)} is not a number.`);
       }
     }
     if (v === nd) {
