@@ -7,7 +7,7 @@ import type { TerrainView, ViewMode } from '../render/contract';
 import { createStore, type AppState, type Store, type Tool } from './store';
 import { connectView } from './view-sync';
 import { connectInteraction } from './interaction';
-import { loadDem, loadFiles, loadSample, urlRequest } from './loading';
+import { cancelReading, isReading, loadDem, loadFiles, loadSample, urlRequest } from './loading';
 import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
 import { buildTerrainPanel } from './panels/terrain';
@@ -40,6 +40,10 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   // The page's busy/ready flag, the status line, the progress bar and the error line follow the state.
   const progressBox = $('progress'), progressBar = $('progress-bar'), progressLabel = $('progress-label');
   const fill = progressBar.firstElementChild as HTMLElement;
+  // Cancel beside the bar while a DEM is read: terminates the reading worker (loading.ts), the terrain shown stays.
+  const readCancel = Object.assign(document.createElement('button'), { type: 'button', id: 'progress-cancel', textContent: 'Cancel', title: 'Stop reading this DEM; the terrain shown stays', hidden: true });
+  readCancel.addEventListener('click', cancelReading);
+  progressBox.append(readCancel);
   const statusEl = $('status'), errorEl = $('error');
   const ready = (s: AppState) => s.dem !== null && s.pending === 0;
   errorEl.title = 'Click to dismiss';
@@ -50,6 +54,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
     if (s.error !== prev.error) errorEl.textContent = s.error ?? '';
     if (s.progress !== prev.progress) {
       progressBox.hidden = !s.progress;
+      readCancel.hidden = !s.progress || !isReading();
       progressLabel.textContent = s.progress?.label ?? '';
       const f = s.progress?.fraction ?? null;
       progressBar.classList.toggle('indeterminate', f === null);
@@ -121,6 +126,8 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   });
   const modeButtons = [...document.querySelectorAll<HTMLButtonElement>('button.mode')];
   for (const b of modeButtons) b.addEventListener('click', () => store.dispatch({ type: 'setViewMode', mode: b.dataset.mode as ViewMode }));
+  const originalBtn = $('show-original');
+  originalBtn.addEventListener('click', () => store.dispatch({ type: 'setShowOriginal', value: !store.getState().showOriginal }));
 
   // Drape and export.
   const drapeInput = $<HTMLInputElement>('drape-input');
@@ -140,6 +147,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   const renderControls = (s: AppState) => {
     for (const b of toolButtons) b.setAttribute('aria-pressed', String(b.dataset.tool === s.tool));
     for (const b of modeButtons) b.setAttribute('aria-pressed', String(b.dataset.mode === s.viewMode));
+    originalBtn.setAttribute('aria-pressed', String(s.showOriginal));
     deleteBtn.disabled = s.selection.length === 0;
     resetBtn.disabled = s.selection.length === 0;
     removeBtn.disabled = s.drape === null;

@@ -9,7 +9,7 @@ import { levelCount, levelForBudget } from '../core/pyramid';
 import { filledLevel, type VoidFill } from '../core/voids';
 import { track, type Store } from './store';
 import type { ReadRequest } from './workers/protocol';
-import { runWorker } from './workers/run';
+import { runWorker, WorkCancelled } from './workers/run';
 import { describeDem } from './format';
 import { fileNameOfUrl, hasCredentials } from '../core/project/remote-dem';
 
@@ -25,9 +25,25 @@ export function shownLevel(full: Dem, level: number, fillAll: boolean): Dem {
   return filledLevel(full, level, voidFill(fillAll)).dem;
 }
 
-function readInWorker(req: ReadRequest, onProgress: (f: number) => void): Promise<Dem> {
+function readInWorker(req: ReadRequest, onProgress: (f: number) => void, signal: AbortSignal): Promise<Dem> {
   const worker = new Worker(new URL('./workers/read-dem.ts', import.meta.url), { type: 'module' });
-  return runWorker<Dem>(worker, req, req.kind === 'bytes' ? [req.bytes] : [], onProgress);
+  return runWorker<Dem>(worker, req, req.kind === 'bytes' ? [req.bytes] : [], onProgress, signal);
+}
+
+/** A read the user stopped with Cancel; loadDem rejects with it, and the page shows no error for it. */
+export class ReadCancelled extends DemError {}
+
+/** The reads in flight: the progress bar's Cancel ends them (app.ts). */
+const reads = new Set<AbortController>();
+
+/** Whether a DEM is being read, so that the progress bar offers Cancel. */
+export function isReading(): boolean {
+  return reads.size > 0;
+}
+
+/** Stops every DEM read in flight by terminating its worker; the terrain and project shown stay as they are. */
+export function cancelReading(): void {
+  for (const r of reads) r.abort();
 }
 
 function errorMessage(e: unknown, name: string): string {
@@ -38,23 +54,32 @@ function errorMessage(e: unknown, name: string): string {
 /** Reads a DEM and shows it; on failure the message goes to the page and the current terrain stays. */
 export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
   const label = `Reading ${req.name}`;
+  const abort = new AbortController();
   await track(store, async () => {
+    reads.add(abort); // before the progress bar shows, so that it shows with Cancel
     store.dispatch({ type: 'error', message: null });
     store.dispatch({ type: 'progress', progress: { label, fraction: 0 } });
     store.dispatch({ type: 'status', text: `${label}…` });
     try {
-      const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }));
+      const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }), abort.signal);
       const level = levelForBudget(full, PREVIEW_VERTEX_BUDGET);
       const dem = shownLevel(full, level, false); // a new DEM starts with the default: interior voids only
       store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full) });
       store.dispatch({ type: 'status', text: describeDem(full, dem, level) });
     } catch (e) {
+      const cur = store.getState();
+      const shown = cur.fullDem ? describeDem(cur.fullDem, cur.dem!, cur.level) : 'No terrain loaded.';
+      if (e instanceof WorkCancelled) {
+        const message = `Reading ${req.name} was cancelled.`;
+        store.dispatch({ type: 'status', text: `${message} ${shown}` });
+        throw new ReadCancelled(message);
+      }
       const message = errorMessage(e, req.name);
       store.dispatch({ type: 'error', message });
-      const cur = store.getState();
-      store.dispatch({ type: 'status', text: cur.fullDem ? describeDem(cur.fullDem, cur.dem!, cur.level) : 'No terrain loaded.' });
+      store.dispatch({ type: 'status', text: shown });
       throw new DemError(message);
     } finally {
+      reads.delete(abort);
       store.dispatch({ type: 'progress', progress: null });
     }
   });
@@ -129,8 +154,11 @@ export async function loadSample(store: Store): Promise<void> {
       const bytes = await res.arrayBuffer();
       await loadDem(store, { kind: 'bytes', name: SAMPLE_NAME, bytes });
     } catch (e) {
-      store.dispatch({ type: 'error', message: errorMessage(e, SAMPLE_NAME) });
       store.dispatch({ type: 'progress', progress: null });
+      if (e instanceof ReadCancelled) return; // the status line says so
+      const message = e instanceof DemError ? e.message
+        : `The built-in sample ${SAMPLE_NAME} could not be fetched (${(e as Error)?.message ?? String(e)}); open a DEM of your own.`;
+      store.dispatch({ type: 'error', message });
     }
   });
 }
