@@ -103,13 +103,10 @@ test('a whole session under the Content-Security-Policy raises no violation', as
   for (const url of workerUrls) expectStrictPolicy((await page.request.get(url)).headers(), `the worker ${url}`);
   // Late reports (a worker's console) arrive asynchronously.
   await page.waitForTimeout(500);
-  expect(await page.evaluate(() => window.cspViolations)).toEqual([]);
-  expect(fromConsole).toEqual([]);
+  const inPage = (await page.evaluate(() => window.cspViolations!)).map((v) => `page event: ${v}`);
+  expect([...inPage, ...fromConsole]).toEqual([]);
 
   // The recorder does catch a violation: an image from a host the policy does not name is refused and reported.
   await page.evaluate(() => { const img = new Image(); img.src = 'http://192.0.2.1/tile.png'; document.body.append(img); });
   await expect.poll(() => page.evaluate(() => window.cspViolations!.join('\n'))).toContain('img-src http://192.0.2.1/tile.png');
-});
-  expect(evalAllowed, 'the policy refuses eval').toBe(false);
-  await expect.poll(() => page.evaluate(() => window.cspViolations!.length)).toBeGreaterThan(0);
 });
