@@ -59,7 +59,7 @@ export async function readGeoTiffBytes(bytes: Uint8Array, opts: GeoTiffReadOptio
  *  never more than MAX_REMOTE_BYTES in all (remote.ts). */
 export async function readGeoTiffFromUrl(url: string, opts: GeoTiffReadOptions & { maxBytes?: number }): Promise<Dem> {
   const { name } = opts;
-  const client = new BoundedClient(checkRemoteAddress(url), name, opts.maxBytes);
+  const client = new BoundedClient(checkRemoteAddress(url, name), name, opts.maxBytes);
   let tiff;
   try {
     tiff = await fromCustomClient(client);

@@ -15,7 +15,7 @@ export const MAX_REMOTE_BYTES = 2 ** 30;
 const RESPONSE_SLACK = 64 * 1024;
 
 /** Refuses an address Berann will not fetch: not http(s), or carrying a user name or password. */
-export function checkRemoteAddress(url: string): URL {
+export function checkRemoteAddress(url: string, name: string): URL {
   let u: URL;
   try {
     u = new URL(url);
@@ -25,7 +25,7 @@ export function checkRemoteAddress(url: string): URL {
   if (u.protocol !== 'https:' && u.protocol !== 'http:') throw new DemError(`${url} is not an http(s) address.`);
   if (u.username !== '' || u.password !== '') {
     // A link's author could otherwise make the reader's browser log in somewhere, or leak the password in the project.
-    throw new DemError(`The address of ${u.hostname} contains a user name or password; Berann does not send credentials. Use an address without them.`);
+    throw new DemError(`${name}: the address on ${u.host} contains a user name or password; Berann does not send credentials. Use an address without them.`);
   }
   return u;
 }

@@ -92,7 +92,7 @@ describe('readGeoTiffUrl: bounds and plain answers', () => {
   it('refuses an address with a user name or password before any request', async () => {
     requests.length = 0;
     const msg = await refusal(`http://carto:secret@${hostPort}/fuji.tif`);
-    expect(msg).toBe('The address of 127.0.0.1 contains a user name or password; Berann does not send credentials. Use an address without them.');
+    expect(msg).toBe(`fuji.tif: the address on ${hostPort} contains a user name or password; Berann does not send credentials. Use an address without them.`);
     expect(requests).toEqual([]);
   });
 
