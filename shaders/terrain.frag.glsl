@@ -15,6 +15,7 @@ uniform sampler2D uSurface;
 uniform vec2 uGridSize;
 uniform vec2 uElevationRange;   // min, max of the DEM
 uniform vec3 uLight;            // unit vector towards the sun, model space
+uniform float uOriginal;        // 1: the terrain before the deformation (no fold flags: it has none)
 
 out vec4 fragColor;
 
@@ -47,7 +48,7 @@ void main() {
   vec3 colour = base * (0.3 + 0.85 * shade);
 #if SHOW_FOLDS
   ivec2 cell = clamp(ivec2(floor(vGrid)), ivec2(0), ivec2(uGridSize) - 2);
-  float fold = texelFetch(uSurface, cell, 0).w;
+  float fold = uOriginal > 0.5 ? 0.0 : texelFetch(uSurface, cell, 0).w;
   colour = mix(colour, vec3(0.93, 0.05, 0.05), 0.8 * fold);
 #endif
   fragColor = vec4(colour, 1.0);

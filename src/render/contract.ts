@@ -63,6 +63,8 @@ export interface TerrainView {
   /** Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. */
   setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void>;
   setHandles(glyphs: readonly HandleGlyph[]): void;
+  /** "Show original": draws the terrain as it was before the deformation, the glyphs at the handles' origins. */
+  setShowOriginal(on: boolean): void;
   setViewMode(mode: ViewMode): void;
   setFov(degrees: number): void;
   setExaggeration(factor: number): void;

@@ -1,8 +1,10 @@
 /**
  * Handle glyphs, drawn at `at`, the deformed terrain at the handle (p + d(p), computed by the UI with the core):
  * point handles as spheres, vertical handles as cones standing on that point, radial handles as a ring of the
- * handle's radius around a small sphere. Markers keep a constant size on screen (rescaled per viewport before it is
- * drawn); the ring is world-sized since its radius is the handle's.
+ * handle's radius around a small sphere. A handle that moves the terrain also shows where it came from, as the
+ * paper's Fig. 2 does: a small dot at its origin p and a line from p to the glyph. Markers keep a constant size on
+ * screen (rescaled per viewport before it is drawn); the ring is world-sized since its radius is the handle's.
+ * With "Show original" the glyphs stand at their origins, on the terrain as it was.
  */
 import * as THREE from 'three';
 import type { HandleGlyph } from './contract';
@@ -22,6 +24,7 @@ export class HandleGlyphs {
   private readonly materials = new Map<number, THREE.Material>();
   private glyphs: readonly HandleGlyph[] = [];
   private exaggeration = 1;
+  private original = false;
 
   constructor() {
     const pts: number[] = [];
@@ -37,10 +40,23 @@ export class HandleGlyphs {
   set(glyphs: readonly HandleGlyph[], exaggeration: number): void {
     this.glyphs = glyphs;
     this.exaggeration = exaggeration;
+    for (const o of this.group.children) if (o instanceof THREE.Line && o.userData.path) o.geometry.dispose();
     this.group.clear();
+    const three = (v: readonly number[]) => new THREE.Vector3(v[0], v[2] * exaggeration, -v[1]);
     for (const g of glyphs) {
       const colour = g.selected ? SELECTED : COLOURS[g.kind];
-      const at = new THREE.Vector3(g.at[0], g.at[2] * exaggeration, -g.at[1]);
+      const at = three(this.original ? g.p : g.at);
+      const from = three(g.p), to = three(g.at);
+      if (from.distanceToSquared(to) > 1e-6) {
+        // Origin and path: where the handle took the terrain from.
+        const path = new THREE.Line(new THREE.BufferGeometry().setFromPoints([from, to]), this.material(colour, 'line'));
+        path.userData = { id: g.id, path: true };
+        this.group.add(path);
+        const origin = new THREE.Mesh(this.sphere, this.material(colour, 'mesh'));
+        origin.position.copy(this.original ? to : from);
+        origin.userData = { id: g.id, screenSized: true, factor: 0.45 };
+        this.group.add(origin);
+      }
       const marker = new THREE.Mesh(g.kind === 'vertical' ? this.cone : this.sphere, this.material(colour, 'mesh'));
       marker.position.copy(at);
       marker.userData = { id: g.id, screenSized: true, selected: g.selected };
@@ -57,6 +73,13 @@ export class HandleGlyphs {
 
   setExaggeration(e: number): void { this.set(this.glyphs, e); }
 
+  /** "Show original": the markers at the handles' origins p (the small dot then marks where they take the terrain). */
+  setOriginal(on: boolean): void {
+    if (on === this.original) return;
+    this.original = on;
+    this.set(this.glyphs, this.exaggeration);
+  }
+
   handles(): readonly HandleGlyph[] { return this.glyphs; }
 
   /** Rescales the markers so they measure GLYPH_PIXELS on screen for this camera and viewport height (CSS px). */
@@ -72,11 +95,12 @@ export class HandleGlyphs {
         const c = camera as THREE.OrthographicCamera;
         perPixel = (c.top - c.bottom) / c.zoom / viewportHeight;
       }
-      o.scale.setScalar(perPixel * GLYPH_PIXELS * (o.userData.selected ? 1.4 : 1));
+      o.scale.setScalar(perPixel * GLYPH_PIXELS * (o.userData.selected ? 1.4 : 1) * (o.userData.factor ?? 1));
     }
   }
 
   dispose(): void {
+    for (const o of this.group.children) if (o instanceof THREE.Line && o.userData.path) o.geometry.dispose();
     this.group.clear();
     this.sphere.dispose();
     this.cone.dispose();

@@ -100,6 +100,7 @@ export class ThreeTerrainView implements TerrainView {
   private drape: THREE.Texture | null = null;
   private exaggeration = 1;
   private overlays = { vectors: false, foldOver: false };
+  private original = false;
   private frameRequest = 0;
   private size = { width: 0, height: 0 };
   private disposed = false;
@@ -156,8 +157,9 @@ export class ThreeTerrainView implements TerrainView {
     const gpu = new GpuDeformation(this.renderer, elevation, grid);
     const mesh = new TerrainMesh({
       width: grid.width, height: grid.height, transform: grid.transform,
-      position: gpu.position, surface: gpu.surface.texture, elevationRange: range,
+      position: gpu.position, surface: gpu.surface.texture, elevation, elevationRange: range,
     });
+    mesh.setOriginal(this.original);
     Object.assign(mesh.material.uniforms, this.bending.uniforms);
     mesh.setExaggeration(this.exaggeration);
     mesh.setShowFolds(this.overlays.foldOver);
@@ -200,7 +202,14 @@ export class ThreeTerrainView implements TerrainView {
 
   setHandles(glyphs: readonly HandleGlyph[]): void {
     this.flatGlyphs = glyphs;
-    this.glyphs.set(this.bending.active ? glyphs.map((g) => ({ ...g, at: this.bending.bend(g.at) })) : glyphs, this.exaggeration);
+    this.glyphs.set(this.bending.active ? glyphs.map((g) => ({ ...g, at: this.bending.bend(g.at), p: this.bending.bend(g.p) })) : glyphs, this.exaggeration);
+    this.invalidate();
+  }
+
+  setShowOriginal(on: boolean): void {
+    this.original = on;
+    for (const t of this.terrains()) t.mesh.setOriginal(on);
+    this.glyphs.setOriginal(on);
     this.invalidate();
   }
 

@@ -48,6 +48,8 @@ export interface TerrainMeshOptions {
   /** The per-edit passes' outputs (GpuDeformation.position, .surface.texture). */
   position: THREE.Texture;
   surface: THREE.Texture;
+  /** The original elevations (R32F, NODATA_ELEVATION where there is no data), for "Show original". */
+  elevation: THREE.Texture;
   elevationRange: { min: number; max: number };
 }
 
@@ -73,6 +75,11 @@ export class TerrainMesh {
         uElevationFloor: { value: o.elevationRange.min },
         uElevationRange: { value: new THREE.Vector2(o.elevationRange.min, o.elevationRange.max) },
         uLight: { value: lightDirection() },
+        uOriginal: { value: 0 },
+        uElevation: { value: o.elevation },
+        uGridX: { value: new THREE.Vector3(a[0], a[1], a[2]) },
+        uGridY: { value: new THREE.Vector3(a[3], a[4], a[5]) },
+        uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
       },
     });
     // Counter-clockwise seen from above in three.js: with a north-up grid (rows run south) the determinant is negative.
@@ -94,6 +101,8 @@ export class TerrainMesh {
   setPosition(t: THREE.Texture): void { this.material.uniforms.uPosition.value = t; }
   setShowFolds(show: boolean): void { this.setDefine('SHOW_FOLDS', show); }
   setExaggeration(e: number): void { this.material.uniforms.uExaggeration.value = e; }
+  /** Draws the terrain as it was before the deformation (true) or deformed (false). */
+  setOriginal(on: boolean): void { this.material.uniforms.uOriginal.value = on ? 1 : 0; }
 
   setDrape(t: THREE.Texture | null): void {
     this.material.uniforms.uDrape.value = t;

@@ -186,6 +186,13 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
   el.addEventListener('pointerdown', (e) => {
     if (e.button !== 0 || !store.getState().dem) return;
     const s = store.getState();
+    if (s.showOriginal) {
+      // The original is for looking: the handles drawn at their origins are not where dragging would take them.
+      if (s.tool !== 'navigate' || view.pickHandle(e.clientX, e.clientY)) {
+        store.dispatch({ type: 'status', text: 'Showing the original terrain: turn off Show original (O) to place or move handles.' });
+      }
+      return;
+    }
     const id = view.pickHandle(e.clientX, e.clientY);
     if (id) {
       const ms = modelSpace()!;

@@ -14,10 +14,21 @@ export const SHORTCUTS: Shortcut[] = [
   { keys: ['P'], label: 'Perspective' },
   { keys: ['M'], label: 'Map view' },
   { keys: ['B'], label: 'Side by side' },
+  { keys: ['O'], label: 'Show original: the terrain before the deformation; hold O to flip back and forth' },
+  { keys: ['Ctrl', 'Z'], label: 'Undo' },
+  { keys: ['Ctrl', 'Shift', 'Z'], label: 'Redo (also Ctrl+Y)' },
+  { keys: ['drag'], label: 'Orbit the panorama (in map view: pan)' },
+  { keys: ['Right', 'drag'], label: 'Pan' },
+  { keys: ['wheel'], label: 'Zoom' },
   { keys: ['Shift', 'drag'], label: 'Move a handle vertically; Shift-click adds to the selection' },
   { keys: ['Alt', 'drag'], label: 'Box select handles' },
   { keys: ['?'], label: 'Show this help' },
 ];
+
+/** Key lists that are one combination (Ctrl + Z), not alternatives (Delete or Backspace). */
+const JOINED = new Set(['Ctrl', 'Shift', 'Alt', 'Right']);
+/** A press of O longer than this is a hold: releasing it flips back. */
+export const HOLD_MS = 350;
 
 const TOOL_KEYS: Record<string, Tool> = { a: 'point', v: 'vertical', r: 'radial', s: 'select' };
 const MODE_KEYS: Record<string, ViewMode> = { p: 'perspective', m: 'map', b: 'split' };
@@ -34,6 +45,15 @@ function typingIn(target: EventTarget | null): boolean {
 }
 
 export function connectShortcuts(store: Store, deleteSelected: () => void): void {
+  // O toggles "Show original"; held down, it shows the other state only while held (press-and-hold to compare).
+  let originalPressedAt: number | null = null;
+  document.addEventListener('keyup', (e) => {
+    if (e.key.toLowerCase() !== 'o' || originalPressedAt === null) return;
+    if (performance.now() - originalPressedAt > HOLD_MS) {
+      store.dispatch({ type: 'setShowOriginal', value: !store.getState().showOriginal });
+    }
+    originalPressedAt = null;
+  });
   document.addEventListener('keydown', (e) => {
     if (e.ctrlKey || e.metaKey) return;
     const s = store.getState();
@@ -53,6 +73,13 @@ export function connectShortcuts(store: Store, deleteSelected: () => void): void
     const k = e.key.toLowerCase();
     const tool = TOOL_KEYS[k];
     if (tool) { store.dispatch({ type: 'setTool', tool: s.tool === tool ? 'navigate' : tool }); return; }
+    if (k === 'o') {
+      if (!e.repeat) {
+        originalPressedAt = performance.now();
+        store.dispatch({ type: 'setShowOriginal', value: !s.showOriginal });
+      }
+      return;
+    }
     const mode = MODE_KEYS[k];
     if (mode) store.dispatch({ type: 'setViewMode', mode });
   });
@@ -62,7 +89,7 @@ export function buildHelp(store: Store, overlay: HTMLElement, list: HTMLElement,
   for (const s of SHORTCUTS) {
     const dt = document.createElement('dt');
     s.keys.forEach((k, i) => {
-      if (i > 0) dt.append(k === 'drag' ? ' + ' : ' or ');
+      if (i > 0) dt.append(JOINED.has(s.keys[0]) || k === 'drag' ? ' + ' : ' or ');
       const kbd = document.createElement('kbd');
       kbd.textContent = k;
       dt.append(kbd);

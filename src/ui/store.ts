@@ -67,6 +67,8 @@ export interface AppState {
   bending: Bending;
   /** A handle is being dragged (it has moved since the pointer went down): the view may show a coarser level. */
   dragging: boolean;
+  /** "Show original": the view shows the terrain as it was before the deformation (for comparing; not an edit). */
+  showOriginal: boolean;
 }
 
 export type Action =
@@ -81,6 +83,7 @@ export type Action =
   | { type: 'setHandles'; handles: readonly Handle[] }
   | { type: 'select'; ids: readonly string[] }
   | { type: 'dragging'; value: boolean }
+  | { type: 'setShowOriginal'; value: boolean }
   | { type: 'setParams'; params: Partial<DeformationParams> }
   | { type: 'setExaggeration'; value: number }
   | { type: 'setFov'; value: number }
@@ -122,6 +125,7 @@ export const INITIAL_STATE: AppState = {
   exportResolution: 'level',
   bending: DEFAULT_BENDING,
   dragging: false,
+  showOriginal: false,
 };
 
 /** The next free handle id, "h1", "h2", …; ids are never reused while the handle list is in memory. */
@@ -167,6 +171,8 @@ export function reduce(s: AppState, a: Action): AppState {
     }
     case 'select':
       return { ...s, selection: [...new Set(a.ids)] };
+    case 'setShowOriginal':
+      return a.value === s.showOriginal ? s : { ...s, showOriginal: a.value };
     case 'dragging':
       return a.value === s.dragging ? s : { ...s, dragging: a.value };
     case 'setParams':
