@@ -140,7 +140,9 @@ describe('the view section', () => {
       'p.json: history.steps[0].z: must be a finite number (an overflowing literal such as 1e999 is refused)');
     // A deeply nested section is walked without recursion.
     const deep = text.replace('{"steps":[{"z":1}]}', `{"a":${'['.repeat(50_000)}1e999${']'.repeat(50_000)}}`);
-    expect(refusal(deep)).toMatch(/^p\.json: history\.a(\[0\])+: must be a finite number/);
+    const t0 = performance.now();
+    expect(refusal(deep)).toBe('p.json: history.a[0][0][0][0][0][0][0][0][0][0][0]: holds, deeper inside, a number that is not finite (an overflowing literal such as 1e999 is refused)');
+    expect(performance.now() - t0).toBeLessThan(1000);
   });
 });
 

@@ -140,23 +140,41 @@ export const viewSchema = z.strictObject({
 export type ViewSection = z.infer<typeof viewSchema>;
 
 /** Where a reserved section holds a number that is not finite (an overflowing literal such as 1e999 parses to
- *  Infinity), or null. Iterative, so a deeply nested section cannot overflow the stack. */
+ *  Infinity), or null. Iterative, and each node keeps only a link to its parent, so a deeply nested section costs
+ *  linear time and cannot overflow the stack. */
 function nonFiniteAt(root: unknown): PropertyKey[] | null {
-  const stack: Array<[unknown, PropertyKey[]]> = [[root, []]];
+  const nodes: Array<{ parent: number; key: PropertyKey }> = [];
+  const stack: Array<[unknown, number]> = [[root, -1]];
   while (stack.length > 0) {
-    const [v, path] = stack.pop()!;
+    const [v, at] = stack.pop()!;
     if (typeof v === 'number') {
-      if (!Number.isFinite(v)) return path;
-    } else if (typeof v === 'object' && v !== null) {
-      for (const [k, child] of Object.entries(v)) stack.push([child, [...path, Array.isArray(v) ? Number(k) : k]]);
+      if (Number.isFinite(v)) continue;
+      const path: PropertyKey[] = [];
+      for (let i = at; i >= 0; i = nodes[i].parent) path.push(nodes[i].key);
+      return path.reverse();
+    }
+    if (typeof v !== 'object' || v === null) continue;
+    const array = Array.isArray(v);
+    for (const [k, child] of Object.entries(v)) {
+      if (typeof child !== 'number' && (typeof child !== 'object' || child === null)) continue;
+      nodes.push({ parent: at, key: array ? Number(k) : k });
+      stack.push([child, nodes.length - 1]);
     }
   }
   return null;
 }
 
+/** Deeper than this, a message names only the start of the path: a hostile file must not get a 100 kB sentence. */
+const MAX_REPORTED_DEPTH = 12;
+
 const opaqueSection = z.record(z.string(), z.unknown()).superRefine((section, ctx) => {
   const at = nonFiniteAt(section);
-  if (at) ctx.addIssue({ code: 'custom', path: at, input: undefined, message: 'must be a finite number (an overflowing literal such as 1e999 is refused)' });
+  if (!at) return;
+  const deep = at.length > MAX_REPORTED_DEPTH;
+  ctx.addIssue({
+    code: 'custom', path: at.slice(0, MAX_REPORTED_DEPTH), input: undefined,
+    message: `${deep ? 'holds, deeper inside, a number that is not finite' : 'must be a finite number'} (an overflowing literal such as 1e999 is refused)`,
+  });
 });
 
 export const projectSchema = z
