@@ -7,7 +7,7 @@ import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type P
 import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
-import { fileNameOfUrl } from '../../core/project/remote-dem';
+import { fileNameOfUrl, hasCredentials } from '../../core/project/remote-dem';
 import { fingerprintRemoteDem, type RemoteFingerprint } from './remote-dem';
 import type { CameraState, ViewMode } from '../../render/contract';
 import type { BerannApi } from '../app';
@@ -189,7 +189,7 @@ export class ProjectSession {
       try {
         u = new URL(input?.value.trim() ?? '', location.href);
       } catch { return; /* the app reports a bad address */ }
-      if (u.protocol !== 'https:' && u.protocol !== 'http:') return;
+      if ((u.protocol !== 'https:' && u.protocol !== 'http:') || hasCredentials(u)) return; // refused by the app
       // The project records an https address itself; a plain-http file is kept in storage like a local file.
       const source = u.protocol === 'https:' ? u.href : 'file';
       // Started now, beside the reader's range requests; a big COG is identified, not downloaded (remote-dem.ts).
