@@ -11,6 +11,8 @@ import {
   MAX_VIEW_EXAGGERATION, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH, MIN_VIEW_EXAGGERATION,
 } from './bounds';
 
+export * from './bounds';
+
 export const PROJECT_FORMAT = 'berann-project';
 export const PROJECT_VERSION = 1;
 
@@ -22,8 +24,9 @@ export const MAX_SOURCE_LENGTH = 2048;
 
 /** Optional top-level sections later format revisions fill in; v1 accepts them as opaque objects (with finite
  *  numbers) and keeps them. `bending` was one of them and is now a real section (docs/bending.md); `view`, which the
- *  app writes, now has its own schema (viewSchema) but stays in this list, which fixes the order sections are written. `exaggeration` stays reserved: the
- *  exported model's vertical exaggeration is `bending.exaggeration`, so this section changes no export. */
+ *  app writes, now has its own schema (viewSchema) but stays in this list, which fixes the order sections are
+ *  written in. `exaggeration` stays reserved: the exported model's vertical exaggeration is `bending.exaggeration`,
+ *  so this section changes no export. */
 export const RESERVED_SECTIONS = ['view', 'exaggeration', 'texture', 'history'] as const;
 
 const SAMPLE_SOURCE = /^sample:[a-z0-9-]{1,64}$/;
@@ -38,8 +41,6 @@ function isHttpsUrl(s: string): boolean {
     return false;
   }
 }
-
-export * from './bounds';
 
 const fmt = (n: number) => n.toLocaleString('en-US', { maximumFractionDigits: 3 });
 
@@ -63,7 +64,7 @@ const vec3 = z
 const CONTROL_CHARACTERS = /[\u0000-\u001f\u007f-\u009f]/g;
 const NO_CONTROL_CHARACTERS = /^[^\u0000-\u001f\u007f-\u009f]*$/;
 const plainText = (max: number, min = 0) =>
-  z.string().min(min).max(max).regex(NO_CONTROL_CHARACTERS, { error: 'must not contain control characters (tabs, line breaks, escape codes)' });
+  (min > 0 ? z.string().min(min) : z.string()).max(max).regex(NO_CONTROL_CHARACTERS, { error: 'must not contain control characters (tabs, line breaks, escape codes)' });
 
 /** A name the schema accepts: control characters become spaces. For names taken from elsewhere (a file name). */
 export function withoutControlCharacters(s: string): string {
