@@ -1,4 +1,4 @@
-// Hypsometric tint (or the draped image) with a hillshade from the deformed normals; fold-over cells in red.
+// Hypsometric tint, blue below sea level (or the draped image) with a hillshade from the deformed normals; fold-over cells in red.
 // Defines: HAS_DRAPE (0/1), SHOW_FOLDS (0/1).
 precision highp float;
 precision highp int;
@@ -35,6 +35,11 @@ vec3 hypsometric(float t) {
   return mix(c4, c5, t - 4.0);
 }
 
+// Below sea level (topo-bathymetric DEMs): light blue at the coast to deep blue at the DEM's deepest point.
+vec3 bathymetric(float t) {
+  return mix(vec3(0.70, 0.84, 0.94), vec3(0.12, 0.27, 0.56), clamp(t, 0.0, 1.0));
+}
+
 void main() {
   if (vValid < 0.999) discard; // a triangle with a nodata corner (a void left empty): not drawn
   vec3 n = normalize(vNormal);
@@ -42,8 +47,10 @@ void main() {
 #if HAS_DRAPE
   vec3 base = texture(uDrape, vUv).rgb;
 #else
-  float span = max(uElevationRange.y - uElevationRange.x, 1.0);
-  vec3 base = hypsometric((vElevation - uElevationRange.x) / span);
+  // Land runs the atlas ramp from sea level (or the DEM's lowest point, if higher) to its highest; below 0 m is sea.
+  float land = max(uElevationRange.x, 0.0);
+  float span = max(uElevationRange.y - land, 1.0);
+  vec3 base = vElevation < 0.0 ? bathymetric(vElevation / min(uElevationRange.x, -1.0)) : hypsometric((vElevation - land) / span);
 #endif
   vec3 colour = base * (0.3 + 0.85 * shade);
 #if SHOW_FOLDS
