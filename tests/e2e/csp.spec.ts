@@ -2,7 +2,8 @@
  * The Content-Security-Policy (docs/hosting.md): the server sends it with the page and the workers' scripts, and a
  * whole session under it — start, add a handle, drag it, open the Projects dialog (thumbnails), every download —
  * triggers no `securitypolicyviolation`, neither in the page nor in a worker (zod runs jitless, the WASM kernels
- * compile under 'wasm-unsafe-eval'). The recorder is shown to work: an image from another host is refused and caught.
+ * compile under 'wasm-unsafe-eval'). The recorder is shown to work: an image from another host, and a
+ * worker's request to a plain-http host, are refused and caught.
  */
 import { test, expect, type Page, type Worker } from '@playwright/test';
 import { drag, handleOnScreen, getHandles, viewportCentre, waitReady } from './app-helpers';
@@ -109,4 +110,12 @@ test('a whole session under the Content-Security-Policy raises no violation', as
   // The recorder does catch a violation: an image from a host the policy does not name is refused and reported.
   await page.evaluate(() => { const img = new Image(); img.src = 'http://192.0.2.1/tile.png'; document.body.append(img); });
   await expect.poll(() => page.evaluate(() => window.cspViolations!.join('\n'))).toContain('img-src http://192.0.2.1/tile.png');
+  // …and so does the workers' recorder: a worker of the build, asked to read from a plain-http host, is refused.
+  const script = [...workerUrls].find((u) => u.includes('png-worker')) ?? [...workerUrls][0];
+  const [probe] = await Promise.all([
+    page.waitForEvent('worker'),
+    page.evaluate((u) => { (window as unknown as { probe: unknown }).probe = new window.Worker(u, { type: 'module' }); }, script),
+  ]);
+  await probe.evaluate(() => fetch('http://192.0.2.1/dem.tif').then(() => 'fetched', () => 'refused'));
+  await expect.poll(() => fromConsole.join('\n')).toContain('connect-src');
 });
