@@ -66,21 +66,30 @@ function readRegular(path: string, limit: number, what: string): Uint8Array {
     if (!st.isFile()) throw new CliError(`${path}: is ${kindOf(st)}, not a regular file; a ${what} must be a file`);
     const tooLarge = (size: number, more = '') => new CliError(`${path}: too large for a ${what} (${size.toLocaleString('en-US')} bytes${more}; at most ${limit.toLocaleString('en-US')})`);
     if (st.size > limit) throw tooLarge(st.size);
-    let buf = new Uint8Array(Math.min(limit + 1, st.size + 1));
+    // The size fstat gives, exactly (readers may use the whole ArrayBuffer), then whatever follows in bounded steps.
+    const buf = new Uint8Array(st.size);
     let n = 0;
-    for (;;) {
-      if (n === buf.length) {
-        if (n > limit) throw tooLarge(n, ' or more');
-        const bigger = new Uint8Array(Math.min(limit + 1, Math.max(2 * buf.length, 65536)));
-        bigger.set(buf);
-        buf = bigger;
-      }
+    while (n < buf.length) {
       const got = readSync(fd, buf, n, buf.length - n, null);
       if (got === 0) break;
       n += got;
     }
-    if (n > limit) throw tooLarge(n, ' or more');
-    return buf.subarray(0, n);
+    if (n < buf.length) return buf.slice(0, n);
+    const more: Uint8Array[] = [];
+    for (let total = n; ;) {
+      const chunk = new Uint8Array(65536);
+      const got = readSync(fd, chunk, 0, chunk.length, null);
+      if (got === 0) break;
+      total += got;
+      if (total > limit) throw tooLarge(total, ' or more');
+      more.push(chunk.subarray(0, got));
+    }
+    if (more.length === 0) return buf;
+    const all = new Uint8Array(n + more.reduce((sum, c) => sum + c.length, 0));
+    all.set(buf);
+    let at = n;
+    for (const c of more) { all.set(c, at); at += c.length; }
+    return all;
   } catch (e) {
     if (e instanceof CliError) throw e;
     throw new CliError(`${path}: ${fsProblem(e)}`);

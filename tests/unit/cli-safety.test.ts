@@ -332,6 +332,8 @@ describe('project files are read bounded, from regular files only (item 5)', () 
     truncateSync(at('over.json'), MAX_PROJECT_BYTES + 1);
     expect(() => readProjectText(at('over.json'))).toThrow(CliError);
     expect(() => readProjectText(at('over.json'))).toThrow(/too large for a project file/);
+    // A regular file whose size fstat gives as 0 (Linux /proc) is still read in full, in bounded steps.
+    if (existsSync('/proc/self/status')) expect(readProjectText('/proc/self/status')).toMatch(/^Name:[\s\S]*\nPid:/);
   });
 });
 
