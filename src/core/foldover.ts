@@ -50,3 +50,43 @@ export function detectFoldOver(grid: GridPoints, d: Displacement): FoldOver {
   }
   return { flags, foldedCells: folded, area: folded * cellArea, fraction: valid > 0 ? folded / valid : 0 };
 }
+
+/** A connected patch of folded cells, in grid coordinates of the level it was found on. */
+export interface FoldPatch {
+  /** The folded cells' centre (fractional col, row; the mean of their blocks' centres, weighted by the count). */
+  centre: [number, number];
+  /** Bounding box of its blocks: col0, row0, col1, row1 (grid vertices). */
+  bounds: [number, number, number, number];
+  cells: number;
+}
+
+/**
+ * The patches of folded cells, largest first, from counts of folded cells per block of `block` × `block` cells
+ * (bw × bh blocks, row-major): blocks with folds that touch (8-neighbours) form one patch. For "Go to fold": the GPU
+ * sums its fold flags per block, so the page never reads the whole flag texture back.
+ */
+export function foldPatches(counts: ArrayLike<number>, bw: number, bh: number, block: number): FoldPatch[] {
+  const seen = new Uint8Array(bw * bh);
+  const out: FoldPatch[] = [];
+  for (let start = 0; start < bw * bh; start++) {
+    if (seen[start] || !(counts[start] > 0)) continue;
+    const stack = [start];
+    seen[start] = 1;
+    let n = 0, sc = 0, sr = 0, c0 = Infinity, r0 = Infinity, c1 = -Infinity, r1 = -Infinity;
+    while (stack.length) {
+      const i = stack.pop()!, bc = i % bw, br = (i - bc) / bw, k = counts[i];
+      n += k; sc += k * (bc + 0.5) * block; sr += k * (br + 0.5) * block;
+      c0 = Math.min(c0, bc * block); r0 = Math.min(r0, br * block); c1 = Math.max(c1, (bc + 1) * block); r1 = Math.max(r1, (br + 1) * block);
+      for (let dr = -1; dr <= 1; dr++) {
+        for (let dc = -1; dc <= 1; dc++) {
+          const c = bc + dc, r = br + dr, j = r * bw + c;
+          if (c < 0 || r < 0 || c >= bw || r >= bh || seen[j] || !(counts[j] > 0)) continue;
+          seen[j] = 1;
+          stack.push(j);
+        }
+      }
+    }
+    out.push({ centre: [sc / n, sr / n], bounds: [c0, r0, c1, r1], cells: n });
+  }
+  return out.sort((a, b) => b.cells - a.cells);
+}

@@ -48,6 +48,16 @@ export interface CameraState {
   mapHeight: number;
 }
 
+/** What the view draws over the terrain. */
+export interface Overlays {
+  /** Displacement arrows (map view). */
+  vectors: boolean;
+  /** Folded cells in red; in the map view also where other terrain covers them. */
+  foldOver: boolean;
+  /** The original terrain's contour lines (map view), to see where the landforms were. */
+  originalContours: boolean;
+}
+
 export interface TerrainView {
   /** Shows a DEM (already at the chosen pyramid level); model space is derived from its georef. */
   setTerrain(dem: Dem): void;
@@ -68,7 +78,7 @@ export interface TerrainView {
   setViewMode(mode: ViewMode): void;
   setFov(degrees: number): void;
   setExaggeration(factor: number): void;
-  setOverlays(o: { vectors: boolean; foldOver: boolean }): void;
+  setOverlays(o: Overlays): void;
   /**
    * Progressive bending after the local deformation (docs/app-bending.md); null or a flat bending: none. `frame`
    * comes from the FINEST level (bendingFrame), so every level bends alike. While bent, every model-space point the
@@ -109,6 +119,12 @@ export interface TerrainView {
   /** Folded area from the last deformation, m², and as a fraction of the DEM; with Prevent folds, the number of
    *  fold-free steps the GPU took (which can be more than foldFreeStepCount's estimate), else null. */
   foldOver(): { area: number; fraction: number; steps: number | null };
+  /** Frames a model-space point (flat frame) in both cameras: the perspective camera keeps its direction and comes
+   *  close enough for `size` metres to fill about a third of the view; the map centres on it. */
+  lookAt(point: Vec3, size: number): void;
+  /** The patches of folded cells of the terrain shown, largest first: each one's deformed position (model space,
+   *  flat frame), its size in metres and its folded cells (for "Go to fold"). */
+  foldPatches(): Array<{ at: Vec3; size: number; cells: number }>;
   /** Renders one frame now and waits until its pixels are readable (for benchmarks and screenshots). */
   renderNow(): Promise<void>;
   dispose(): void;

@@ -381,7 +381,8 @@ export class GpuDeformation {
 
   /** Number of folded grid cells, summed on the GPU per block. */
   countFolds(): number {
-    return this.deformed ? this.foldCount() : 0;
+    if (!this.deformed) { this.foldBlocks = null; return 0; }
+    return this.foldCount();
   }
 
   /** The fold count pass over the current surface texture, read back. */
@@ -391,9 +392,14 @@ export class GpuDeformation {
     const sums = new Float32Array(t.width * t.height * 4);
     this.renderer.readRenderTargetPixels(t, 0, 0, t.width, t.height, sums);
     let n = 0;
-    for (let i = 0; i < sums.length; i += 4) n += sums[i];
+    const blocks = new Float32Array(t.width * t.height);
+    for (let i = 0; i < sums.length; i += 4) { n += sums[i]; blocks[i / 4] = sums[i]; }
+    this.foldBlocks = { counts: blocks, width: t.width, height: t.height, block: FOLD_BLOCK };
     return n;
   }
+
+  /** The folded cells per block of the last fold count (null before one, or undeformed). */
+  foldBlocks: { counts: Float32Array; width: number; height: number; block: number } | null = null;
 
   dispose(): void {
     for (const t of this.sets) t.dispose();

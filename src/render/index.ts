@@ -12,7 +12,7 @@ import type { ControlPoint, Vec3 } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { gridPointsFor } from '../core/deformation/grid';
 import type { GridPoints } from '../core/deformation/reference';
-import type { CameraState, HandleGlyph, PickResult, TerrainView, ViewMode, ViewportId } from './contract';
+import type { CameraState, HandleGlyph, Overlays, PickResult, TerrainView, ViewMode, ViewportId } from './contract';
 import { GpuDeformation } from './gpu-deformation';
 import { TerrainMesh } from './terrain-mesh';
 import { DeformedSurface } from './deformed-surface';
@@ -22,6 +22,7 @@ import { type Viewport, Viewports } from './viewports';
 import { NODATA_ELEVATION } from './glsl';
 import { TerrainBending } from './bending';
 import { renderStrip, type StripOptions } from './strip';
+import { foldPatches } from '../core/foldover';
 import type { Bending, BendingFrame } from '../core/bending';
 
 /** Height of the map camera above the model origin (three.js units); far above any terrain. */
@@ -99,7 +100,7 @@ export class ThreeTerrainView implements TerrainView {
   private swapBack = false;
   private drape: THREE.Texture | null = null;
   private exaggeration = 1;
-  private overlays = { vectors: false, foldOver: false };
+  private overlays: Overlays = { vectors: false, foldOver: false, originalContours: false };
   private original = false;
   private frameRequest = 0;
   private size = { width: 0, height: 0 };
@@ -160,7 +161,8 @@ export class ThreeTerrainView implements TerrainView {
       position: gpu.position, surface: gpu.surface.texture, elevation, elevationRange: range,
     });
     mesh.setOriginal(this.original);
-    Object.assign(mesh.material.uniforms, this.bending.uniforms);
+    mesh.shareUniforms(this.bending.uniforms);
+    mesh.setMapOverlays({ contours: this.overlays.originalContours, folds: this.overlays.foldOver });
     mesh.setExaggeration(this.exaggeration);
     mesh.setShowFolds(this.overlays.foldOver);
     if (this.drape) mesh.setDrape(this.drape);
@@ -242,9 +244,12 @@ export class ThreeTerrainView implements TerrainView {
     this.invalidate();
   }
 
-  setOverlays(o: { vectors: boolean; foldOver: boolean }): void {
+  setOverlays(o: Overlays): void {
     this.overlays = { ...o };
-    for (const t of this.terrains()) t.mesh.setShowFolds(o.foldOver);
+    for (const t of this.terrains()) {
+      t.mesh.setShowFolds(o.foldOver);
+      t.mesh.setMapOverlays({ contours: o.originalContours, folds: o.foldOver });
+    }
     this.vectors.lines.visible = o.vectors;
     if (o.vectors) this.updateVectors();
     this.invalidate();
@@ -442,6 +447,40 @@ export class ThreeTerrainView implements TerrainView {
       t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: t.validCells > 0 ? n / t.validCells : 0 };
     }
     return { ...t.folds, steps: t.gpu.steps };
+  }
+
+  lookAt(point: Vec3, size: number): void {
+    const at = this.toThree(this.bending.bend(point));
+    const p = this.viewports.perspective;
+    // Same direction of view, from a distance at which the patch fills about a third of the view.
+    const offset = p.camera.position.clone().sub(p.controls.target);
+    const fov = ((p.camera as THREE.PerspectiveCamera).fov * Math.PI) / 180;
+    const dist = Math.min(offset.length(), Math.max(3 * size / (2 * Math.tan(fov / 2)), 50));
+    p.controls.target.copy(at);
+    p.camera.position.copy(at).add(offset.setLength(dist));
+    p.controls.update();
+    this.viewports.setMapCentre(at.x, at.z, MAP_CAMERA_ALTITUDE);
+    this.viewports.setMapHeight(Math.max(3 * size, 100));
+    this.invalidate();
+  }
+
+  foldPatches(): Array<{ at: Vec3; size: number; cells: number }> {
+    const t = this.terrain;
+    if (!t) return [];
+    if (!t.folds) this.foldOver();
+    const b = t.gpu.foldBlocks;
+    if (!b) return [];
+    const rgba = this.readback(t), g = t.grid, a = g.transform;
+    return foldPatches(b.counts, b.width, b.height, b.block).map((p) => {
+      // The deformed position of the grid vertex nearest the patch's centre: where the fold is seen.
+      const col = Math.min(g.width - 1, Math.round(p.centre[0])), row = Math.min(g.height - 1, Math.round(p.centre[1]));
+      const i = row * g.width + col;
+      const x = a[0] + col * a[1] + row * a[2] + rgba[i * 4], y = a[3] + col * a[4] + row * a[5] + rgba[i * 4 + 1];
+      const z = g.elevations[i] + rgba[i * 4 + 2];
+      const [c0, r0, c1, r1] = p.bounds;
+      const size = Math.max(Math.hypot(a[1], a[4]) * (c1 - c0), Math.hypot(a[2], a[5]) * (r1 - r0));
+      return { at: [x, y, z === z ? z : 0] as Vec3, size, cells: p.cells };
+    });
   }
 
   async renderNow(): Promise<void> {

@@ -9,6 +9,8 @@ import type { GridTransform } from '../core/model-space';
 import { flag, sharedDefines } from './glsl';
 import terrainVert from '../../shaders/terrain.vert.glsl?raw';
 import terrainFrag from '../../shaders/terrain.frag.glsl?raw';
+import mapOverlayFrag from '../../shaders/map-overlay.frag.glsl?raw';
+import { MAP_LAYER } from './vector-overlay';
 
 export const TILE = 256;
 
@@ -53,9 +55,21 @@ export interface TerrainMeshOptions {
   elevationRange: { min: number; max: number };
 }
 
+/** A contour interval of 1, 2 or 5 × 10ⁿ m giving about 25 contours over the DEM's relief. */
+export function contourInterval(range: { min: number; max: number }): number {
+  const raw = Math.max(range.max - range.min, 1) / 25;
+  const p = 10 ** Math.floor(Math.log10(raw));
+  return [1, 2, 5, 10].map((k) => k * p).find((s) => s >= raw) ?? 10 * p;
+}
+
 export class TerrainMesh {
   readonly group = new THREE.Group();
   readonly material: THREE.RawShaderMaterial;
+  /** Drawn in the map view only (MAP_LAYER), over the terrain: the original's contours and the folded cells, each
+   *  as its own pass of the same tiles (shaders/map-overlay.frag.glsl), so neither is hidden by the terrain that
+   *  covers it. */
+  private readonly contours: THREE.RawShaderMaterial;
+  private readonly folds: THREE.RawShaderMaterial;
   readonly vertexCount: number;
 
   constructor(o: TerrainMeshOptions) {
@@ -82,19 +96,57 @@ export class TerrainMesh {
         uOrientation: { value: Math.sign(a[1] * a[5] - a[2] * a[4]) || 1 },
       },
     });
+    const overlay = (mode: 'CONTOURS' | 'FOLDS', original: boolean) => new THREE.RawShaderMaterial({
+      glslVersion: THREE.GLSL3,
+      vertexShader: terrainVert,
+      fragmentShader: mapOverlayFrag,
+      side: THREE.DoubleSide,
+      transparent: true,
+      depthTest: false,
+      depthWrite: false,
+      defines: { ...sharedDefines(), MODE_CONTOURS: flag(mode === 'CONTOURS'), MODE_FOLDS: flag(mode === 'FOLDS') },
+      // The same uniform objects as the terrain's (exaggeration, bending, textures follow it), but its own uOriginal.
+      uniforms: { ...this.material.uniforms, uOriginal: { value: original ? 1 : 0 }, uContourInterval: { value: contourInterval(o.elevationRange) } },
+    });
+    this.contours = overlay('CONTOURS', true);
+    this.folds = overlay('FOLDS', false);
     // Counter-clockwise seen from above in three.js: with a north-up grid (rows run south) the determinant is negative.
     const flipWinding = a[1] * a[5] - a[2] * a[4] < 0;
     for (let r0 = 0; r0 < o.height - 1; r0 += TILE - 1) {
       for (let c0 = 0; c0 < o.width - 1; c0 += TILE - 1) {
         const cols = Math.min(TILE, o.width - c0), rows = Math.min(TILE, o.height - r0);
-        const mesh = new THREE.Mesh(tileGeometry(c0, r0, cols, rows, flipWinding), this.material);
+        const geometry = tileGeometry(c0, r0, cols, rows, flipWinding);
+        const mesh = new THREE.Mesh(geometry, this.material);
         // The shader moves the vertices, so three.js cannot know the tile's bounds.
         mesh.frustumCulled = false;
         mesh.name = `terrain-tile-${c0}-${r0}`;
         this.group.add(mesh);
+        for (const [m, order] of [[this.contours, 3], [this.folds, 4]] as const) {
+          const pass = new THREE.Mesh(geometry, m);
+          pass.frustumCulled = false;
+          pass.layers.set(MAP_LAYER);
+          pass.renderOrder = order;
+          pass.visible = false;
+          pass.userData.overlay = m === this.contours ? 'contours' : 'folds';
+          this.group.add(pass);
+        }
       }
     }
     this.vertexCount = o.width * o.height;
+  }
+
+  /** Uniforms the terrain shares with others (progressive bending's): the map overlays get the same objects. */
+  shareUniforms(u: Record<string, THREE.IUniform>): void {
+    Object.assign(this.material.uniforms, u);
+    Object.assign(this.contours.uniforms, u);
+    Object.assign(this.folds.uniforms, u);
+  }
+
+  /** In the map view: the original terrain's contours, and the folded cells drawn over whatever covers them. */
+  setMapOverlays(o: { contours: boolean; folds: boolean }): void {
+    for (const m of this.group.children) {
+      if (m.userData.overlay) m.visible = m.userData.overlay === 'contours' ? o.contours : o.folds;
+    }
   }
 
   /** The position texture changes between the two sets the increments alternate. */
@@ -113,6 +165,8 @@ export class TerrainMesh {
     for (const m of this.group.children) (m as THREE.Mesh).geometry.dispose();
     this.group.clear();
     this.material.dispose();
+    this.contours.dispose();
+    this.folds.dispose();
   }
 
   private setDefine(name: string, on: boolean): void {

@@ -12,6 +12,7 @@ import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
 import { buildTerrainPanel } from './panels/terrain';
 import { buildHelp, connectShortcuts } from './shortcuts';
+import { goToFold } from './go-to-fold';
 import { drapeFile } from './drape';
 import { modelSpaceFor, type ModelSpace } from '../core/model-space';
 
@@ -126,6 +127,8 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   });
   const modeButtons = [...document.querySelectorAll<HTMLButtonElement>('button.mode')];
   for (const b of modeButtons) b.addEventListener('click', () => store.dispatch({ type: 'setViewMode', mode: b.dataset.mode as ViewMode }));
+  const foldBtn = $<HTMLButtonElement>('go-to-fold');
+  foldBtn.addEventListener('click', () => goToFold(store, view));
   const originalBtn = $('show-original');
   originalBtn.addEventListener('click', () => store.dispatch({ type: 'setShowOriginal', value: !store.getState().showOriginal }));
 
@@ -148,6 +151,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
     for (const b of toolButtons) b.setAttribute('aria-pressed', String(b.dataset.tool === s.tool));
     for (const b of modeButtons) b.setAttribute('aria-pressed', String(b.dataset.mode === s.viewMode));
     originalBtn.setAttribute('aria-pressed', String(s.showOriginal));
+    foldBtn.disabled = !(s.foldOver && s.foldOver.area > 0);
     deleteBtn.disabled = s.selection.length === 0;
     resetBtn.disabled = s.selection.length === 0;
     removeBtn.disabled = s.drape === null;
@@ -162,7 +166,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   buildParamsPanel(store, $('params'), $('overlays'), $('folded-area'));
   buildHandlesPanel(store, $('handles'));
   buildHelp(store, $('help-overlay'), $('shortcut-list'), $('help-close'), $('help'));
-  connectShortcuts(store, deleteSelected);
+  connectShortcuts(store, deleteSelected, () => goToFold(store, view));
   connectInteraction(store, view, viewport, $('box-select'));
 
   const whenReady = async (): Promise<void> => {

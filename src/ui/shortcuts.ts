@@ -15,6 +15,7 @@ export const SHORTCUTS: Shortcut[] = [
   { keys: ['M'], label: 'Map view' },
   { keys: ['B'], label: 'Side by side' },
   { keys: ['O'], label: 'Show original: the terrain before the deformation; hold O to flip back and forth' },
+  { keys: ['F'], label: 'Go to fold: frame the next folded patch' },
   { keys: ['Ctrl', 'Z'], label: 'Undo' },
   { keys: ['Ctrl', 'Shift', 'Z'], label: 'Redo (also Ctrl+Y)' },
   { keys: ['drag'], label: 'Orbit the panorama (in map view: pan)' },
@@ -44,7 +45,7 @@ function typingIn(target: EventTarget | null): boolean {
   return el.tagName === 'SELECT' || el.tagName === 'TEXTAREA' || el.isContentEditable;
 }
 
-export function connectShortcuts(store: Store, deleteSelected: () => void): void {
+export function connectShortcuts(store: Store, deleteSelected: () => void, goToFold: () => void = () => {}): void {
   // O toggles "Show original"; held down, it shows the other state only while held (press-and-hold to compare).
   let originalPressedAt: number | null = null;
   document.addEventListener('keyup', (e) => {
@@ -73,6 +74,7 @@ export function connectShortcuts(store: Store, deleteSelected: () => void): void
     const k = e.key.toLowerCase();
     const tool = TOOL_KEYS[k];
     if (tool) { store.dispatch({ type: 'setTool', tool: s.tool === tool ? 'navigate' : tool }); return; }
+    if (k === 'f') { goToFold(); return; }
     if (k === 'o') {
       if (!e.repeat) {
         originalPressedAt = performance.now();

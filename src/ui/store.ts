@@ -6,15 +6,12 @@
 import type { Dem } from '../core/dem';
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../core/deformation/params';
-import type { ViewMode } from '../render/contract';
+import type { Overlays, ViewMode } from '../render/contract';
 import { DEFAULT_BENDING, type Bending } from '../core/bending';
 
 export type Tool = 'navigate' | 'select' | HandleKind;
 
-export interface Overlays {
-  vectors: boolean;
-  foldOver: boolean;
-}
+export type { Overlays } from '../render/contract';
 
 export interface Drape {
   name: string;
@@ -113,7 +110,7 @@ export const INITIAL_STATE: AppState = {
   exaggeration: 1.5,
   fov: 40,
   viewMode: 'perspective',
-  overlays: { vectors: false, foldOver: false },
+  overlays: { vectors: false, foldOver: false, originalContours: false },
   drape: null,
   tool: 'navigate',
   foldOver: null,

@@ -108,9 +108,9 @@ test('a fold built on purpose is drawn red with the fold overlay and counted', a
   const fold = await page.evaluate(() => window.berann.view.foldOver());
   expect(fold.area).toBeGreaterThan(0);
   expect(fold.fraction).toBeGreaterThan(0);
-  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: false }));
+  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: false, originalContours: false }));
   const plain = await shot(page);
-  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: true }));
+  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: true, originalContours: false }));
   const overlaid = await shot(page);
   expect(count(plain, 0, 1, isRed)).toBe(0);
   expect(count(overlaid, 0, 1, isRed)).toBeGreaterThan(50);
@@ -124,9 +124,9 @@ test('the vector overlay draws the displacement arrows in the map view', async (
   const { p, cell } = await centreVertex(page);
   const cps: ControlPoint[] = [{ kind: 'point', p, q: [p[0] + 40 * cell, p[1] + 20 * cell, p[2]], radius: 0, strength: 0 }];
   await page.evaluate(([c, params]) => { window.berann.view.setViewMode('map'); return window.berann.view.setDeformation(c, params); }, [cps, IDW] as const);
-  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: false }));
+  await page.evaluate(() => window.berann.view.setOverlays({ vectors: false, foldOver: false, originalContours: false }));
   const plain = await shot(page);
-  await page.evaluate(() => window.berann.view.setOverlays({ vectors: true, foldOver: false }));
+  await page.evaluate(() => window.berann.view.setOverlays({ vectors: true, foldOver: false, originalContours: false }));
   const arrows = await shot(page);
   const dark = (r: number, g: number, b: number) => r < 60 && g < 60 && b < 80;
   expect(count(arrows, 0, 1, dark)).toBeGreaterThan(count(plain, 0, 1, dark) + 200);

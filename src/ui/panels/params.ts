@@ -17,7 +17,8 @@ export const HINTS = {
   level: 'Resolution of the interactive preview. Level 0 is the DEM at full resolution; each further level halves it. Coarser levels keep the view responsive on big DEMs; handles keep their places across levels.',
   fov: 'Opening angle of the perspective camera, in degrees. A narrow angle flattens the panorama like a telephoto lens; a wide one stretches the foreground.',
   vectors: 'Arrows showing where and how far each part of the terrain was moved by the handles.',
-  foldOver: 'Marks where the deformation folds the terrain over itself; such places show as artefacts in a panorama and should be avoided.',
+  foldOver: 'Marks where the deformation folds the terrain over itself; such places show as artefacts in a panorama and should be avoided. In map view the folded cells are drawn over the terrain that covers them.',
+  originalContours: 'Map view: the contour lines of the terrain as it was, over the deformed terrain, to see how far each landform moved.',
 };
 
 export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: HTMLElement, foldedEl: HTMLElement): void {
@@ -80,7 +81,10 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
   vectors.addEventListener('change', () => store.dispatch({ type: 'setOverlays', overlays: { vectors: vectors.checked } }));
   const foldOver = h('input', { id: 'o-foldover' });
   foldOver.addEventListener('change', () => store.dispatch({ type: 'setOverlays', overlays: { foldOver: foldOver.checked } }));
-  overlaysRoot.append(checkField('Displacement arrows', HINTS.vectors, vectors), checkField('Fold-over', HINTS.foldOver, foldOver));
+  const contours = h('input', { id: 'o-contours' });
+  contours.addEventListener('change', () => store.dispatch({ type: 'setOverlays', overlays: { originalContours: contours.checked } }));
+  overlaysRoot.append(checkField('Displacement arrows', HINTS.vectors, vectors), checkField('Fold-over', HINTS.foldOver, foldOver),
+    checkField('Original contours', HINTS.originalContours, contours));
 
   const render = () => {
     const s = store.getState();
@@ -96,6 +100,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     syncValue(fov, String(s.fov));
     vectors.checked = s.overlays.vectors;
     foldOver.checked = s.overlays.foldOver;
+    contours.checked = s.overlays.originalContours;
     const steps = s.params.preventFolds && s.foldOver?.steps ? ` · ${s.foldOver.steps} fold-free step${s.foldOver.steps === 1 ? '' : 's'}` : '';
     foldedEl.textContent = s.foldOver ? describeFoldOver(s.foldOver) + steps : '';
   };
