@@ -14,11 +14,13 @@ import { cliDeform } from './backends';
 import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
+import { MAX_CELLS } from '../core/dem';
+import { checkGlbSize, isTiffFile, openStreamedDem, streamExport } from './stream-export';
 
 const SPEC = {
   project: { value: true }, out: { value: true }, format: { value: true }, level: { value: true },
   texture: { value: true }, 'fill-voids': { value: false }, 'tile-vertices': { value: true },
-  threads: { value: true }, 'no-bending': { value: false }, 'prevent-folds': { value: false }, report: { value: true }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
+  threads: { value: true }, 'window-rows': { value: true }, 'no-bending': { value: false }, 'prevent-folds': { value: false }, report: { value: true }, quiet: { value: false }, help: { value: false }, ...DEM_OPTIONS,
 } as const;
 
 /** The format an output name implies when --format is not given. */
@@ -59,6 +61,11 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     throw new UsageError(`export: --texture and --tile-vertices apply to --format glb only`);
   }
   const demPath = a.positionals[0];
+  // Rows per window of a streamed export; given, it streams whatever the DEM's size (docs/cli.md).
+  const windowRows = intOption('export', 'window-rows', a.values.get('window-rows'), 2, 1_000_000);
+  if (windowRows !== undefined && (format === 'glb' || level > 0)) {
+    throw new UsageError('export: --window-rows applies to --format displacement or dem at full resolution (level 0) only');
+  }
   const tile = tileOption('export', a.values.get('tile'));
   const encoding = encodingOption('export', a.values.get('encoding'));
   const progress: Progress = createProgress(a.flags.has('quiet'));
@@ -84,9 +91,50 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   const output = new AtomicOutput(out);
   const reportOutput = reportPath !== undefined ? new AtomicOutput(reportPath) : null;
   try {
-    const { dem, bytes } = await loadDem(demPath, { tile, encoding }, progress);
+    // A GeoTIFF is sized from its header first: a GLB glTF cannot hold is refused before anything is read, and the
+    // GeoTIFF outputs of a DEM beyond the app's 4096² (or with --window-rows) stream by windows at full resolution.
+    const header = isTiffFile(demPath) ? (await openStreamedDem(demPath)).source.header : null;
+    if (format === 'glb' && header) checkGlbSize(basename(demPath), header.width, header.height, level);
+    if (windowRows !== undefined && header === null) throw new UsageError(`export: --window-rows streams GeoTIFFs only; ${demPath} is not one`);
+    if (format !== 'glb' && level === 0 && header && (windowRows !== undefined || header.width * header.height > MAX_CELLS)) {
+      const preventFolds = project.deformation.preventFolds === true;
+      const r = await streamExport({
+        demPath, projectFile: basename(projectPath), project, format, bending: !a.flags.has('no-bending'), threads,
+        ...(windowRows !== undefined ? { windowRows } : {}),
+        residuals: reportPath !== undefined || preventFolds, progress, target: output,
+        warn: (text) => { progress.done(); warn(text); },
+        onHash: (sha) => { const m = demHashWarning(project, sha, basename(demPath)); if (m) { progress.done(); warn(m); } },
+      });
+      timer.lap('stream');
+      delete timer.phases.stream;
+      Object.assign(timer.phases, { read: r.timings.read, deform: r.timings.deform, write: r.timings.write });
+      const folded = foldWarning(r.analysis.folds, preventFolds);
+      if (folded) { progress.done(); warn(folded); }
+      const missed = r.analysis.residuals && missWarning(r.analysis.residuals, cellSize(r.transform), preventFolds);
+      if (missed) { progress.done(); warn(missed); }
+      output.finish();
+      if (reportOutput) {
+        await reportOutput.write(new TextEncoder().encode(reportText({
+          generator: `berann ${version}`,
+          dem: { file: demPath, name: basename(demPath), sha256: r.sha256 },
+          project: { file: projectPath, name: project.name ?? null, demSha256: project.dem.sha256, handles: project.handles.length },
+          output: { file: out, format, bytes: r.bytes },
+          level, grid: r.grid, params: r.params, preventFoldsFlag,
+          fillVoids: 'interior', filledVoids: 0, bending: r.bent,
+          analysis: r.analysis, timings: timer,
+        })));
+      }
+      output.commit();
+      reportOutput?.commit();
+      progress.done();
+      if (!a.flags.has('quiet')) process.stderr.write(`wrote ${printable(out)} (${count(r.bytes)} bytes)\n`);
+      if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${printable(reportPath)} (report)\n`);
+      return 0;
+    }
+    const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress);
+    if (format === 'glb') checkGlbSize(basename(demPath), dem.width, dem.height, level);
     const demSha256 = sha256Hex(bytes);
-    const mismatch = demHashWarning(project, demSha256, basename(demPath));
+    const mismatch = demHashWarning(project, demSha256, basename(demPath), bytes.length);
     if (mismatch) { progress.done(); warn(mismatch); }
     timer.lap('read');
 

@@ -152,7 +152,14 @@ function handlesOutside(dem: Dem, pts: readonly (readonly [string, number, numbe
 }
 
 /** The warning for a DEM whose SHA-256 differs from the project's, or null when they match. */
-export function demHashWarning(project: Project, actualSha256: string, fileName: string): string | null {
+export function demHashWarning(project: Project, actualSha256: string, fileName: string, fileSize?: number): string | null {
+  const remote = project.dem.remote;
+  if (remote) {
+    // An https DEM too large to hash is recorded by its address, size and version (docs/links.md): only the size can
+    // be checked against a local copy.
+    if (remote.size === undefined || fileSize === undefined || remote.size === fileSize) return null;
+    return `${fileName} is not the size of the project's DEM (${project.dem.name}, ${remote.size} bytes at ${project.dem.source}; this file ${fileSize} bytes); handles may be misplaced.`;
+  }
   if (actualSha256.toLowerCase() === project.dem.sha256) return null;
   return `${fileName} does not match the project's DEM (${project.dem.name}, sha256 ${project.dem.sha256.slice(0, 12)}…, this file ${actualSha256.slice(0, 12)}…); handles may be misplaced.`;
 }

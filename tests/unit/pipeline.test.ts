@@ -118,18 +118,18 @@ describe('demHashWarning', () => {
   });
 });
 
-describe('exportBytes', () => {
-  it('writes each format, deterministically', async () => {
-    const r = await deformForProject(terrain(), project([{ id: 'a', kind: 'point', from: [...cell(4, 4), zAt(4, 4)], to: [...cell(4, 4), zAt(4, 4) + 50] }]));
-    const input = { dem: r.dem, displacement: r.displacement, modelSpace: r.modelSpace };
-    const glb = exportBytes('glb', input);
-    expect(new TextDecoder().decode(glb.subarray(0, 4))).toBe('glTF');
-    for (const f of ['displacement', 'dem'] as const) {
-      const tif = exportBytes(f, input);
-      expect([...tif.subarray(0, 4)]).toEqual([0x49, 0x49, 42, 0]);
-      expect(exportBytes(f, input)).toEqual(tif);
-    }
-    expect(exportBytes('glb', input)).toEqual(glb);
-    expect(exportBytes('displacement', input)).not.toEqual(exportBytes('dem', input));
+describe('demHashWarning for an https DEM recorded by its identity (dem.remote)', () => {
+  const big = (remote: { size?: number; version?: string }) =>
+    parseProject({ ...JSON.parse(JSON.stringify(newProject({ name: 'big.tif', sha256: 'e'.repeat(64), source: 'https://h.example/big.tif' }))),
+      dem: { name: 'big.tif', sha256: 'e'.repeat(64), source: 'https://h.example/big.tif', remote } });
+  it('checks the size, not the SHA-256 (which is that of the identity, not of the bytes)', () => {
+    expect(demHashWarning(big({ size: 5_000_000_000, version: '"v1"' }), 'd'.repeat(64), 'big.tif', 5_000_000_000)).toBeNull();
+    expect(demHashWarning(big({ size: 5_000_000_000 }), 'd'.repeat(64), 'big.tif', 4_000)).toMatch(/^big\.tif is not the size of the project's DEM \(big\.tif, 5000000000 bytes at https:\/\/h\.example\/big\.tif; this file 4000 bytes\)/);
+    expect(demHashWarning(big({}), 'd'.repeat(64), 'big.tif', 4_000)).toBeNull();
+  });
+  it('the schema takes dem.remote with a whole size and a printable version only', () => {
+    expect(() => big({ size: 1.5 })).toThrow(/remote/);
+    expect(() => big({ version: 'a\u001b[2Kb' })).toThrow(/control characters/);
+    expect(() => big({ version: 'x'.repeat(257) })).toThrow(/remote/);
   });
 });

@@ -86,6 +86,13 @@ const demRef = z.strictObject({
     .boolean()
     .optional()
     .describe('Fill every void, also those that reach the DEM\'s edge (docs/formats.md, Void filling); absent = false: only the voids enclosed by data are filled'),
+  remote: z
+    .strictObject({
+      size: z.number().int().min(0).max(Number.MAX_SAFE_INTEGER).optional().describe('Content-Length in bytes, when the server gave one'),
+      version: plainText(256).optional().describe('The ETag, else Last-Modified, when the server gave one'),
+    })
+    .optional()
+    .describe('Only for an https DEM too large to read whole (docs/links.md): sha256 is then that of "berann-remote-dem\\n<source>\\n<size>\\n<version>", not of the bytes, and the file is recognised by its size'),
 });
 
 const deformation = z.strictObject({

@@ -31,8 +31,10 @@ export async function probeRemoteDem(url: string, fetcher: typeof fetch = fetch)
     if (!res.ok) return {};
     const len = res.headers.get('content-length');
     const size = len !== null && /^\d+$/.test(len.trim()) ? Number(len) : undefined;
-    const version = res.headers.get('etag') ?? res.headers.get('last-modified') ?? undefined;
-    return { size, version };
+    const tag = res.headers.get('etag') ?? res.headers.get('last-modified') ?? undefined;
+    // Kept only as the project may store it (dem.remote.version: printable, at most 256 characters).
+    const version = tag !== undefined && /^[\x20-\x7e]{1,256}$/.test(tag) ? tag : undefined;
+    return { size: size !== undefined && Number.isSafeInteger(size) ? size : undefined, version };
   } catch {
     return {}; // HEAD refused or blocked: read by ranges only, and identify the file by its address
   }

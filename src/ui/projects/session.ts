@@ -235,6 +235,10 @@ export class ProjectSession {
       // A plain-http file can only reopen from storage, which needs its bytes; a big one is named but not stored.
       const sha256 = print.kind === 'whole' && origin.source === 'file' ? await this.storage.putDem(name, print.bytes) : print.sha256;
       dem = { name, sha256, source: origin.source };
+      // A file too large to hash is recorded by what identified it, so the CLI can recognise it by its size.
+      if (print.kind === 'identity' && origin.source.startsWith('https://')) {
+        dem.remote = { ...(print.size !== undefined ? { size: print.size } : {}), ...(print.version !== undefined ? { version: print.version } : {}) };
+      }
     } else if (origin?.bytes) {
       const bytes = await origin.bytes;
       const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
