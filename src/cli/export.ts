@@ -120,7 +120,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
           project: { file: projectPath, name: project.name ?? null, demSha256: project.dem.sha256, handles: project.handles.length },
           output: { file: out, format, bytes: r.bytes },
           level, grid: r.grid, params: r.params, preventFoldsFlag,
-          fillVoids: 'interior', filledVoids: 0, bending: r.bent,
+          fillVoids: a.flags.has('fill-voids') ? 'all' : fillVoidsOf(project), filledVoids: 0, bending: r.bent,
           analysis: r.analysis, timings: timer,
         })));
       }

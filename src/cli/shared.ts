@@ -30,7 +30,7 @@ export interface LoadedDem {
 
 export async function loadDem(
   path: string,
-  opts: { tile?: { z: number; x: number; y: number }; encoding?: 'terrarium' | 'terrainrgb' },
+  opts: { tile?: { z: number; x: number; y: number }; encoding?: 'terrarium' | 'terrainrgb'; fullResolution?: boolean },
   progress: Progress,
 ): Promise<LoadedDem> {
   const bytes = readInput(path, 'DEM');
@@ -41,6 +41,8 @@ export async function loadDem(
     prj,
     ...(opts.tile ? { tile: opts.tile } : {}),
     ...(opts.encoding ? { encoding: opts.encoding } : {}),
+    // The app's 4096² limit protects a GPU; an export reads every cell (memory permitting, docs/cli.md).
+    ...(opts.fullResolution ? { maxCells: Number.MAX_SAFE_INTEGER } : {}),
     onProgress: (f) => progress.fraction(f),
   });
   return { dem, bytes };
