@@ -167,3 +167,29 @@ test('a remote DEM over 64 MiB is read by ranges only, from a link or Open URL; 
   await expect(page.getByRole('alert').filter({ hasText: /URI malformed/ })).toHaveCount(0);
   await ctx.close();
 });
+
+test('a project file with an https DEM asks first too: Cancel contacts nobody and keeps the project shown', async () => {
+  test.setTimeout(300_000);
+  const ctx = await launchProfile(newProfileDir());
+  const remote = watchRemote(ctx);
+  await serve(ctx, { '/cogs/fuji_srtm1_cog.tif': FUJI });
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await page.goto('/');
+  await started(page);
+  await waitReady(page);
+  const project = JSON.stringify(parseProject({
+    format: 'berann-project', version: 1, name: 'Sent by mail',
+    dem: { name: 'fuji_srtm1_cog.tif', sha256: FUJI_SHA, source: 'https://dem.example.org/cogs/fuji_srtm1_cog.tif' },
+    deformation: { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null }, handles: [],
+  }));
+  await page.getByLabel('Project file').setInputFiles({ name: 'sent.json', mimeType: 'application/json', buffer: Buffer.from(project) });
+  await expect(dialog(page)).toBeVisible();
+  await expect(dialog(page).locator('strong')).toHaveText('dem.example.org');
+  await page.waitForTimeout(500);
+  expect(remote).toEqual([]);
+  await dialog(page).getByRole('button', { name: 'Cancel' }).click();
+  await expect(page.locator('#projects-alert')).toContainText('sent.json was not opened');
+  expect(remote).toEqual([]);
+  expect(await demName(page)).toBe('fuji.tif');
+  await ctx.close();
+});

@@ -12,6 +12,8 @@ import { triggerDownload } from './trigger';
 import { runWorker } from '../workers/run';
 import { button, el, toolbarGroup } from '../projects/dom';
 import { askForLinkedFile } from '../projects/link-file';
+import { askToLoadRemoteDem } from '../projects/remote-consent';
+import { linkedDemAddress } from '../../core/project/link';
 import type { ProjectsApi } from '../projects';
 import type { DownloadRequest } from './protocol';
 import { PNG_SCALES, captureView, type RgbaImage } from './png';
@@ -187,6 +189,13 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
           if (!bytes) return;
         }
         await projects.storage.putDem(project.dem.name, bytes);
+      } else if (project.dem.source.startsWith('https://')) {
+        // As for a link (docs/links.md): a file someone sent names the host, and nothing is fetched until Load.
+        const address = linkedDemAddress(project.dem.source);
+        if (!(await askToLoadRemoteDem(address))) {
+          alert(`${json.name} was not opened: its DEM ${address.fileName} on ${address.host} was not loaded, and ${address.host} was not contacted.`);
+          return;
+        }
       }
       await projects.openProject(project, bytes);
     } catch (e) {
