@@ -1,8 +1,9 @@
 /**
  * The core benchmark (npm run bench → scripts/bench.mjs bundles and runs this): deformation throughput in
  * grid-point × handle pairs per second on 1025² points of the Fuji DEM × 64 handles, one thread and all threads,
- * and the end-to-end `berann export` of the Fuji sample to GLB with the 71 handles of bench/fuji-71.json.
- * Writes bench/results/core.json and bench/results/core.md.
+ * the end-to-end `berann export` of the Fuji sample to GLB with the 71 handles of bench/fuji-71.json, and an
+ * export's phases against the kernel alone (bench/export-phases.ts).
+ * Writes bench/results/core.json and bench/results/core.md (`--phases`: only the phases, to bench/results/phases.*).
  */
 import { readFileSync, writeFileSync, mkdirSync, existsSync, rmSync, mkdtempSync } from 'node:fs';
 import { join } from 'node:path';
@@ -19,6 +20,8 @@ import { detectFoldOver } from '../src/core/foldover';
 import type { DeformationParams } from '../src/core/deformation/params';
 import type { ControlPoint } from '../src/core/handle';
 import { makeFuji71 } from './fuji-71';
+import { exportPhases, phasesMarkdown, type PhaseResult } from './export-phases';
+import { codecs, codecsMarkdown } from './codecs';
 
 const BARS = { idwPairsPerSecond: 1e9, mlsPairsPerSecond: 6e8, fujiExportSeconds: 3 };
 const SIZE = 1025, HANDLES = 64, RUNS = 9, EXPORT_RUNS = 3, FOLD_RUNS = 3;
@@ -95,7 +98,26 @@ function exportFuji(repo: string, tif: string, project: string): ExportResult {
   }
 }
 
-export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Promise<number> {
+function runPhases(repo: string, cliBin?: string): Promise<PhaseResult> {
+  console.log('export phases: berann export utm32n-1024.tif (1024², float32 Deflate) --format displacement, 64 MLS handles');
+  return exportPhases(repo, cliBin !== undefined ? { cliBin } : {}).then((p) => {
+    console.log(`  median ${p.medianWallMs.toFixed(0)} ms whole, phases ${JSON.stringify(p.phasesMs)}, kernel alone ${p.kernelMs.toFixed(0)} ms, ratio ${p.ratio.toFixed(2)}×`);
+    return p;
+  });
+}
+
+export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?: boolean; cliBin?: string } = {}): Promise<number> {
+  if (opts.phasesOnly) {
+    const p = await runPhases(repo, opts.cliBin);
+    const c = await codecs(repo);
+    console.log(codecsMarkdown(c));
+    mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
+    const head = `${new Date().toISOString()} · Node ${process.version} · ${cpus()[0]?.model ?? 'unknown'} · ${availableParallelism()} threads`;
+    writeFileSync(join(repo, 'bench', 'results', 'phases.json'), JSON.stringify({ date: new Date().toISOString(), cpu: cpus()[0]?.model, cores: availableParallelism(), phases: p, codecs: c }, null, 2) + '\n');
+    writeFileSync(join(repo, 'bench', 'results', 'phases.md'), `# Export phases\n\n${head}\n\n${phasesMarkdown(p)}\n${codecsMarkdown(c)}`);
+    console.log('wrote bench/results/phases.json and phases.md');
+    return 0;
+  }
   const tif = join(repo, '..', 'shared', 'data', 'samples', 'fuji_srtm1_cog.tif');
   const project = join(repo, 'bench', 'fuji-71.json');
   if (opts.makeFuji || !existsSync(project)) { await makeFuji71(tif, project); console.log(`wrote ${project}`); }
@@ -159,6 +181,9 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
   console.log('export: berann export fuji_srtm1_cog.tif --project bench/fuji-71.json → GLB');
   const exp = exportFuji(repo, tif, project);
   console.log(exp.available ? `  median ${exp.medianSeconds!.toFixed(2)} s, max RSS ${exp.maxRssMiB?.toFixed(0) ?? '?'} MiB` : `  not available: ${exp.error}`);
+  const phases = await runPhases(repo, opts.cliBin);
+  const codec = await codecs(repo);
+  console.log(codecsMarkdown(codec));
   const load1 = loadavg()[0];
 
   // The bars are judged on wall time; on a shared machine the CPU-time figure (this thread's own time) is given too.
@@ -174,7 +199,7 @@ export async function main(repo: string, opts: { makeFuji?: boolean } = {}): Pro
     date: new Date().toISOString(), node: process.version, cpu: cpus()[0]?.model ?? 'unknown', cores: threads,
     loadAverage: { before: load0, after: load1 },
     grid: { width: SIZE, height: SIZE, handles: HANDLES, pairs }, kernel: kernelAvailable() ? 'wasm-simd' : 'reference',
-    throughput: r, fujiExport: exp, bars, preventFolds: { ...foldInfo, timings: fold },
+    throughput: r, fujiExport: exp, bars, preventFolds: { ...foldInfo, timings: fold }, exportPhases: phases, codecs: codec,
   };
   mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
   writeFileSync(join(repo, 'bench', 'results', 'core.json'), JSON.stringify(result, null, 2) + '\n');
@@ -206,6 +231,8 @@ counterweights around it) on a ${small.width}² crop, median of ${FOLD_RUNS} run
 Fuji export (\`berann export fuji_srtm1_cog.tif --project bench/fuji-71.json --out x.glb\`, 1712 × 1425, 71 handles):
 ${exp.available ? `median ${exp.medianSeconds!.toFixed(2)} s of ${EXPORT_RUNS} runs (${exp.wallMs!.map((m) => (m / 1000).toFixed(2)).join(', ')} s), peak memory ${exp.maxRssMiB != null ? `${exp.maxRssMiB.toFixed(0)} MiB (maxRSS)` : 'not reported'}, GLB ${(exp.glbBytes! / 2 ** 20).toFixed(1)} MiB.` : `not available — ${exp.error}`}
 
+${phasesMarkdown(phases)}
+${codecsMarkdown(codec)}
 | bar | measured (wall) | result | per CPU-second of this thread | result |
 |---|---|---|---|---|
 ${bars.map((b) => `| ${b.bar} | ${b.value === null ? 'n/a' : b.bar.startsWith('Fuji') ? `${b.value.toFixed(2)} s` : b.value.toExponential(2)} | ${b.pass === null ? 'not available' : b.pass ? 'pass' : 'FAIL'} | ${b.cpuValue === null ? '—' : b.cpuValue.toExponential(2)} | ${b.cpuPass === null ? '—' : b.cpuPass ? 'pass' : 'FAIL'} |`).join('\n')}

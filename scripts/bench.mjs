@@ -1,5 +1,6 @@
 // npm run bench: bundles bench/core.ts (and the deformation worker beside it, so deformGridParallel finds it) with
-// esbuild into a temporary folder and runs it. `--make-fuji` regenerates bench/fuji-71.json first.
+// esbuild into a temporary folder and runs it. `--make-fuji` regenerates bench/fuji-71.json first; `--phases` runs
+// only the export-phases benchmark (bench/export-phases.ts), `--cli <bin/berann.js>` times another checkout's CLI.
 import { build } from 'esbuild';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { join, dirname } from 'node:path';
@@ -17,7 +18,11 @@ try {
     banner: { js: "import { createRequire as __cr } from 'node:module'; const require = __cr(import.meta.url);" },
   });
   const { main } = await import(pathToFileURL(join(out, 'core.mjs')).href);
-  process.exitCode = await main(root, { makeFuji: process.argv.includes('--make-fuji') });
+  const cli = process.argv.indexOf('--cli');
+  process.exitCode = await main(root, {
+    makeFuji: process.argv.includes('--make-fuji'), phasesOnly: process.argv.includes('--phases'),
+    ...(cli > 0 ? { cliBin: process.argv[cli + 1] } : {}),
+  });
 } finally {
   rmSync(out, { recursive: true, force: true });
 }

@@ -22,8 +22,10 @@ import { applyBendingRowsInto, bendingFrame, compileBending, isFlatBending, type
 import { DEFAULT_VOID_FILL, filledLevel, type VoidFill } from './voids';
 import { levelCount } from './pyramid';
 import { exportGlb, type GlbInput } from './export/glb';
-import { exportDisplacementTiff } from './export/displacement-tiff';
-import { exportDeformedDem } from './export/deformed-dem';
+import { displacementTiffOptions, exportDisplacementTiff } from './export/displacement-tiff';
+import { deformedDemTiffOptions, exportDeformedDem } from './export/deformed-dem';
+import { writeGeoTiffAsync } from './export/geotiff-writer';
+import type { AsyncDeflate, Deflate } from './export/compressor';
 
 /** A deformation routine: deformGrid (the default), deformGridReference or the parallel Node one (a promise). All
  *  implement the one definition in deformation/reference.ts, to float32 accuracy. */
@@ -187,13 +189,28 @@ export const EXPORT_FORMATS: readonly ExportFormat[] = ['glb', 'displacement', '
 /** What every format is made from; texture, tileVertices and extras apply to GLB only (src/core/export/glb.ts). */
 export type ExportInput = GlbInput;
 
-export function exportBytes(format: ExportFormat, input: ExportInput): Uint8Array {
+/** `deflate` compresses the GeoTIFF formats (default fflate); the files decode to the same values whichever is used. */
+export function exportBytes(format: ExportFormat, input: ExportInput, deflate?: Deflate): Uint8Array {
+  const tiff = deflate ? { deflate } : {};
   switch (format) {
     case 'glb':
       return exportGlb(input);
     case 'displacement':
-      return exportDisplacementTiff(input.dem, input.displacement);
+      return exportDisplacementTiff(input.dem, input.displacement, tiff);
     case 'dem':
-      return exportDeformedDem(input.dem, input.displacement, input.modelSpace);
+      return exportDeformedDem(input.dem, input.displacement, input.modelSpace, tiff);
+  }
+}
+
+/** exportBytes with the GeoTIFF strips compressed by an off-thread compressor, several at once (the CLI passes
+ *  node:zlib's, which runs on libuv's threadpool). */
+export async function exportBytesAsync(format: ExportFormat, input: ExportInput, deflate: AsyncDeflate): Promise<Uint8Array> {
+  switch (format) {
+    case 'glb':
+      return exportGlb(input);
+    case 'displacement':
+      return writeGeoTiffAsync(displacementTiffOptions(input.dem, input.displacement), deflate);
+    case 'dem':
+      return writeGeoTiffAsync(deformedDemTiffOptions(input.dem, input.displacement, input.modelSpace), deflate);
   }
 }

@@ -12,7 +12,7 @@
 import { type Dem, DemError } from '../dem';
 import type { Displacement } from '../deformation/reference';
 import { gridToModelTransform, type ModelSpace } from '../model-space';
-import { writeGeoTiff } from './geotiff-writer';
+import { type GeoTiffOptions, writeGeoTiff } from './geotiff-writer';
 import { EXPORT_NODATA } from './nodata';
 import type { TiffExportOptions } from './displacement-tiff';
 
@@ -108,10 +108,15 @@ function rasterTriangle(gc: Float64Array, gr: Float64Array, gz: Float64Array, p:
 
 /** The resampled deformed DEM as a single-band float32 GeoTIFF with the input's georeferencing. */
 export function exportDeformedDem(dem: Dem, d: Displacement, ms: ModelSpace, options: TiffExportOptions = {}): Uint8Array {
+  return writeGeoTiff(deformedDemTiffOptions(dem, d, ms, options));
+}
+
+/** What exportDeformedDem writes (the resampling done), for a caller that writes it another way. */
+export function deformedDemTiffOptions(dem: Dem, d: Displacement, ms: ModelSpace, options: TiffExportOptions = {}): GeoTiffOptions {
   const z = resampleDeformedDem(dem, d, ms);
   let empty = false;
   for (let k = 0; k < z.length; k++) if (z[k] !== z[k]) { empty = true; break; }
-  return writeGeoTiff({
+  return {
     width: dem.width,
     height: dem.height,
     bands: [z],
@@ -120,5 +125,6 @@ export function exportDeformedDem(dem: Dem, d: Displacement, ms: ModelSpace, opt
     description: ['deformed elevation (metres)'],
     unit: 'metre',
     compression: options.compression,
-  });
+    ...(options.deflate ? { deflate: options.deflate } : {}),
+  };
 }

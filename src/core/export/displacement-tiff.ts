@@ -5,11 +5,14 @@
 import { type Dem, DemError } from '../dem';
 import type { Displacement } from '../deformation/reference';
 import { modelSpaceFor, type ModelSpace } from '../model-space';
-import { writeGeoTiff } from './geotiff-writer';
+import { type GeoTiffOptions, writeGeoTiff } from './geotiff-writer';
+import type { Deflate } from './compressor';
 import { EXPORT_NODATA, hasNaN } from './nodata';
 
 export interface TiffExportOptions {
   compression?: 'none' | 'deflate';
+  /** The zlib compressor (compressor.ts); default fflate. */
+  deflate?: Deflate;
 }
 
 export interface DisplacementTiffOptions extends TiffExportOptions {
@@ -19,11 +22,16 @@ export interface DisplacementTiffOptions extends TiffExportOptions {
 }
 
 export function exportDisplacementTiff(dem: Dem, d: Displacement, options: DisplacementTiffOptions = {}): Uint8Array {
+  return writeGeoTiff(displacementTiffOptions(dem, d, options));
+}
+
+/** What exportDisplacementTiff writes, for a caller that writes it another way (writeGeoTiffAsync in the CLI). */
+export function displacementTiffOptions(dem: Dem, d: Displacement, options: DisplacementTiffOptions = {}): GeoTiffOptions {
   if (d.width !== dem.width || d.height !== dem.height) {
     throw new DemError(`The displacement (${d.width}×${d.height}) does not match ${dem.name} (${dem.width}×${dem.height}).`);
   }
   const ms = options.modelSpace ?? modelSpaceFor(dem);
-  return writeGeoTiff({
+  return {
     width: dem.width,
     height: dem.height,
     bands: [d.dx, d.dy, d.dz],
@@ -39,5 +47,6 @@ export function exportDisplacementTiff(dem: Dem, d: Displacement, options: Displ
       BERANN_DISPLACEMENT: 'deformed position = (X + dx / sx, Y + dy / sy, elevation + dz), sx sy = BERANN_MODEL_SCALE',
     },
     compression: options.compression,
-  });
+    ...(options.deflate ? { deflate: options.deflate } : {}),
+  };
 }

@@ -8,7 +8,7 @@
  * keys (PixelIsArea, EPSG code, linear unit) with ModelPixelScale + ModelTiepoint for a north-up grid and
  * ModelTransformation otherwise, so GDAL and geotiff.js recover the same cell-corner geotransform we hold.
  */
-import { zlibSync } from 'fflate';
+import { type AsyncDeflate, type Deflate, clampLevel, fflateDeflate } from './compressor';
 import { DemError, type Georef } from '../dem';
 
 export interface GeoTiffOptions {
@@ -30,6 +30,8 @@ export interface GeoTiffOptions {
   compression?: 'none' | 'deflate';
   /** Deflate level 1…9; default 1: on SRTM-like data level 6 saves about 4 % of the size at four times the time. */
   level?: number;
+  /** The zlib compressor (compressor.ts); default fflate. The CLI passes node:zlib, which is native and faster. */
+  deflate?: Deflate;
 }
 
 const TiffType = { ASCII: 2, SHORT: 3, LONG: 4, DOUBLE: 12 } as const;
@@ -58,8 +60,19 @@ const USER_DEFINED = 32767;
 
 const LINEAR_UNIT_CODE: Partial<Record<Georef['unit'], number>> = { metre: 9001, foot: 9002, 'us-survey-foot': 9003 };
 
-export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
-  const { width, height, bands, georef } = opts;
+/** How the strips are cut, decided from the options alone, so that they can be compressed in any order. */
+interface StripPlan {
+  rowsPerStrip: number;
+  stripsPerBand: number;
+  nStrips: number;
+  /** The float32 nodata value NaN cells are written as, or null to leave them NaN. */
+  fill: number | null;
+  deflate: boolean;
+  level: number;
+}
+
+function planStrips(opts: GeoTiffOptions): StripPlan {
+  const { width, height, bands } = opts;
   if (!Number.isInteger(width) || !Number.isInteger(height) || width < 1 || height < 1) {
     throw new DemError(`Cannot write a GeoTIFF of ${width}×${height} cells.`);
   }
@@ -69,41 +82,73 @@ export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
     if (b.length !== n) throw new DemError(`A GeoTIFF band has ${b.length} values for a ${width}×${height} grid.`);
   }
   const nodata = opts.nodata ?? null;
-  const fill = nodata !== null && !Number.isNaN(nodata) ? Math.fround(nodata) : null;
-  const deflate = (opts.compression ?? 'deflate') === 'deflate';
-
   const rowsPerStrip = Math.max(1, Math.min(height, Math.floor(STRIP_BYTES / (width * 4))));
   const stripsPerBand = Math.ceil(height / rowsPerStrip);
-  const nStrips = stripsPerBand * bands.length;
+  return {
+    rowsPerStrip, stripsPerBand, nStrips: stripsPerBand * bands.length,
+    fill: nodata !== null && !Number.isNaN(nodata) ? Math.fround(nodata) : null,
+    deflate: (opts.compression ?? 'deflate') === 'deflate',
+    level: clampLevel(opts.level ?? 1),
+  };
+}
 
-  // Compressed strips have to exist before the layout is known; uncompressed ones are copied at the end.
-  let compressed: Uint8Array[] | null = null;
+/** Strip `i` (band-major) as the bytes TIFF Deflate compresses: nodata filled in, floating-point predictor applied.
+ *  `scratch` (rowsPerStrip · width floats) and `out` may be reused between strips when the compressor copies. */
+function stripInput(opts: GeoTiffOptions, plan: StripPlan, i: number, scratch: Float32Array, out: Uint8Array): Uint8Array {
+  const { width, height } = opts;
+  const band = opts.bands[Math.floor(i / plan.stripsPerBand)];
+  const r0 = (i % plan.stripsPerBand) * plan.rowsPerStrip, rows = Math.min(plan.rowsPerStrip, height - r0);
+  copyWithFill(band, r0 * width, rows * width, scratch, plan.fill);
+  predictFloatRows(new Uint8Array(scratch.buffer), out, width, rows);
+  return out.subarray(0, rows * width * 4);
+}
+
+/** The GeoTIFF, written with `opts.deflate` (fflate by default) on the calling thread. */
+export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
+  const plan = planStrips(opts);
+  if (!plan.deflate) return assemble(opts, plan, null);
+  const deflate = opts.deflate ?? fflateDeflate;
+  const scratch = new Float32Array(plan.rowsPerStrip * opts.width);
+  const out = new Uint8Array(scratch.length * 4);
+  const compressed: Uint8Array[] = [];
+  for (let i = 0; i < plan.nStrips; i++) compressed.push(deflate(stripInput(opts, plan, i, scratch, out), plan.level));
+  return assemble(opts, plan, compressed);
+}
+
+/** Strips compressed at once by an off-thread compressor (node:zlib's threadpool in the CLI); default 8. */
+export const DEFAULT_STRIP_CONCURRENCY = 8;
+
+/**
+ * The same file as writeGeoTiff, byte for byte when `deflate` produces the same streams, with the strips handed to
+ * an asynchronous compressor up to `concurrency` at a time: strips are independent, so they compress in parallel
+ * wherever the compressor runs off this thread. Each strip in flight has its own buffer.
+ */
+export async function writeGeoTiffAsync(opts: GeoTiffOptions, deflate: AsyncDeflate, concurrency = DEFAULT_STRIP_CONCURRENCY): Promise<Uint8Array> {
+  const plan = planStrips(opts);
+  if (!plan.deflate) return assemble(opts, plan, null);
+  const compressed = new Array<Uint8Array>(plan.nStrips);
+  const cells = plan.rowsPerStrip * opts.width;
+  let next = 0;
+  const lane = async () => {
+    const scratch = new Float32Array(cells);
+    while (next < plan.nStrips) {
+      const i = next++;
+      compressed[i] = await deflate(stripInput(opts, plan, i, scratch, new Uint8Array(cells * 4)), plan.level);
+    }
+  };
+  await Promise.all(Array.from({ length: Math.max(1, Math.min(concurrency, plan.nStrips)) }, lane));
+  return assemble(opts, plan, compressed);
+}
+
+/** The file around the strips: `compressed` in strip order, or null to copy the bands uncompressed. */
+function assemble(opts: GeoTiffOptions, plan: StripPlan, compressed: Uint8Array[] | null): Uint8Array {
+  const { width, height, bands, georef } = opts;
+  const { rowsPerStrip, stripsPerBand, nStrips, fill, deflate } = plan;
+  const n = width * height;
+  const nodata = opts.nodata ?? null;
   const stripBytes = new Array<number>(nStrips);
-  if (deflate) {
-    compressed = [];
-    const scratch = new Float32Array(rowsPerStrip * width);
-    const bytes = new Uint8Array(scratch.buffer);
-    const shuffled = new Uint8Array(bytes.length);
-    const level = clampLevel(opts.level ?? 1);
-    for (const band of bands) {
-      for (let s = 0; s < stripsPerBand; s++) {
-        const r0 = s * rowsPerStrip, rows = Math.min(rowsPerStrip, height - r0);
-        copyWithFill(band, r0 * width, rows * width, scratch, fill);
-        const len = rows * width * 4;
-        predictFloatRows(bytes, shuffled, width, rows);
-        // fflate's default hash table for ~256 KiB inputs is far bigger than the cache; mem 3 measured 2–3× faster
-        // at level 1 on elevation data for the same size (±0.1 %).
-        const z = zlibSync(shuffled.subarray(0, len), { level, mem: 3 });
-        stripBytes[compressed.length] = z.length;
-        compressed.push(z);
-      }
-    }
-  } else {
-    for (let b = 0; b < bands.length; b++) {
-      for (let s = 0; s < stripsPerBand; s++) {
-        stripBytes[b * stripsPerBand + s] = Math.min(rowsPerStrip, height - s * rowsPerStrip) * width * 4;
-      }
-    }
+  for (let i = 0; i < nStrips; i++) {
+    stripBytes[i] = compressed !== null ? compressed[i].length : Math.min(rowsPerStrip, height - (i % stripsPerBand) * rowsPerStrip) * width * 4;
   }
 
   const spp = bands.length;
@@ -317,8 +362,4 @@ function repeat(v: number, n: number): number[] {
 
 function align(x: number, a: number): number {
   return Math.ceil(x / a) * a;
-}
-
-function clampLevel(l: number): 0 | 1 | 2 | 3 | 4 | 5 | 6 | 7 | 8 | 9 {
-  return Math.max(1, Math.min(9, Math.round(l))) as 1;
 }

@@ -1,0 +1,139 @@
+/**
+ * The whole `berann export`, phase by phase, against the deformation kernel alone (issue #11, item 4): a ~1M-cell
+ * DEM to `--format displacement` with 64 MLS handles. The DEM is the UTM sample cropped to 1024² and re-saved as
+ * float32 Deflate with the floating-point predictor (what GDAL writes for a float DEM), so that reading it costs an
+ * inflate as a real input does; it and its project are generated into a temporary folder, never committed.
+ *
+ * Each run is a fresh CLI process (start-up, module compile and worker start included, as a user sees it); the
+ * phases come from its --report. The kernel alone is deformGrid on one thread, in this process, on the same grid.
+ */
+import { mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
+import { join } from 'node:path';
+import { tmpdir } from 'node:os';
+import { spawnSync } from 'node:child_process';
+import { createHash } from 'node:crypto';
+import { readDem } from '../src/core/readers';
+import type { Dem } from '../src/core/dem';
+import { writeGeoTiff } from '../src/core/export/geotiff-writer';
+import { parseProject } from '../src/core/project';
+import { prepareDeformation } from '../src/core/pipeline';
+import { deformGrid, preloadKernel } from '../src/core/deformation/index';
+
+const SIDE = 1024, HANDLES = 64;
+export const PHASE_RUNS = 7, KERNEL_RUNS = 7;
+
+const median = (a: number[]) => { const s = [...a].sort((x, y) => x - y); const m = s.length >> 1; return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2; };
+
+export interface PhaseResult {
+  dem: { file: string; width: number; height: number; cells: number; bytes: number };
+  handles: number;
+  runs: number;
+  /** Wall time of each whole CLI process, ms. */
+  wallMs: number[];
+  medianWallMs: number;
+  /** Median of each phase over the runs (the CLI's --report timingsMs), ms. */
+  phasesMs: Record<string, number>;
+  /** deformGrid alone, one thread, median of KERNEL_RUNS, ms. */
+  kernelMs: number;
+  /** The whole export (median wall) over the kernel alone. */
+  ratio: number;
+  outputBytes: number;
+}
+
+function crop(dem: Dem, c0: number, r0: number, w: number, h: number): Dem {
+  const el = new Float32Array(w * h);
+  for (let r = 0; r < h; r++) el.set(dem.elevations.subarray((r0 + r) * dem.width + c0, (r0 + r) * dem.width + c0 + w), r * w);
+  const t = dem.georef.transform;
+  return { ...dem, width: w, height: h, elevations: el, georef: { ...dem.georef, transform: [t[0] + c0 * t[1], t[1], t[2], t[3] + r0 * t[5], t[4], t[5]] } };
+}
+
+/** The benchmark's DEM and project in `dir`; deterministic (seeded), so every run and machine measures the same. */
+export async function makePhaseInputs(repo: string, dir: string): Promise<{ tif: string; project: string; dem: Dem }> {
+  const src = join(repo, '..', 'shared', 'data', 'test', 'srtm3_N00E010_utm32n.tif');
+  const full = await readDem(new Uint8Array(readFileSync(src)), { name: 'srtm3_N00E010_utm32n.tif' });
+  const dem = crop(full, 90, 86, SIDE, SIDE);
+  const bytes = writeGeoTiff({ width: SIDE, height: SIDE, bands: [dem.elevations], georef: dem.georef, nodata: -32768, level: 6 });
+  const tif = join(dir, 'utm32n-1024.tif');
+  writeFileSync(tif, bytes);
+  const t = dem.georef.transform;
+  let s = 64;
+  const rnd = () => { s = (s * 16807) % 2147483647; return s / 2147483647; };
+  const handles: unknown[] = [];
+  for (let i = 0; i < HANDLES; i++) {
+    const col = 40 + rnd() * (SIDE - 80), row = 40 + rnd() * (SIDE - 80);
+    const X = Math.round((t[0] + col * t[1]) * 10) / 10, Y = Math.round((t[3] + row * t[5]) * 10) / 10;
+    const z0 = dem.elevations[Math.floor(row) * SIDE + Math.floor(col)];
+    const z = z0 === z0 ? Math.round(z0) : 0;
+    // Three in four moved by up to ±2 km and ±250 m, the rest counterweights, as in the core benchmark.
+    const to = i % 4 === 0 ? [X, Y, z] : [Math.round(X + (rnd() - 0.5) * 4000), Math.round(Y + (rnd() - 0.5) * 4000), Math.round(z + (rnd() - 0.5) * 500)];
+    handles.push({ id: `h${i + 1}`, kind: 'point', from: [X, Y, z], to });
+  }
+  const project = join(dir, 'utm32n-64-mls.json');
+  writeFileSync(project, JSON.stringify({
+    format: 'berann-project', version: 1, name: `UTM 32N, ${HANDLES} MLS handles (export phases benchmark)`,
+    dem: { name: 'utm32n-1024.tif', sha256: createHash('sha256').update(bytes).digest('hex'), source: 'file' },
+    deformation: { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null },
+    handles,
+  }, null, 2));
+  return { tif, project, dem: await readDem(bytes, { name: 'utm32n-1024.tif' }) };
+}
+
+/** `cliBin` is the script to run (default the repository's bin/berann.js; another checkout's to compare). */
+export async function exportPhases(repo: string, opts: { cliBin?: string; runs?: number } = {}): Promise<PhaseResult> {
+  const runs = opts.runs ?? PHASE_RUNS;
+  const bin = opts.cliBin ?? join(repo, 'bin', 'berann.js');
+  const dir = mkdtempSync(join(tmpdir(), 'berann-phases-'));
+  try {
+    const { tif, project, dem } = await makePhaseInputs(repo, dir);
+    const out = join(dir, 'displacement.tif'), report = join(dir, 'report.json');
+    const args = [bin, 'export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet'];
+    // Builds the CLI bundle when sources changed, so that no timed run pays for it.
+    spawnSync(process.execPath, [bin, '--version'], { encoding: 'utf8' });
+    const wallMs: number[] = [], phases: Record<string, number[]> = {};
+    for (let i = 0; i < runs; i++) {
+      rmSync(out, { force: true });
+      const t0 = performance.now();
+      const r = spawnSync(process.execPath, args, { encoding: 'utf8' });
+      const ms = performance.now() - t0;
+      if (r.status !== 0 || !existsSync(out)) throw new Error(`berann export exited with ${r.status}: ${(r.stderr || '').trim().split('\n').slice(-4).join(' ')}`);
+      wallMs.push(ms);
+      const t = JSON.parse(readFileSync(report, 'utf8')).timingsMs as Record<string, number>;
+      for (const [k, v] of Object.entries(t)) (phases[k] ??= []).push(v);
+    }
+    const phasesMs: Record<string, number> = {};
+    for (const [k, v] of Object.entries(phases)) phasesMs[k] = median(v);
+
+    const p = prepareDeformation(dem, parseProject(readFileSync(project, 'utf8'), 'utm32n-64-mls.json'));
+    await preloadKernel();
+    deformGrid(p.grid, p.controlPoints, p.params); // warm-up
+    const k: number[] = [];
+    for (let i = 0; i < KERNEL_RUNS; i++) {
+      const t0 = performance.now();
+      deformGrid(p.grid, p.controlPoints, p.params);
+      k.push(performance.now() - t0);
+    }
+    const kernelMs = median(k), medianWallMs = median(wallMs);
+    return {
+      dem: { file: 'srtm3_N00E010_utm32n.tif cropped to 1024², float32 Deflate + predictor 3', width: SIDE, height: SIDE, cells: SIDE * SIDE, bytes: readFileSync(tif).length },
+      handles: HANDLES, runs, wallMs, medianWallMs, phasesMs, kernelMs, ratio: medianWallMs / kernelMs, outputBytes: readFileSync(out).length,
+    };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+export function phasesMarkdown(r: PhaseResult): string {
+  const ms = (v: number | undefined) => (v === undefined ? '—' : `${v.toFixed(0)} ms`);
+  const p = r.phasesMs;
+  const inside = p.total ?? 0;
+  return `Export phases (\`berann export … --format displacement\`, ${r.dem.width} × ${r.dem.height} = ${r.dem.cells.toLocaleString('en')} cells of
+${r.dem.file} (${(r.dem.bytes / 2 ** 20).toFixed(1)} MiB), ${r.handles} MLS point handles; median of ${r.runs} fresh CLI processes):
+
+| whole process | read | prepare | deform | analyse | write | start-up and exit (whole − phases) | kernel alone, 1 thread | whole / kernel |
+|---|---|---|---|---|---|---|---|---|
+| ${ms(r.medianWallMs)} | ${ms(p.read)} | ${ms(p.prepare)} | ${ms(p.deform)} | ${ms(p.analyse)} | ${ms(p.write)} | ${ms(r.medianWallMs - inside)} | ${ms(r.kernelMs)} | ${r.ratio.toFixed(2)}× |
+
+"read" includes inflating the input, "write" the Deflate of the ${(r.outputBytes / 2 ** 20).toFixed(1)} MiB output and writing
+it; "deform" runs on all worker threads, so it can be below the one-thread kernel.
+`;
+}

@@ -1,0 +1,112 @@
+/**
+ * Native (node:zlib) Deflate for the CLI: the GeoTIFF writers' compressor and geotiff.js's decoder for Deflate
+ * GeoTIFFs (compression 8 and 32946). fflate and pako, which the core uses so that it runs in a browser too, are pure
+ * JavaScript and 2–3× slower (docs/geotiff-exports.md, *Compression in the CLI*). Node only: src/core never imports
+ * this; the CLI injects it.
+ */
+import { constants, deflate, deflateSync, inflate, inflateSync, type ZlibOptions } from 'node:zlib';
+import { Inflate } from 'fflate';
+import { addDecoder, BaseDecoder } from 'geotiff';
+import type { AsyncDeflate, Deflate } from '../core/export/compressor';
+import { clampLevel } from '../core/export/compressor';
+
+/** memLevel 9 (zlib's largest hash chains' table): on float elevation data measured ~10 % faster than the default 8
+ *  at level 1, and slightly smaller. */
+const deflateOptions = (level: number): ZlibOptions => ({ level: clampLevel(level), memLevel: 9 });
+
+/** zlib (RFC 1950) by node:zlib on this thread. */
+export const nodeDeflate: Deflate = (data, level) => deflateSync(data, deflateOptions(level));
+
+/** zlib by node:zlib on libuv's threadpool: strips given at once compress in parallel (UV_THREADPOOL_SIZE, 4 by
+ *  default). */
+export const nodeDeflateAsync: AsyncDeflate = (data, level) =>
+  new Promise((resolve, reject) => {
+    deflate(data, deflateOptions(level), (err, out) => (err ? reject(err) : resolve(out)));
+  });
+
+interface DecoderParameters {
+  tileWidth: number;
+  tileHeight: number;
+  bitsPerSample: number | ArrayLike<number>;
+  planarConfiguration: number;
+}
+
+/** Bytes a decoded block can hold: a whole tile (or full strip) of its samples. NaN when the parameters are unusable. */
+export function blockBytes(p: DecoderParameters): number {
+  const bits = typeof p.bitsPerSample === 'number' ? [p.bitsPerSample] : Array.from(p.bitsPerSample ?? []);
+  if (bits.length === 0) return NaN;
+  const perCell = p.planarConfiguration === 2 ? Math.max(...bits) / 8 : bits.reduce((a, b) => a + b, 0) / 8;
+  return Math.ceil(p.tileWidth * p.tileHeight * perCell);
+}
+
+/**
+ * Inflates a block as libtiff does: into at most `limit` bytes, ignoring what a stream holds beyond (libtiff stops
+ * when the block is full) and keeping what a stream cut short did produce (pako, geotiff.js's own inflate, does too).
+ * A corrupt stream (bad header, bad data, bad checksum) throws.
+ */
+export function inflateBlock(data: Uint8Array, limit: number): Uint8Array {
+  const bounded = Number.isFinite(limit) && limit > 0;
+  try {
+    return inflateSync(data, { finishFlush: constants.Z_SYNC_FLUSH, ...(bounded ? { maxOutputLength: limit } : {}) });
+  } catch (e) {
+    if (!bounded || (e as { code?: string }).code !== 'ERR_BUFFER_TOO_LARGE') throw e;
+    return inflatePrefix(data, limit);
+  }
+}
+
+/** Async inflateBlock on libuv's threadpool, so that the blocks geotiff.js asks for at once inflate in parallel. */
+export function inflateBlockAsync(data: Uint8Array, limit: number): Promise<Uint8Array> {
+  const bounded = Number.isFinite(limit) && limit > 0;
+  return new Promise((resolve, reject) => {
+    inflate(data, { finishFlush: constants.Z_SYNC_FLUSH, ...(bounded ? { maxOutputLength: limit } : {}) }, (err, out) => {
+      if (!err) resolve(out);
+      else if (bounded && (err as { code?: string }).code === 'ERR_BUFFER_TOO_LARGE') {
+        try { resolve(inflatePrefix(data, limit)); } catch (e) { reject(e); }
+      } else reject(err);
+    });
+  });
+}
+
+/** The first `limit` bytes of a stream that inflates to more (rare: a malformed or hostile file), in bounded memory:
+ *  fflate fed 64 KiB at a time, stopped as soon as the block is full. */
+function inflatePrefix(data: Uint8Array, limit: number): Uint8Array {
+  const out = new Uint8Array(limit);
+  let have = 0;
+  const full = new Error('block full');
+  const z = new Inflate((chunk) => {
+    const n = Math.min(chunk.length, limit - have);
+    out.set(chunk.subarray(0, n), have);
+    have += n;
+    if (have >= limit) throw full;
+  });
+  // The 2-byte zlib header and 4-byte Adler-32 around raw Deflate; fflate's Inflate is raw Deflate.
+  const raw = data.subarray(2);
+  try {
+    for (let at = 0; at < raw.length; at += 65536) z.push(raw.subarray(at, at + 65536), at + 65536 >= raw.length);
+  } catch (e) {
+    if (e !== full) throw e;
+  }
+  return out.subarray(0, have);
+}
+
+/** geotiff.js's Deflate decoder with node:zlib in place of pako; the predictor stays geotiff.js's (BaseDecoder). */
+class NodeDeflateDecoder extends BaseDecoder {
+  override async decodeBlock(buffer: ArrayBufferLike): Promise<ArrayBufferLike> {
+    const out = await inflateBlockAsync(new Uint8Array(buffer), blockBytes(this.parameters as DecoderParameters));
+    // geotiff.js views the result as whole ArrayBuffer; a Buffer may share a larger one.
+    return out.byteOffset === 0 && out.byteLength === out.buffer.byteLength
+      ? out.buffer
+      : out.buffer.slice(out.byteOffset, out.byteOffset + out.byteLength);
+  }
+}
+
+let registered = false;
+
+/** Makes every geotiff.js read in this process inflate Deflate blocks with node:zlib; LZW, JPEG, LERC, Zstandard and
+ *  the rest keep geotiff.js's decoders. Idempotent. */
+export function registerNodeDecoders(): void {
+  if (registered) return;
+  registered = true;
+  // preferWorker false: geotiff.js's worker pool is not used in Node (the readers pass none).
+  addDecoder([8, 32946], () => Promise.resolve(NodeDeflateDecoder as unknown as typeof BaseDecoder), undefined, false);
+}
