@@ -3,7 +3,7 @@
  * camera move or drape is autosaved (within a second, docs/storage.md); at start the linked or last project is
  * reopened exactly (handles, parameters, view, texture, undo history).
  */
-import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project } from '../../core/project';
+import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project, type ViewSection } from '../../core/project';
 import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
@@ -36,14 +36,6 @@ export interface ProjectMeta {
   prjSha256?: string;
 }
 
-export interface ViewSection {
-  camera?: CameraState;
-  exaggeration?: number;
-  fov?: number;
-  viewMode?: ViewMode;
-  level?: number;
-  demPrjSha256?: string;
-}
 
 /** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API).
  *  A typed address has `remote` instead of `bytes`: it is read whole only when small (remote-dem.ts). */
@@ -116,7 +108,7 @@ export class ProjectSession {
     const p: Project = withFillVoids(withHandles({ ...base, deformation: { ...s.params } }, s.handles), s.fillVoids ? 'all' : 'interior');
     const view: ViewSection = { camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level };
     if (meta.prjSha256) view.demPrjSha256 = meta.prjSha256;
-    p.view = JSON.parse(JSON.stringify(view)) as Record<string, unknown>;
+    p.view = JSON.parse(JSON.stringify(view)) as ViewSection;
     if (meta.texture) p.texture = { ...meta.texture };
     p.history = this.edits.toJSON() as unknown as Record<string, unknown>;
     return isFlatBending(s.bending) ? p : withBending(p, s.bending);
@@ -316,7 +308,7 @@ export class ProjectSession {
         await this.settled();
       }
       this.shownSha = project.dem.sha256;
-      const view = (project.view ?? {}) as ViewSection;
+      const view = project.view ?? {};
       const store = this.api.store;
       shown = true;
       this.edits.quietly(() => {
@@ -340,7 +332,7 @@ export class ProjectSession {
       await this.settled();
       this.lastCamera = JSON.stringify(this.api.view.getCamera());
       const tex = project.texture as TextureRef | undefined;
-      const prjSha = (project.view as ViewSection | undefined)?.demPrjSha256;
+      const prjSha = project.view?.demPrjSha256;
       let id = opts.id, name = project.name;
       if (id === null) this.lock.release();
       else if (!(await this.lock.take(id))) {
@@ -380,7 +372,7 @@ export class ProjectSession {
   private textureShown = false;
 
   private async storedPrj(project: Project): Promise<string | undefined> {
-    const sha = (project.view as ViewSection | undefined)?.demPrjSha256;
+    const sha = project.view?.demPrjSha256;
     if (typeof sha !== 'string') return undefined;
     const stored = await this.storage.getDem(sha);
     if (!stored) return undefined;
