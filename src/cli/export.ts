@@ -103,7 +103,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
         ...(windowRows !== undefined ? { windowRows } : {}),
         residuals: reportPath !== undefined || preventFolds, progress, target: output,
         warn: (text) => { progress.done(); warn(text); },
-        onHash: (sha) => { const m = demHashWarning(project, sha, basename(demPath)); if (m) { progress.done(); warn(m); } },
+        onHash: (sha, size) => { const m = demHashWarning(project, sha, basename(demPath), size); if (m) { progress.done(); warn(m); } },
       });
       timer.lap('stream');
       delete timer.phases.stream;

@@ -56,7 +56,7 @@ export interface StreamExportOptions {
   /** Residuals for the report and the miss warning. */
   residuals: boolean;
   /** Called with the DEM's SHA-256 as soon as it is known (before the long work), for the mismatch warning. */
-  onHash?: (sha256: string) => void;
+  onHash?: (sha256: string, bytes: number) => void;
   progress: Progress;
   warn: (text: string) => void;
   /** Where the file goes: a path created for us (AtomicOutput's temporary file), written by position. */
@@ -103,8 +103,8 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
   const timings = { read: 0, deform: 0, write: 0 };
   progress.stage(`reading ${name} (hashing)…`);
   const sha256 = await hashFile(o.demPath, (f) => progress.fraction(f));
-  o.onHash?.(sha256);
-  const { source } = await openStreamedDem(o.demPath);
+  const { source, size } = await openStreamedDem(o.demPath);
+  o.onHash?.(sha256, size);
   const h = source.header;
   const W = h.width, H = h.height;
   const headDem: Dem = { name: h.name, width: W, height: H, elevations: new Float32Array(0), georef: h.georef, nodata: h.nodata, dtype: h.dtype, notices: h.notices };
