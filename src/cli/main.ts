@@ -8,6 +8,7 @@ import { MAIN_HELP } from './help';
 import { infoCommand } from './info';
 import { printable } from './terminal';
 import { version } from './version';
+import { registerNodeDecoders } from '../node/codecs';
 
 function oneLine(s: string): string {
   return s.replace(/\s*\n\s*/g, ' ').trim();
@@ -18,6 +19,8 @@ function reportRss(): void {
 }
 
 export async function main(argv: string[]): Promise<number> {
+  // Every command reads Deflate GeoTIFFs with node:zlib rather than geotiff.js's JavaScript inflate (src/node/codecs.ts).
+  registerNodeDecoders();
   let code: number;
   try {
     code = await run(argv);

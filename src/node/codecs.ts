@@ -4,7 +4,7 @@
  * JavaScript and 2–3× slower (docs/geotiff-exports.md, *Compression in the CLI*). Node only: src/core never imports
  * this; the CLI injects it.
  */
-import { constants, deflate, deflateSync, inflate, inflateSync, type ZlibOptions } from 'node:zlib';
+import { deflate, deflateSync, inflate, inflateSync, type ZlibOptions } from 'node:zlib';
 import { Inflate } from 'fflate';
 import { addDecoder, BaseDecoder } from 'geotiff';
 import type { AsyncDeflate, Deflate } from '../core/export/compressor';
@@ -40,14 +40,15 @@ export function blockBytes(p: DecoderParameters): number {
 }
 
 /**
- * Inflates a block as libtiff does: into at most `limit` bytes, ignoring what a stream holds beyond (libtiff stops
- * when the block is full) and keeping what a stream cut short did produce (pako, geotiff.js's own inflate, does too).
- * A corrupt stream (bad header, bad data, bad checksum) throws.
+ * Inflates a block into at most `limit` bytes, ignoring what a stream holds beyond, as libtiff does (it stops when
+ * the block is full): a hostile block cannot make us allocate more than its cells. A corrupt stream (bad header,
+ * data or checksum) or one cut short throws, as pako (geotiff.js's own inflate) does; the readers turn that into
+ * "<file> is corrupt" or "<file> is truncated".
  */
 export function inflateBlock(data: Uint8Array, limit: number): Uint8Array {
   const bounded = Number.isFinite(limit) && limit > 0;
   try {
-    return inflateSync(data, { finishFlush: constants.Z_SYNC_FLUSH, ...(bounded ? { maxOutputLength: limit } : {}) });
+    return inflateSync(data, bounded ? { maxOutputLength: limit } : {});
   } catch (e) {
     if (!bounded || (e as { code?: string }).code !== 'ERR_BUFFER_TOO_LARGE') throw e;
     return inflatePrefix(data, limit);
@@ -58,7 +59,7 @@ export function inflateBlock(data: Uint8Array, limit: number): Uint8Array {
 export function inflateBlockAsync(data: Uint8Array, limit: number): Promise<Uint8Array> {
   const bounded = Number.isFinite(limit) && limit > 0;
   return new Promise((resolve, reject) => {
-    inflate(data, { finishFlush: constants.Z_SYNC_FLUSH, ...(bounded ? { maxOutputLength: limit } : {}) }, (err, out) => {
+    inflate(data, bounded ? { maxOutputLength: limit } : {}, (err, out) => {
       if (!err) resolve(out);
       else if (bounded && (err as { code?: string }).code === 'ERR_BUFFER_TOO_LARGE') {
         try { resolve(inflatePrefix(data, limit)); } catch (e) { reject(e); }
