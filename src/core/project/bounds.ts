@@ -25,3 +25,5 @@ export const MAX_FOV = 120;
 export const MAX_CAMERA_COORDINATE = 1e9;
 /** More pyramid levels than a 10⁶-cell side can have (2²⁰). */
 export const MAX_LEVEL = 32;
+/** Saved views (the `views` section): more than anyone names by hand, few enough that the Views panel stays a list. */
+export const MAX_VIEWS = 100;

@@ -58,7 +58,7 @@ export function describeIssue(issue: z.core.$ZodIssue & { input?: unknown }): st
     case 'unrecognized_keys': {
       const keys = issue.keys.map((k) => `"${k}"`).join(', ');
       if (issue.path.length === 0) {
-        return `unknown top-level field${issue.keys.length > 1 ? 's' : ''} ${keys} (format version 1 knows format, version, name, dem, deformation, handles, bending and the reserved sections ${RESERVED_SECTIONS.join(', ')})`;
+        return `unknown top-level field${issue.keys.length > 1 ? 's' : ''} ${keys} (format version 1 knows format, version, name, dem, deformation, handles, bending, views and the reserved sections ${RESERVED_SECTIONS.join(', ')})`;
       }
       const isHandle = issue.path.length === 2 && issue.path[0] === 'handles';
       if (isHandle && issue.keys.every((k) => HANDLE_KEYS_RADIAL_ONLY.has(k))) return at(`${keys} is allowed only on radial handles`);

@@ -15,8 +15,8 @@ import {
 
 export { ProjectError } from './errors';
 export {
-  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema, handleSchema, viewSchema, withoutControlCharacters,
-  type Project, type ProjectHandle, type DemReference, type ViewSection,
+  PROJECT_FORMAT, PROJECT_VERSION, RESERVED_SECTIONS, projectSchema, handleSchema, viewSchema, savedViewSchema, viewsSchema,
+  withoutControlCharacters, type Project, type ProjectHandle, type DemReference, type ViewSection, type SavedView,
 } from './schema';
 
 /** Largest project text we parse; far beyond any real project (1024 handles are ~200 kB). */
@@ -84,7 +84,13 @@ function ordered(p: Project): Record<string, unknown> {
     return o;
   });
   if (p.bending !== undefined) out.bending = orderedBending(p.bending);
-  for (const k of RESERVED_SECTIONS) if (p[k] !== undefined) out[k] = p[k];
+  for (const k of RESERVED_SECTIONS) {
+    if (p[k] !== undefined) out[k] = p[k];
+    // The saved views are written beside the view they are bookmarks of.
+    if (k === 'view' && p.views !== undefined) {
+      out.views = p.views.map((v) => ({ name: v.name, position: [...v.position], target: [...v.target], fov: v.fov }));
+    }
+  }
   return out;
 }
 

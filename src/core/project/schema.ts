@@ -8,7 +8,7 @@ import { MAX_HANDLES, RADIAL_STRENGTH_LIMIT } from '../deformation/constants';
 import { bendingSchema } from '../bending/schema';
 import {
   MAX_ALPHA, MAX_CAMERA_COORDINATE, MAX_COORDINATE, MAX_ELEVATION, MAX_EXPONENT, MAX_FOV, MAX_LENGTH, MAX_LEVEL,
-  MAX_VIEW_EXAGGERATION, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH, MIN_VIEW_EXAGGERATION,
+  MAX_VIEW_EXAGGERATION, MAX_VIEWS, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH, MIN_VIEW_EXAGGERATION,
 } from './bounds';
 
 export * from './bounds';
@@ -134,6 +134,13 @@ const camera = z.strictObject({
   mapHeight: bounded(MIN_LENGTH, MAX_CAMERA_COORDINATE, 'a number of metres', { lo: true, hi: true }).describe('Visible height of the map view, metres'),
 });
 
+/** The overlay toggles (Overlays in src/render/contract.ts); a missing one reads as off. */
+const overlays = z.strictObject({
+  vectors: z.boolean().optional().describe('Displacement arrows (map view)'),
+  foldOver: z.boolean().optional().describe('Folded cells in red'),
+  originalContours: z.boolean().optional().describe('The original terrain\'s contour lines (map view)'),
+});
+
 /** What the app saves of its view (ViewSection): restored on reopening, never part of an export. */
 export const viewSchema = z.strictObject({
   camera: camera.optional(),
@@ -143,9 +150,31 @@ export const viewSchema = z.strictObject({
   level: z.int().min(0).max(MAX_LEVEL).optional().describe('Pyramid level of the preview; 0 = full resolution'),
   demPrjSha256: z.string().regex(/^[0-9a-f]{64}$/, { error: 'expected 64 lower-case hexadecimal digits (a SHA-256)' }).optional()
     .describe('SHA-256 of the .prj stored with an ESRI grid, to reopen it with its CRS'),
+  overlays: overlays.optional().describe('The Overlays panel\'s toggles'),
 });
 
 export type ViewSection = z.infer<typeof viewSchema>;
+
+/** A saved view: a named perspective camera the cartographer comes back to (the Views panel). The field of view has
+ *  the Parameters panel's range, since going to a view sets that field too. */
+export const savedViewSchema = z.strictObject({
+  name: plainText(MAX_NAME_LENGTH, 1).describe('The name shown in the Views panel, unique within the project'),
+  position: cameraPoint.describe('Camera position, model-space metres'),
+  target: cameraPoint.describe('Point the camera looks at, model-space metres'),
+  fov: bounded(MIN_FOV, MAX_FOV, 'an angle in degrees').describe('Vertical field of view, degrees'),
+});
+
+export type SavedView = z.infer<typeof savedViewSchema>;
+
+/** Saved views in the order the cartographer made them; names are unique so that each can be told apart. */
+export const viewsSchema = z.array(savedViewSchema).max(MAX_VIEWS).superRefine((views, ctx) => {
+  const seen = new Map<string, number>();
+  views.forEach((v, i) => {
+    const first = seen.get(v.name);
+    if (first === undefined) seen.set(v.name, i);
+    else ctx.addIssue({ code: 'custom', path: [i, 'name'], message: `duplicate view name "${v.name}" (also used by views[${first}])` });
+  });
+});
 
 /** Where a reserved section holds a number that is not finite (an overflowing literal such as 1e999 parses to
  *  Infinity), or null. Iterative, and each node keeps only a link to its parent, so a deeply nested section costs
@@ -195,6 +224,7 @@ export const projectSchema = z
     handles: z.array(handleSchema).max(MAX_HANDLES),
     bending: bendingSchema.optional().describe('Progressive bending, fg/bg exaggeration and horizon curvature (docs/bending.md); absent = unbent'),
     view: viewSchema.optional().describe('The app\'s view: camera, view settings, pyramid level (docs/project-format.md)'),
+    views: viewsSchema.optional().describe('Saved views: named camera bookmarks (docs/project-format.md); absent = none'),
     exaggeration: opaqueSection.optional(),
     texture: opaqueSection.optional(),
     history: opaqueSection.optional(),
