@@ -10,6 +10,8 @@
 import { Inflate, deflateSync } from 'fflate';
 import { PROJECT_FORMAT, PROJECT_VERSION, ProjectError, parseProject, serializeProject, type Project } from './index';
 import { remoteDemAddress, type RemoteDemAddress } from './remote-dem';
+// CRC-32 because raw deflate has no checksum of its own and a flipped character can still inflate.
+import { crc32 } from '../crc32';
 
 /** Version of the link encoding (not of the project format, which the JSON carries itself). */
 export const LINK_VERSION = 1;
@@ -44,23 +46,6 @@ const damaged = (why: string) => new LinkError('damaged', `This link is damaged 
 const tooLarge = () => new LinkError('too-large', 'This link is too large to be a Berann project link.');
 const foreign = () => new LinkError('foreign', 'This link is not a Berann project link.');
 const newer = (v: number) => new LinkError('newer', `This link was made by a newer Berann (link version ${v}); this version reads version ${LINK_VERSION}. Update Berann to open it.`);
-
-// ---- CRC-32 (IEEE), because raw deflate has no checksum of its own and a flipped character can still inflate.
-const CRC_TABLE = (() => {
-  const t = new Uint32Array(256);
-  for (let n = 0; n < 256; n++) {
-    let c = n;
-    for (let k = 0; k < 8; k++) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
-    t[n] = c >>> 0;
-  }
-  return t;
-})();
-
-function crc32(bytes: Uint8Array): number {
-  let c = 0xffffffff;
-  for (let i = 0; i < bytes.length; i++) c = CRC_TABLE[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
-  return (c ^ 0xffffffff) >>> 0;
-}
 
 // ---- base64url without padding (RFC 4648 §5): safe in a fragment without percent-encoding.
 const B64 = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_';
