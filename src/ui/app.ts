@@ -13,7 +13,9 @@ import { buildHandlesPanel } from './panels/handles';
 import { buildTerrainPanel } from './panels/terrain';
 import { buildHelp, connectShortcuts } from './shortcuts';
 import { goToFold } from './go-to-fold';
+import { connectSelectionCommands, moveSelection, rotateSelection } from './selection-commands';
 import { drapeFile } from './drape';
+import { connectMenus, popover } from './menus';
 import { modelSpaceFor, type ModelSpace } from '../core/model-space';
 
 export interface BerannApi {
@@ -85,14 +87,16 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
     const files = [...(e.dataTransfer?.files ?? [])];
     if (files.length) void loadFiles(store, files);
   });
+  // The menus first: Open URL's form is a popover beside the File menu, over the terrain view.
+  connectMenus();
   const urlForm = $<HTMLFormElement>('url-form'), urlInput = $<HTMLInputElement>('url-input'), urlBtn = $('open-url');
-  const showUrlForm = (show: boolean) => {
-    urlForm.hidden = !show;
-    urlBtn.setAttribute('aria-expanded', String(show));
-    if (show) urlInput.focus();
+  const urlPopover = popover(urlForm, { onHide: () => urlBtn.setAttribute('aria-expanded', 'false') });
+  const showUrlForm = (show: boolean, refocus = false) => {
+    if (show) { urlPopover.show(); urlBtn.setAttribute('aria-expanded', 'true'); urlInput.focus(); }
+    else urlPopover.hide(refocus);
   };
-  urlBtn.addEventListener('click', () => showUrlForm(urlForm.hidden));
-  $('url-cancel').addEventListener('click', () => showUrlForm(false));
+  urlBtn.addEventListener('click', () => showUrlForm(!urlPopover.open));
+  $('url-cancel').addEventListener('click', () => showUrlForm(false, true));
   urlForm.addEventListener('submit', (e) => {
     e.preventDefault();
     try {
@@ -166,7 +170,11 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   buildParamsPanel(store, $('params'), $('overlays'), $('folded-area'));
   buildHandlesPanel(store, $('handles'));
   buildHelp(store, $('help-overlay'), $('shortcut-list'), $('help-close'), $('help'));
-  connectShortcuts(store, deleteSelected, () => goToFold(store, view));
+  connectSelectionCommands(store, $<HTMLButtonElement>('rotate-selection'), $<HTMLButtonElement>('move-selection'));
+  connectShortcuts(store, {
+    deleteSelected, goToFold: () => goToFold(store, view),
+    rotateSelection: () => void rotateSelection(store), moveSelection: () => void moveSelection(store),
+  });
   connectInteraction(store, view, viewport, $('box-select'));
 
   const whenReady = async (): Promise<void> => {

@@ -16,6 +16,8 @@ export const SHORTCUTS: Shortcut[] = [
   { keys: ['B'], label: 'Side by side' },
   { keys: ['O'], label: 'Show original: the terrain before the deformation; hold O to flip back and forth' },
   { keys: ['F'], label: 'Go to fold: frame the next folded patch' },
+  { keys: ['Shift', 'R'], label: 'Rotate selection… by a typed angle' },
+  { keys: ['G'], label: 'Move selection… by typed offsets' },
   { keys: ['Ctrl', 'Z'], label: 'Undo' },
   { keys: ['Ctrl', 'Shift', 'Z'], label: 'Redo (also Ctrl+Y)' },
   { keys: ['drag'], label: 'Orbit the panorama (in map view: pan)' },
@@ -45,7 +47,15 @@ function typingIn(target: EventTarget | null): boolean {
   return el.tagName === 'SELECT' || el.tagName === 'TEXTAREA' || el.isContentEditable;
 }
 
-export function connectShortcuts(store: Store, deleteSelected: () => void, goToFold: () => void = () => {}): void {
+/** The commands the keys run that live elsewhere. */
+export interface ShortcutCommands {
+  deleteSelected(): void;
+  goToFold(): void;
+  rotateSelection(): void;
+  moveSelection(): void;
+}
+
+export function connectShortcuts(store: Store, commands: ShortcutCommands): void {
   // O toggles "Show original"; held down, it shows the other state only while held (press-and-hold to compare).
   let originalPressedAt: number | null = null;
   document.addEventListener('keyup', (e) => {
@@ -69,12 +79,15 @@ export function connectShortcuts(store: Store, deleteSelected: () => void, goToF
     if (typingIn(e.target)) return;
     if (e.key === '?') { store.dispatch({ type: 'help', open: !s.helpOpen }); e.preventDefault(); return; }
     if (s.helpOpen) return;
-    if (e.key === 'Delete' || e.key === 'Backspace') { deleteSelected(); e.preventDefault(); return; }
+    if (e.key === 'Delete' || e.key === 'Backspace') { commands.deleteSelected(); e.preventDefault(); return; }
     if (e.altKey) return;
     const k = e.key.toLowerCase();
+    // Blender's keys for typed transforms: Shift+R rotates (R alone is the radial tool), G moves.
+    if (k === 'r' && e.shiftKey) { commands.rotateSelection(); e.preventDefault(); return; }
+    if (k === 'g') { commands.moveSelection(); e.preventDefault(); return; }
     const tool = TOOL_KEYS[k];
     if (tool) { store.dispatch({ type: 'setTool', tool: s.tool === tool ? 'navigate' : tool }); return; }
-    if (k === 'f') { goToFold(); return; }
+    if (k === 'f') { commands.goToFold(); return; }
     if (k === 'o') {
       if (!e.repeat) {
         originalPressedAt = performance.now();
