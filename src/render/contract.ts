@@ -58,6 +58,14 @@ export interface Overlays {
   originalContours: boolean;
 }
 
+/** What a picture of the view (renderTile) includes besides the terrain; both default to true, the view as on screen. */
+export interface TileOptions {
+  /** The handles' glyphs (markers, origins and paths, rings). */
+  handles?: boolean;
+  /** The overlays shown (displacement arrows, fold-over tint, original contours). */
+  overlays?: boolean;
+}
+
 export interface TerrainView {
   /** Shows a DEM (already at the chosen pyramid level); model space is derived from its georef. */
   setTerrain(dem: Dem): void;
@@ -98,8 +106,9 @@ export interface TerrainView {
    * screen, every visible viewport (split view included), each camera narrowed with a view offset. Screen-sized
    * glyphs keep their size relative to the view, so they grow with full size / screen size; lines stay 1 px wide.
    * RGBA rows top first, tile.width × tile.height; the tile must fit the GPU in one piece. The screen is redrawn after.
+   * A full size of other proportions than the screen widens the view (src/render/capture.ts), never stretches it.
    */
-  renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }): Promise<Uint8ClampedArray>;
+  renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }, o?: TileOptions): Promise<Uint8ClampedArray>;
   /** Drapes an image over the terrain (null: hypsometric tint + hillshade). */
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void;
   getCamera(): CameraState;

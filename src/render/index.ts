@@ -12,7 +12,7 @@ import type { ControlPoint, Vec3 } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { gridPointsFor } from '../core/deformation/grid';
 import type { GridPoints } from '../core/deformation/reference';
-import type { CameraState, HandleGlyph, Overlays, PickResult, TerrainView, ViewMode, ViewportId } from './contract';
+import type { CameraState, HandleGlyph, Overlays, PickResult, TerrainView, TileOptions, ViewMode, ViewportId } from './contract';
 import { GpuDeformation } from './gpu-deformation';
 import { TerrainMesh } from './terrain-mesh';
 import { DeformedSurface } from './deformed-surface';
@@ -22,6 +22,7 @@ import { type Viewport, Viewports } from './viewports';
 import { NODATA_ELEVATION } from './glsl';
 import { TerrainBending } from './bending';
 import { renderStrip, type StripOptions } from './strip';
+import { fitCameraToPicture } from './capture';
 import { foldPatches } from '../core/foldover';
 import type { Bending, BendingFrame } from '../core/bending';
 
@@ -278,7 +279,7 @@ export class ThreeTerrainView implements TerrainView {
     return out;
   }
 
-  async renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }): Promise<Uint8ClampedArray> {
+  async renderTile(full: { width: number; height: number }, tile: { x: number; y: number; width: number; height: number }, o: TileOptions = {}): Promise<Uint8ClampedArray> {
     this.layout();
     const { width: W, height: H } = this.size;
     const tw = tile.width, th = tile.height;
@@ -288,6 +289,7 @@ export class ThreeTerrainView implements TerrainView {
     const px = new Uint8Array(tw * th * 4);
     // The canvas itself is resized to the tile (its style stays, so the page does not re-layout) and read back in
     // this same task, so the default framebuffer's colour management matches the screen's exactly.
+    const shown = this.hideForPicture(o.handles ?? true, o.overlays ?? true);
     try {
       r.setPixelRatio(1);
       r.setSize(tw, th, false);
@@ -302,16 +304,23 @@ export class ThreeTerrainView implements TerrainView {
         r.setViewport(ix0 - tile.x, th - (iy1 - tile.y), ix1 - ix0, iy1 - iy0);
         r.setScissor(ix0 - tile.x, th - (iy1 - tile.y), ix1 - ix0, iy1 - iy0);
         if (v.camera instanceof THREE.PerspectiveCamera) this.fitClipPlanes(v);
-        v.camera.setViewOffset(x1 - x0, y1 - y0, ix0 - x0, iy0 - y0, ix1 - ix0, iy1 - iy0);
-        v.camera.updateMatrixWorld();
-        // Sized for the viewport on screen: the glyphs cover the same share of the picture at every size.
-        this.glyphs.fitToScreen(v.camera, v.rect.height);
-        r.render(this.scene, v.camera);
-        v.camera.clearViewOffset();
+        // Proportions other than the screen's widen the view rather than stretch it.
+        const fit = fitCameraToPicture(v.camera, v.rect.width / v.rect.height, (x1 - x0) / (y1 - y0));
+        try {
+          v.camera.setViewOffset(x1 - x0, y1 - y0, ix0 - x0, iy0 - y0, ix1 - ix0, iy1 - iy0);
+          v.camera.updateMatrixWorld();
+          // Sized for the viewport on screen: the glyphs cover the same share of the picture at every size.
+          this.glyphs.fitToScreen(v.camera, v.rect.height * fit.taller);
+          r.render(this.scene, v.camera);
+          v.camera.clearViewOffset();
+        } finally {
+          fit.restore();
+        }
       }
       const gl = r.getContext();
       gl.readPixels(0, 0, tw, th, gl.RGBA, gl.UNSIGNED_BYTE, px);
     } finally {
+      shown();
       r.setScissorTest(false);
       for (const v of [this.viewports.perspective, this.viewports.map]) v.camera.clearViewOffset();
       r.setPixelRatio(pixelRatio);
@@ -322,6 +331,33 @@ export class ThreeTerrainView implements TerrainView {
     const out = new Uint8ClampedArray(tw * th * 4);
     for (let row = 0; row < th; row++) out.set(px.subarray((th - 1 - row) * tw * 4, (th - row) * tw * 4), row * tw * 4);
     return out;
+  }
+
+  /** Hides the handles' glyphs and the overlays that a clean picture leaves out; returns what shows them again. */
+  private hideForPicture(handles: boolean, overlays: boolean): () => void {
+    const again: Array<() => void> = [];
+    if (!handles && this.glyphs.group.visible) {
+      this.glyphs.group.visible = false;
+      again.push(() => { this.glyphs.group.visible = true; });
+    }
+    const o = this.overlays;
+    if (!overlays && this.vectors.lines.visible) {
+      this.vectors.lines.visible = false;
+      again.push(() => { this.vectors.lines.visible = true; });
+    }
+    if (!overlays && (o.foldOver || o.originalContours)) {
+      for (const t of this.terrains()) {
+        t.mesh.setShowFolds(false);
+        t.mesh.setMapOverlays({ contours: false, folds: false });
+      }
+      again.push(() => {
+        for (const t of this.terrains()) {
+          t.mesh.setShowFolds(o.foldOver);
+          t.mesh.setMapOverlays({ contours: o.originalContours, folds: o.foldOver });
+        }
+      });
+    }
+    return () => { for (const f of again) f(); };
   }
 
   setTexture(image: ImageBitmap | HTMLImageElement | HTMLCanvasElement | null): void {
