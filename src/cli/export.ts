@@ -2,7 +2,7 @@
 import { basename, extname } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { fillVoidsOf, parseProject } from '../core/project';
-import { demHashWarning, deformForProject, displacementFor, exportBytes, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
+import { demHashWarning, deformForProject, displacementFor, exportBytesAsync, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
 import { intOption, parseArgs, UsageError } from './args';
 import { AtomicOutput, checkOutputPath, checkReportPath, CliError, readInput, readProjectText, sha256Hex, siblingPrjNames } from './files';
 import { checkExportResult } from './result-check';
@@ -14,6 +14,7 @@ import { cliDeform } from './backends';
 import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
+import { nodeDeflateAsync } from '../node/codecs';
 import { MAX_CELLS } from '../core/dem';
 import { checkGlbSize, isTiffFile, openStreamedDem, streamExport } from './stream-export';
 
@@ -172,7 +173,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     // Beyond float32 (a project's numbers out of range) the result is non-finite or empty: an error, not a file.
     checkExportResult(basename(projectPath), format, deformed.dem, deformed.grid, displacement, deformed.modelSpace);
     progress.stage(`writing ${basename(out)} (${format})…`);
-    const result = exportBytes(format, {
+    // GeoTIFF strips compress on node:zlib's threadpool, several at once (src/node/codecs.ts).
+    const result = await exportBytesAsync(format, {
       dem: deformed.dem,
       displacement,
       modelSpace: deformed.modelSpace,
@@ -180,7 +182,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       ...(tileVertices !== undefined ? { tileVertices } : {}),
       extras: projectExtras(project, { level, generator: `berann ${version}`, bending }),
       onProgress: (x) => progress.fraction(x),
-    });
+    }, nodeDeflateAsync);
     // Both files are written in full before either replaces anything: a report that cannot be written leaves the
     // output as it was (the catch below removes both temporary files).
     await output.write(result);

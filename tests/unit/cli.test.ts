@@ -335,8 +335,10 @@ describe('berann export', () => {
     expect(gltf.asset.extras).toMatchObject({ project: `test ${basename(FUJI)}`, dem: basename(FUJI), demSha256: sha256(FUJI), level: 0, handles: 3 });
   }, 60_000);
 
-  it('gives byte for byte what the pipeline gives in-process (as the app\'s export worker calls it)', async () => {
+  it('gives byte for byte what the pipeline gives in-process (as the app\'s export worker calls it, with node:zlib)', async () => {
     const { readDem } = await import('../../src/core/readers');
+    // The CLI compresses GeoTIFFs with node:zlib, the app with fflate: same values, other bytes (docs/geotiff-exports.md).
+    const { nodeDeflate } = await import('../../src/node/codecs');
     const { deformForProject, exportBytes, projectExtras } = await import('../../src/core/pipeline');
     const { parseProject } = await import('../../src/core/project');
     const version = JSON.parse(readFileSync(join(repo, 'package.json'), 'utf8')).version;
@@ -350,7 +352,7 @@ describe('berann export', () => {
       const cli = await berann(['export', EVEREST, '--project', projectPath, '--out', out, '--format', format, '--level', '2', '--fill-voids', '--quiet']);
       expect(cli.code, cli.stderr).toBe(0);
       const extras = format === 'glb' ? { extras: projectExtras(project, { level: 2, generator: `berann ${version}` }) } : {};
-      expect(readFileSync(out).equals(Buffer.from(exportBytes(format, { ...input, ...extras })))).toBe(true);
+      expect(readFileSync(out).equals(Buffer.from(exportBytes(format, { ...input, ...extras }, nodeDeflate)))).toBe(true);
     }
   });
 
@@ -360,6 +362,7 @@ describe('berann export', () => {
     const { parseProject } = await import('../../src/core/project');
     const { BENDING_PRESETS, bendingFrame } = await import('../../src/core/bending');
     const { gridPointsFor } = await import('../../src/core/deformation/grid');
+    const { nodeDeflate } = await import('../../src/node/codecs');
     const version = JSON.parse(readFileSync(join(repo, 'package.json'), 'utf8')).version;
     const dem = await readDem(new Uint8Array(readFileSync(FRONTRANGE)), { name: basename(FRONTRANGE) });
     const bending = BENDING_PRESETS.berann(bendingFrame(gridPointsFor(dem), { axis: { direction: 30 } }));
@@ -376,7 +379,7 @@ describe('berann export', () => {
       if (format === 'displacement') expect(cli.stderr).not.toMatch(/bending/);
       else expect(cli.stderr).toMatch(/\nbending 143,641 points…/);
       const extras = format === 'glb' ? { extras: projectExtras(project, { level: 1, generator: `berann ${version}` }) } : {};
-      const expected = exportBytes(format, { dem: r.dem, displacement: displacementFor(format, r), modelSpace: r.modelSpace, ...extras });
+      const expected = exportBytes(format, { dem: r.dem, displacement: displacementFor(format, r), modelSpace: r.modelSpace, ...extras }, nodeDeflate);
       expect(readFileSync(out).equals(Buffer.from(expected)), format).toBe(true);
     }
     const gltf = await validGlb(join(dir, 'bent.glb'));
