@@ -10,7 +10,8 @@ import type { BerannApi } from '../app';
 import { encodedDrape } from '../drape';
 import { triggerDownload } from './trigger';
 import { runWorker } from '../workers/run';
-import { button, el, toolbarGroup } from '../projects/dom';
+import { button, el } from '../projects/dom';
+import { menuEntries } from '../menus';
 import { askForLinkedFile } from '../projects/link-file';
 import { askToLoadRemoteDem } from '../projects/remote-consent';
 import { linkedDemAddress } from '../../core/project/link';
@@ -47,7 +48,11 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
   for (const k of PNG_SCALES) pngSize.append(el('option', { value: String(k), text: k === 1 ? 'Screen size' : `${k}× screen` }));
   const importBtn = button('Import project', 'Open a project file (.json); for a project on a local DEM, choose its DEM file together with it');
   const importInput = el('input', { type: 'file', multiple: '', accept: '.json,.tif,.tiff,.hgt,.asc,.prj,.png', 'aria-label': 'Project file', hidden: '' });
-  toolbarGroup('Downloads', dispBtn, demBtn, projBtn, pngBtn, pngSize, importBtn, importInput);
+  // File: Import project, Download project; Export: the files made from the terrain, and the PNG's size.
+  menuEntries('file-import', importBtn, importInput);
+  menuEntries('file-project-download', projBtn);
+  menuEntries('export-downloads', dispBtn, demBtn, pngBtn);
+  menuEntries('export-settings', el('label', { class: 'menu-setting' }, 'PNG size', pngSize));
 
   const label = el('span', { class: 'progress-label', id: 'downloads-label' });
   const bar = el('progress', { max: '1', 'aria-labelledby': 'downloads-label' });

@@ -18,16 +18,6 @@ export function button(text: string, title?: string, props: Partial<Record<strin
   return el('button', { type: 'button', text, title, ...props });
 }
 
-/** A toolbar group placed before the Help button (or at the end when there is none). */
-export function toolbarGroup(label: string, ...children: Node[]): HTMLElement {
-  const g = el('div', { class: 'group', 'aria-label': label }, ...children);
-  const toolbar = document.querySelector('header.toolbar') ?? document.body;
-  const help = document.getElementById('help');
-  if (help && help.parentElement === toolbar) toolbar.insertBefore(g, help);
-  else toolbar.append(g);
-  return g;
-}
-
 export function isTyping(target: EventTarget | null): boolean {
   const t = target as HTMLElement | null;
   return !!t && (t.tagName === 'INPUT' || t.tagName === 'TEXTAREA' || t.tagName === 'SELECT' || t.isContentEditable);

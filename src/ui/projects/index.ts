@@ -9,7 +9,8 @@ import { openStorage, type ProjectStorage } from '../persistence/storage';
 import { chooseStartup } from '../persistence/startup';
 import { connectEditHistory, type EditHistory } from './edit-history';
 import { ProjectSession } from './session';
-import { button, el, isTyping, toolbarGroup } from './dom';
+import { button, el, isTyping } from './dom';
+import { menuEntries } from '../menus';
 import { buildProjectsDialog } from './dialog';
 import { buildShare } from './share';
 import { askForLinkedFile } from './link-file';
@@ -61,7 +62,8 @@ export function startProjects(api: BerannApi): ProjectsApi {
   const undoBtn = button('Undo', 'Undo the last edit (Ctrl+Z)');
   const redoBtn = button('Redo', 'Redo the edit undone last (Ctrl+Shift+Z or Ctrl+Y)');
   const projectsBtn = button('Projects', 'Saved projects: open, rename, duplicate, delete');
-  const group = toolbarGroup('Projects', projectsBtn, undoBtn, redoBtn);
+  menuEntries('file-projects', projectsBtn);
+  menuEntries('edit-history', undoBtn, redoBtn);
   const renderUndo = () => {
     const h = edits.history;
     undoBtn.disabled = !h.canUndo;
@@ -104,7 +106,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
       session.schedule();
       await session.saver.flush();
     };
-    buildShare(group, session, banner.show);
+    buildShare(session, banner.show);
     buildProjectsDialog(projectsBtn, session, banner.show);
     try {
       const start = await chooseStartup(storage, location.hash);
