@@ -4,7 +4,11 @@ import { changeLevel } from '../loading';
 import { levelSize } from '../../core/pyramid';
 import { demExtentMetres } from '../interaction';
 import { fmtVertices, describeFoldOver } from '../format';
-import { checkField, field, h, numberInput, readNumber, syncValue } from './fields';
+import {
+  MAX_ALPHA, MAX_EXPONENT, MAX_FOV, MAX_LENGTH, MAX_VIEW_EXAGGERATION, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH,
+  MIN_VIEW_EXAGGERATION,
+} from '../../core/project/bounds';
+import { bindNumberField, checkField, field, h, judgeNumber, numberInput, syncValue, type NumberRange } from './fields';
 
 export const HINTS = {
   method: 'How the terrain between the handles follows them. IDW (inverse distance weighting) blends the handles\' moves by distance; MLS (moving least squares) moves the land as rigidly as it can, so a rotated range keeps its shape.',
@@ -30,51 +34,75 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
   method.value = s0.params.method;
   method.addEventListener('change', () => store.dispatch({ type: 'setParams', params: { method: method.value as 'idw' | 'mls' } }));
 
-  const exponent = numberInput({ min: 1, max: 10, step: 0.1, value: s0.params.exponent });
-  exponent.id = 'p-exponent';
-  exponent.addEventListener('input', () => { const v = readNumber(exponent); if (v !== null) store.dispatch({ type: 'setParams', params: { exponent: v } }); });
+  // The project schema's ranges (core/project/bounds.ts), so the panel never makes a project the schema refuses.
+  const EXPONENT: NumberRange = { min: MIN_EXPONENT, max: MAX_EXPONENT };
+  const ALPHA: NumberRange = { min: MIN_ALPHA, max: MAX_ALPHA };
+  const RADIUS: NumberRange = { min: MIN_LENGTH, max: MAX_LENGTH, minOpen: true, maxOpen: true, unit: ' m' };
+  const EXAGGERATION: NumberRange = { min: MIN_VIEW_EXAGGERATION, max: MAX_VIEW_EXAGGERATION };
+  const FOV: NumberRange = { min: MIN_FOV, max: MAX_FOV, unit: '°' };
 
-  const alpha = numberInput({ min: 0.1, max: 10, step: 0.1, value: s0.params.alpha });
+  const exponent = numberInput({ ...EXPONENT, step: 0.1, value: s0.params.exponent });
+  exponent.id = 'p-exponent';
+  const exponentMsg = bindNumberField(exponent, {
+    label: 'Exponent t', range: EXPONENT, applied: () => String(store.getState().params.exponent),
+    apply: (v) => store.dispatch({ type: 'setParams', params: { exponent: v } }),
+  });
+
+  const alpha = numberInput({ ...ALPHA, step: 0.1, value: s0.params.alpha });
   alpha.id = 'p-alpha';
-  alpha.addEventListener('input', () => { const v = readNumber(alpha); if (v !== null) store.dispatch({ type: 'setParams', params: { alpha: v } }); });
+  const alphaMsg = bindNumberField(alpha, {
+    label: 'Alpha α', range: ALPHA, applied: () => String(store.getState().params.alpha),
+    apply: (v) => store.dispatch({ type: 'setParams', params: { alpha: v } }),
+  });
 
   const radiusOn = h('input', { id: 'p-radius-on' });
-  const radius = numberInput({ min: 1, step: 'any', value: 5000 });
+  const radius = numberInput({ min: MIN_LENGTH, max: MAX_LENGTH, step: 'any', value: 5000 });
   radius.id = 'p-radius';
   radius.disabled = true;
-  const applyRadius = () => {
-    const v = readNumber(radius);
+  // While the radius is off the field keeps the reach it would switch on with: that text is the value in force.
+  let radiusShown = radius.value;
+  const radiusMsg = bindNumberField(radius, {
+    label: 'Influence radius', range: RADIUS,
+    applied: () => { const r = store.getState().params.influenceRadius; return r === null ? radiusShown : String(r); },
+    apply: (v) => { radiusShown = String(v); if (radiusOn.checked) store.dispatch({ type: 'setParams', params: { influenceRadius: v } }); },
+  });
+  radiusOn.addEventListener('change', () => {
+    const j = judgeNumber(radius.value, radius.validity.badInput, RADIUS, 'Influence radius');
     if (!radiusOn.checked) store.dispatch({ type: 'setParams', params: { influenceRadius: null } });
-    else if (v !== null) store.dispatch({ type: 'setParams', params: { influenceRadius: v } });
-  };
-  radiusOn.addEventListener('change', applyRadius);
-  radius.addEventListener('input', applyRadius);
+    else store.dispatch({ type: 'setParams', params: { influenceRadius: 'value' in j ? j.value : Number(radiusShown) } });
+  });
 
   const preventFolds = h('input', { id: 'p-prevent-folds' });
   preventFolds.addEventListener('change', () => store.dispatch({ type: 'setParams', params: { preventFolds: preventFolds.checked } }));
 
-  const exaggeration = numberInput({ min: 0.1, max: 20, step: 0.1, value: s0.exaggeration });
+  const exaggeration = numberInput({ ...EXAGGERATION, step: 0.1, value: s0.exaggeration });
   exaggeration.id = 'p-exaggeration';
-  exaggeration.addEventListener('input', () => { const v = readNumber(exaggeration); if (v !== null) store.dispatch({ type: 'setExaggeration', value: v }); });
+  const exaggerationMsg = bindNumberField(exaggeration, {
+    label: 'Vertical exaggeration', range: EXAGGERATION, applied: () => String(store.getState().exaggeration),
+    apply: (v) => store.dispatch({ type: 'setExaggeration', value: v }),
+  });
 
   const level = h('select', { id: 'p-level' });
   level.addEventListener('change', () => changeLevel(store, Number(level.value)));
 
-  const fov = numberInput({ min: 5, max: 120, step: 1, value: s0.fov });
+  const fov = numberInput({ ...FOV, step: 1, value: s0.fov });
   fov.id = 'p-fov';
-  fov.addEventListener('input', () => { const v = readNumber(fov); if (v !== null) store.dispatch({ type: 'setFov', value: v }); });
+  const fovMsg = bindNumberField(fov, {
+    label: 'Field of view', range: FOV, applied: () => String(store.getState().fov),
+    apply: (v) => store.dispatch({ type: 'setFov', value: v }),
+  });
 
   const radiusField = checkField('Influence radius', HINTS.radius, radiusOn);
   root.append(
     field('Method', HINTS.method, method),
-    field('Exponent t', HINTS.exponent, exponent),
-    field('Alpha α', HINTS.alpha, alpha),
+    field('Exponent t', HINTS.exponent, exponent, exponentMsg),
+    field('Alpha α', HINTS.alpha, alpha, alphaMsg),
     radiusField,
-    field('Influence radius in metres', HINTS.radiusValue, radius),
+    field('Influence radius in metres', HINTS.radiusValue, radius, radiusMsg),
     checkField('Prevent folds', HINTS.preventFolds, preventFolds),
-    field('Vertical exaggeration', HINTS.exaggeration, exaggeration),
+    field('Vertical exaggeration', HINTS.exaggeration, exaggeration, exaggerationMsg),
     field('Pyramid level', HINTS.level, level),
-    field('Field of view', HINTS.fov, fov),
+    field('Field of view', HINTS.fov, fov, fovMsg),
   );
 
   const vectors = h('input', { id: 'o-vectors' });
@@ -94,7 +122,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     alpha.disabled = s.params.method !== 'mls';
     radiusOn.checked = s.params.influenceRadius !== null;
     radius.disabled = s.params.influenceRadius === null;
-    if (s.params.influenceRadius !== null) syncValue(radius, String(s.params.influenceRadius));
+    if (s.params.influenceRadius !== null) { radiusShown = String(s.params.influenceRadius); syncValue(radius, radiusShown); }
     preventFolds.checked = s.params.preventFolds === true;
     syncValue(exaggeration, String(s.exaggeration));
     syncValue(fov, String(s.fov));
@@ -121,7 +149,7 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     if (s.fullDem !== prev.fullDem) {
       rebuildLevels();
       // A sensible reach for the influence radius: a quarter of the terrain's extent.
-      if (s.params.influenceRadius === null) radius.value = String(Math.round(demExtentMetres(store) / 4));
+      if (s.params.influenceRadius === null) radius.value = radiusShown = String(Math.round(demExtentMetres(store) / 4));
     }
     if (s.level !== prev.level) level.value = String(s.level);
     if (s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov || s.overlays !== prev.overlays || s.foldOver !== prev.foldOver) render();
