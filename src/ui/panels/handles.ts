@@ -6,7 +6,9 @@
 import type { Handle, Vec3 } from '../../core/handle';
 import { RADIAL_STRENGTH_LIMIT } from '../../core/deformation/constants';
 import type { Store } from '../store';
-import { h, readNumber } from './fields';
+import { MAX_COORDINATE, MAX_ELEVATION, MAX_LENGTH, MIN_LENGTH } from '../../core/project/bounds';
+import { bindNumberField, h, type NumberRange } from './fields';
+import { warnOfFarHandles } from '../far-handles';
 
 interface Row {
   el: HTMLLIElement;
@@ -14,6 +16,12 @@ interface Row {
 }
 
 const AXES = ['x', 'y', 'z'] as const;
+
+// The project schema's bounds (core/project/bounds.ts): a value typed here always makes a valid project.
+const COORDINATE: NumberRange = { min: -MAX_COORDINATE, max: MAX_COORDINATE, minOpen: true, maxOpen: true };
+const ELEVATION: NumberRange = { min: -MAX_ELEVATION, max: MAX_ELEVATION, unit: ' m' };
+const RADIUS: NumberRange = { min: MIN_LENGTH, max: MAX_LENGTH, minOpen: true, maxOpen: true, unit: ' m' };
+const STRENGTH: NumberRange = { min: -RADIAL_STRENGTH_LIMIT, max: RADIAL_STRENGTH_LIMIT };
 
 function fmtCoord(v: number, axis: number, geographic: boolean): string {
   if (axis === 2) return v.toFixed(1);
@@ -26,14 +34,14 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
   root.append(empty, list);
   const rows = new Map<string, Row>();
 
-  const numberCell = (label: string, onValue: (v: number) => void, min?: number, max?: number) => {
+  /** A number of the row; `shown` gives the value in force as the row shows it, to go back to when a value is refused. */
+  const numberCell = (label: string, range: NumberRange, shown: () => string, onValue: (v: number) => void, message: HTMLElement) => {
     const i = h('input', { type: 'number', step: 'any', 'aria-label': label });
-    if (min !== undefined) i.min = String(min);
-    if (max !== undefined) i.max = String(max);
-    i.addEventListener('change', () => { const v = readNumber(i); if (v !== null) onValue(v); });
-    i.addEventListener('keydown', (e) => { if (e.key === 'Enter') i.dispatchEvent(new Event('change')); });
+    bindNumberField(i, { label, range, applied: shown, apply: onValue, message });
     return i;
   };
+  const current = (id: string) => store.getState().handles.find((x) => x.id === id);
+  const geographic = () => store.getState().dem?.georef.geographic ?? false;
 
   const makeRow = (hd: Handle): Row => {
     const inputs = new Map<string, HTMLInputElement>();
@@ -46,10 +54,12 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
       store.dispatch({ type: 'editHandle', id, patch: { [which]: vec } });
     };
     const grid = h('div', { class: 'handle-grid' }, h('span'), ...AXES.map((a) => h('span', { text: a })));
+    const message = h('p', { class: 'field-error', 'aria-live': 'polite' });
     for (const which of ['from', 'to'] as const) {
       grid.append(h('span', { text: which }));
       AXES.forEach((a, k) => {
-        const i = numberCell(`${id} ${which} ${a}`, editVec(which, k));
+        const shown = () => { const c = current(id); return c ? fmtCoord(c[which][k], k, geographic()) : ''; };
+        const i = numberCell(`${id} ${which} ${a}`, k < 2 ? COORDINATE : ELEVATION, shown, editVec(which, k), message);
         // A vertical handle only moves up and down: its target stays above its origin.
         if (hd.kind === 'vertical' && which === 'to' && k < 2) { i.disabled = true; i.title = 'A vertical handle moves only up and down.'; }
         inputs.set(`${which}${k}`, i);
@@ -64,8 +74,8 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
     });
     el.append(h('header', {}, h('strong', { text: `${id} · ${hd.kind}` }), selectBtn), grid);
     if (hd.kind === 'radial') {
-      const r = numberCell(`${id} radius`, (v) => store.dispatch({ type: 'editHandle', id, patch: { radius: v } }), 0);
-      const st = numberCell(`${id} strength`, (v) => store.dispatch({ type: 'editHandle', id, patch: { strength: v } }), -RADIAL_STRENGTH_LIMIT, RADIAL_STRENGTH_LIMIT);
+      const r = numberCell(`${id} radius`, RADIUS, () => String(current(id)?.radius ?? ''), (v) => store.dispatch({ type: 'editHandle', id, patch: { radius: v } }), message);
+      const st = numberCell(`${id} strength`, STRENGTH, () => String(current(id)?.strength ?? ''), (v) => store.dispatch({ type: 'editHandle', id, patch: { strength: v } }), message);
       st.step = '0.05';
       r.title = 'Radius of the radial handle\'s reach, in metres.';
       st.title = `Positive pushes the terrain outwards, negative pulls it in (−${RADIAL_STRENGTH_LIMIT} to ${RADIAL_STRENGTH_LIMIT}).`;
@@ -73,6 +83,7 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
       inputs.set('strength', st);
       el.append(h('div', { class: 'handle-grid' }, h('span', { text: 'radius (m)' }), r, h('span', { text: 'strength' }), st));
     }
+    el.append(message);
     return { el, inputs };
   };
 
@@ -104,5 +115,6 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
   store.subscribe((s, prev) => {
     if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem) render();
   });
+  warnOfFarHandles(store);
   render();
 }
