@@ -11,6 +11,7 @@ import { cancelReading, isReading, loadDem, loadFiles, loadSample, urlRequest } 
 import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
 import { buildTerrainPanel } from './panels/terrain';
+import { buildViewsPanel } from './panels/views';
 import { buildHelp, connectShortcuts } from './shortcuts';
 import { goToFold } from './go-to-fold';
 import { connectSelectionCommands, moveSelection, rotateSelection } from './selection-commands';
@@ -30,6 +31,8 @@ export interface BerannApi {
   whenReady(): Promise<void>;
   /** The model space of the terrain shown, for converting handle coordinates in tests. */
   modelSpace(): ModelSpace | null;
+  /** Shows the built-in sample. Start-up calls it only when no saved or linked project opens (src/ui/projects). */
+  loadSample(): Promise<void>;
 }
 
 const $ = <T extends HTMLElement = HTMLElement>(id: string) => document.getElementById(id) as T;
@@ -169,6 +172,9 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   buildTerrainPanel(store, $('terrain-options'));
   buildParamsPanel(store, $('params'), $('overlays'), $('folded-area'));
   buildHandlesPanel(store, $('handles'));
+  // Its own section, made here rather than in index.html, before the Handles section.
+  const handlesSection = $('handles').closest('section');
+  buildViewsPanel(store, view, handlesSection?.parentElement ?? $('handles').parentElement!, handlesSection);
   buildHelp(store, $('help-overlay'), $('shortcut-list'), $('help-close'), $('help'));
   connectSelectionCommands(store, $<HTMLButtonElement>('rotate-selection'), $<HTMLButtonElement>('move-selection'));
   connectShortcuts(store, {
@@ -203,8 +209,10 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
     getHandles: () => store.getState().handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })),
     whenReady,
     modelSpace: () => { const d = store.getState().dem; return d ? modelSpaceFor(d) : null; },
+    loadSample: () => loadSample(store),
   };
 
-  void loadSample(store);
+  // No terrain yet: start-up (src/ui/projects) shows the saved or linked project directly, else the sample, so a
+  // reload never flashes the sample before the project.
   return api;
 }

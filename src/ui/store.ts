@@ -8,6 +8,7 @@ import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../core/deformation/params';
 import type { Overlays, ViewMode } from '../render/contract';
 import { DEFAULT_BENDING, type Bending } from '../core/bending';
+import type { SavedView } from '../core/project';
 
 export type Tool = 'navigate' | 'select' | HandleKind;
 
@@ -66,6 +67,8 @@ export interface AppState {
   dragging: boolean;
   /** "Show original": the view shows the terrain as it was before the deformation (for comparing; not an edit). */
   showOriginal: boolean;
+  /** Saved views (the Views panel, the project's `views` section): an edit, undone like the handles. */
+  views: readonly SavedView[];
 }
 
 export type Action =
@@ -96,7 +99,8 @@ export type Action =
   | { type: 'error'; message: string | null }
   | { type: 'help'; open: boolean }
   | { type: 'setExportResolution'; value: 'level' | 'full' }
-  | { type: 'setBending'; bending: Bending };
+  | { type: 'setBending'; bending: Bending }
+  | { type: 'setViews'; views: readonly SavedView[] };
 
 export const INITIAL_STATE: AppState = {
   fullDem: null,
@@ -123,6 +127,7 @@ export const INITIAL_STATE: AppState = {
   bending: DEFAULT_BENDING,
   dragging: false,
   showOriginal: false,
+  views: [],
 };
 
 /** The next free handle id, "h1", "h2", …; ids are never reused while the handle list is in memory. */
@@ -141,7 +146,7 @@ export function reduce(s: AppState, a: Action): AppState {
       // A new terrain starts a new piece of work: the old handles meant places on the old terrain, and the old
       // bending's distances were measured along the old terrain's extent. It is shown with the default void filling
       // (interior voids only), which loadDem prepared it with.
-      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null, bending: DEFAULT_BENDING, fillVoids: false };
+      return { ...s, fullDem: a.fullDem, dem: a.dem, level: a.level, levelCount: a.levelCount, handles: [], selection: [], drape: null, foldOver: null, error: null, bending: DEFAULT_BENDING, fillVoids: false, views: [] };
     case 'levelChanged':
       return { ...s, dem: a.dem, level: a.level };
     case 'setFillVoids':
@@ -204,6 +209,8 @@ export function reduce(s: AppState, a: Action): AppState {
       return { ...s, exportResolution: a.value };
     case 'setBending':
       return { ...s, bending: a.bending };
+    case 'setViews':
+      return { ...s, views: a.views };
   }
 }
 

@@ -5,7 +5,7 @@
  * pointerdown and is committed at pointerup; a burst of parameter changes (a slider) is one step too.
  */
 import { History, HistoryError, type HistoryJSON } from '../../core/history';
-import { handleSchema } from '../../core/project';
+import { handleSchema, viewsSchema, type SavedView } from '../../core/project';
 import type { Handle } from '../../core/handle';
 import type { DeformationParams } from '../../core/deformation/params';
 import type { Action, AppState, Store } from '../store';
@@ -16,6 +16,8 @@ export interface EditState {
   params: DeformationParams;
   /** The bending (src/ui/bending); histories saved before it existed read as unbent. */
   bending: Bending;
+  /** The saved views (the Views panel); histories saved before they existed read as none. */
+  views: SavedView[];
 }
 
 /** Quiet time after which a burst of parameter changes becomes one step. */
@@ -30,11 +32,14 @@ const LABELS: Partial<Record<Action['type'], string>> = {
   setHandles: 'Replace handles',
   setParams: 'Change parameters',
   setBending: 'Change bending',
+  setViews: 'Change saved views',
 };
 
 export function editStateOf(s: AppState): EditState {
-  return { handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })), params: { ...s.params }, bending: s.bending };
+  return { handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })), params: { ...s.params }, bending: s.bending, views: s.views.map(copyView) };
 }
+
+const copyView = (v: SavedView): SavedView => ({ name: v.name, position: [...v.position], target: [...v.target], fov: v.fov });
 
 /** Validates one saved state (untrusted: it comes from storage or a project file). */
 export function parseEditState(v: unknown): EditState {
@@ -49,7 +54,8 @@ export function parseEditState(v: unknown): EditState {
   if (p.preventFolds !== undefined && typeof p.preventFolds !== 'boolean') throw new Error('"params.preventFolds" must be true or false');
   // Histories saved before "Prevent folds" existed have no preventFolds: they read as off.
   const params: DeformationParams = { method: p.method, exponent: p.exponent, alpha: p.alpha, influenceRadius: p.influenceRadius as number | null, preventFolds: p.preventFolds === true };
-  return { handles, params, bending };
+  const views = o.views === undefined ? [] : viewsSchema.parse(o.views) as SavedView[];
+  return { handles, params, bending, views };
 }
 
 export interface EditHistory {
@@ -85,6 +91,7 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
       store.dispatch({ type: 'setParams', params: { ...s.params, preventFolds: s.params.preventFolds === true } });
       store.dispatch({ type: 'setHandles', handles: s.handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })) });
       if (s.bending !== store.getState().bending) store.dispatch({ type: 'setBending', bending: s.bending });
+      if (JSON.stringify(s.views) !== JSON.stringify(store.getState().views)) store.dispatch({ type: 'setViews', views: s.views.map(copyView) });
     } finally {
       quiet--;
     }
@@ -99,7 +106,7 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
 
   store.subscribe((s, prev, a) => {
     if (a.type === 'demLoaded') { endParamBurst(); history.reset(editStateOf(s)); changed(); return; }
-    if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params && s.bending === prev.bending)) return;
+    if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params && s.bending === prev.bending && s.views === prev.views)) return;
     const label = LABELS[a.type] ?? 'Edit';
     if (pointerGesture) {
       if (!history.inGesture) history.begin(label);
@@ -169,5 +176,6 @@ function normal(s: EditState): unknown {
     handles: s.handles.map((h) => [h.id, h.kind, h.from, h.to, h.radius ?? null, h.strength ?? null]),
     bending: [s.bending.axis.direction, s.bending.curve.map((p) => [p.distance, p.angle]), s.bending.exaggeration.foreground,
       s.bending.exaggeration.background, s.bending.horizon.radius],
+    views: s.views.map((v) => [v.name, v.position, v.target, v.fov]),
   };
 }

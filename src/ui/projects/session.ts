@@ -3,7 +3,7 @@
  * camera move or drape is autosaved (within a second, docs/storage.md); at start the linked or last project is
  * reopened exactly (handles, parameters, view, texture, undo history).
  */
-import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project, type ViewSection } from '../../core/project';
+import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project, type SavedView, type ViewSection } from '../../core/project';
 import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
@@ -79,7 +79,8 @@ export class ProjectSession {
       if (this.restoring || !this.meta) return;
       if (a.type === 'setDrape') void this.drapeChanged(s);
       if (s.handles !== prev.handles || s.params !== prev.params || s.exaggeration !== prev.exaggeration || s.fov !== prev.fov
-        || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending || s.fillVoids !== prev.fillVoids) this.schedule();
+        || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending || s.fillVoids !== prev.fillVoids
+        || s.views !== prev.views || s.overlays !== prev.overlays) this.schedule();
     });
     // The view reports no camera events; a cheap poll notices orbit, pan and zoom.
     setInterval(() => {
@@ -106,9 +107,14 @@ export class ProjectSession {
     const s = this.api.store.getState();
     const base = newProject(meta.dem, meta.name);
     const p: Project = withFillVoids(withHandles({ ...base, deformation: { ...s.params } }, s.handles), s.fillVoids ? 'all' : 'interior');
-    const view: ViewSection = { camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level };
+    const view: ViewSection = {
+      camera: this.api.view.getCamera(), exaggeration: s.exaggeration, fov: s.fov, viewMode: s.viewMode, level: s.level,
+      overlays: { vectors: s.overlays.vectors, foldOver: s.overlays.foldOver, originalContours: s.overlays.originalContours },
+    };
     if (meta.prjSha256) view.demPrjSha256 = meta.prjSha256;
     p.view = JSON.parse(JSON.stringify(view)) as ViewSection;
+    // Written only when there are some, so a project without saved views keeps the bytes it had before they existed.
+    if (s.views.length) p.views = JSON.parse(JSON.stringify(s.views)) as Project['views'];
     if (meta.texture) p.texture = { ...meta.texture };
     p.history = this.edits.toJSON() as unknown as Record<string, unknown>;
     return isFlatBending(s.bending) ? p : withBending(p, s.bending);
@@ -266,11 +272,12 @@ export class ProjectSession {
    *  reopens is shown, so nobody edits the sample meanwhile). */
   held = 0;
 
-  /** Waits until nothing else loads or deforms and a terrain (or an error) is shown, and a frame is drawn. */
+  /** Waits until nothing else loads or deforms, and a frame is drawn when a terrain is shown. At start-up nothing
+   *  is shown yet (the project that opens loads its own DEM, startProjects), so it does not wait for a terrain. */
   async settled(): Promise<void> {
     for (;;) {
       const st = this.api.store.getState();
-      if (st.pending - this.held <= 0 && (st.dem || st.error)) break;
+      if (st.pending - this.held <= 0) break;
       await new Promise((r) => setTimeout(r, 50));
     }
     if (this.api.store.getState().dem) await this.api.view.renderNow();
@@ -315,7 +322,11 @@ export class ProjectSession {
         store.dispatch({ type: 'setParams', params: paramsOf(project) });
         store.dispatch({ type: 'setHandles', handles: handlesOf(project) });
         store.dispatch({ type: 'setBending', bending: bendingOf(project) });
+        store.dispatch({ type: 'setViews', views: JSON.parse(JSON.stringify(project.views ?? [])) as SavedView[] });
         store.dispatch({ type: 'select', ids: [] });
+        // A toggle the project does not mention is off, as in a new project.
+        const o = view.overlays ?? {};
+        store.dispatch({ type: 'setOverlays', overlays: { vectors: o.vectors === true, foldOver: o.foldOver === true, originalContours: o.originalContours === true } });
         // Before the level, so that changeLevel prepares the project's level with the project's void filling.
         setFillVoids(store, fillVoidsOf(project) === 'all');
         if (typeof view.exaggeration === 'number') store.dispatch({ type: 'setExaggeration', value: view.exaggeration });
