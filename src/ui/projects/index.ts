@@ -83,7 +83,8 @@ export function startProjects(api: BerannApi): ProjectsApi {
   });
 
   // Start-up counts as pending work until the reopened project is shown: the page reads "busy" and whenReady()
-  // waits, so what a reload shows first is the saved project, not the bare sample.
+  // waits. No terrain is shown before (startApp loads none): the saved or linked project loads its own DEM, and the
+  // built-in sample only comes when there is nothing else to show, so a reload never shows the sample first.
   api.store.dispatch({ type: 'workStarted' });
   let held = true;
   const release = () => { if (held) { held = false; api.store.dispatch({ type: 'workEnded' }); } };
@@ -108,11 +109,23 @@ export function startProjects(api: BerannApi): ProjectsApi {
     };
     buildShare(session, banner.show);
     buildProjectsDialog(projectsBtn, session, banner.show);
+    // The sample, when start-up has nothing else to show (no project, a refused link, a DEM that cannot be read).
+    // Loaded while restoring, so that the session does not adopt it before start-up has chosen.
+    const sampleIfNothingShown = async () => {
+      if (api.store.getState().fullDem) return;
+      const restoring = session.restoring;
+      session.restoring = true;
+      try {
+        await api.loadSample();
+        await session.settled();
+      } finally {
+        session.restoring = restoring;
+      }
+    };
     try {
       const start = await chooseStartup(storage, location.hash);
       if (start.message) banner.show(start.message);
       const c = start.choice;
-      await session.settled();
       if (c.kind === 'link') {
         history.replaceState(null, '', location.pathname + location.search);
         let bytes: ArrayBuffer | undefined;
@@ -150,6 +163,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
           if (note) banner.show(note);
           session.schedule();
         } else {
+          await sampleIfNothingShown();
           session.restoring = false;
           await session.adoptShownDem();
         }
@@ -158,11 +172,13 @@ export function startProjects(api: BerannApi): ProjectsApi {
         const note = await session.open(c.stored.project, { id: c.stored.id, demBytes: bytes, history: c.stored.project.history ?? c.stored.history });
         if (note) banner.show(note);
       } else {
+        await sampleIfNothingShown();
         session.restoring = false;
         await session.adoptShownDem();
       }
     } catch (e) {
       banner.show(e instanceof Error ? e.message : String(e));
+      await sampleIfNothingShown().catch(() => undefined);
       session.restoring = false;
       if (!session.meta) await session.adoptShownDem();
     } finally {
@@ -175,6 +191,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
     }
   })().catch((e) => {
     banner.show(`Projects could not start: ${e instanceof Error ? e.message : String(e)}`);
+    if (!api.store.getState().fullDem) void api.loadSample();
     release();
     resolveStarted();
   });
