@@ -107,6 +107,7 @@ test('the parameters reach the deformation and the view', async () => {
   const s0 = await shot(viewport(page));
 
   await page.getByLabel('Exponent t').fill('4');
+  await page.getByLabel('Exponent t').press('Enter');
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.store.getState().params.exponent)).toBe(4);
   const d1 = await disp();
@@ -115,11 +116,13 @@ test('the parameters reach the deformation and the view', async () => {
   await page.getByLabel('Method').selectOption('mls');
   await waitReady(page);
   await page.getByLabel('Alpha α').fill('2');
+  await page.getByLabel('Alpha α').press('Enter');
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.store.getState().params)).toMatchObject({ method: 'mls', alpha: 2 });
 
   await page.getByLabel('Influence radius', { exact: true }).check();
   await page.getByLabel('Influence radius in metres').fill('6000');
+  await page.getByLabel('Influence radius in metres').press('Enter');
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.store.getState().params.influenceRadius)).toBe(6000);
   const d2 = await disp();
@@ -131,9 +134,11 @@ test('the parameters reach the deformation and the view', async () => {
   expect(Math.max(...row0.map(Math.abs))).toBe(0);
 
   await page.getByLabel('Vertical exaggeration').fill('3');
+  await page.getByLabel('Vertical exaggeration').press('Enter');
   await waitReady(page);
   expect(diffFraction(s0, await shot(viewport(page)))).toBeGreaterThan(0.05);
   await page.getByLabel('Field of view', { exact: true }).fill('70');
+  await page.getByLabel('Field of view', { exact: true }).press('Enter');
   await waitReady(page);
   expect(await page.evaluate(() => window.berann.view.getCamera().fov)).toBe(70);
 });
