@@ -106,7 +106,9 @@ test('an export runs while the view keeps rendering, and Cancel stops it', async
   // lasts long enough, on any machine, for Cancel to arrive while it runs.
   await page.getByLabel('Method').selectOption('mls');
   await page.getByLabel('Alpha α').fill('1.37');
+  await page.getByLabel('Alpha α').press('Enter');
   await page.getByLabel('Exponent t').fill('2.63');
+  await page.getByLabel('Exponent t').press('Enter');
   await waitReady(page);
   await page.getByLabel('Export resolution').selectOption('full');
   let downloaded = false;
