@@ -29,6 +29,7 @@ interface DecoderParameters {
   tileHeight: number;
   bitsPerSample: number | ArrayLike<number>;
   planarConfiguration: number;
+  predictor?: number;
 }
 
 /** Bytes a decoded block can hold: a whole tile (or full strip) of its samples. NaN when the parameters are unusable. */
@@ -90,8 +91,45 @@ function inflatePrefix(data: Uint8Array, limit: number): Uint8Array {
   return out.subarray(0, have);
 }
 
-/** geotiff.js's Deflate decoder with node:zlib in place of pako; the predictor stays geotiff.js's (BaseDecoder). */
+/**
+ * Undoes TIFF predictor 3 (floating point) in place, exactly as geotiff.js's applyPredictor does, for a block of
+ * `width`-cell rows: per row, a byte-wise running sum over `stride` interleaved samples, then the bytes regrouped from
+ * most-significant-first planes into little-endian values. geotiff.js copies every row and indexes byte by byte; this
+ * reuses one scratch row and takes float32 four bytes at a time, about 3× faster (docs/geotiff-exports.md).
+ */
+export function undoFloatPredictor(block: ArrayBufferLike, width: number, height: number, bits: readonly number[], planar: number): ArrayBufferLike {
+  const bps = bits[0] / 8;
+  if (bits.some((b) => b !== bits[0]) || !Number.isInteger(bps)) throw new Error('When decoding with predictor, all samples must have the same size.');
+  const stride = planar === 2 ? 1 : bits.length;
+  const rowBytes = stride * width * bps, wc = stride * width;
+  const tmp = new Uint8Array(rowBytes);
+  for (let i = 0; i < height; i++) {
+    // The last strip of an image holds fewer rows than RowsPerStrip.
+    if (i * rowBytes >= block.byteLength) break;
+    const row = new Uint8Array(block, i * rowBytes, rowBytes);
+    for (let k = stride; k < rowBytes; k++) row[k] += row[k - stride];
+    tmp.set(row);
+    if (bps === 4) {
+      for (let j = 0, o = 0; j < wc; j++, o += 4) {
+        row[o] = tmp[3 * wc + j]; row[o + 1] = tmp[2 * wc + j]; row[o + 2] = tmp[wc + j]; row[o + 3] = tmp[j];
+      }
+    } else {
+      for (let j = 0; j < wc; j++) for (let b = 0; b < bps; b++) row[bps * j + b] = tmp[(bps - b - 1) * wc + j];
+    }
+  }
+  return block;
+}
+
+/** geotiff.js's Deflate decoder with node:zlib in place of pako, and a faster floating-point predictor; predictor 2
+ *  stays geotiff.js's (BaseDecoder). */
 class NodeDeflateDecoder extends BaseDecoder {
+  override async decode(buffer: ArrayBufferLike): Promise<ArrayBufferLike> {
+    const p = this.parameters as DecoderParameters;
+    if (p.predictor !== 3) return super.decode(buffer);
+    const bits = typeof p.bitsPerSample === 'number' ? [p.bitsPerSample] : Array.from(p.bitsPerSample);
+    return undoFloatPredictor(await this.decodeBlock(buffer), p.tileWidth, p.tileHeight, bits, p.planarConfiguration);
+  }
+
   override async decodeBlock(buffer: ArrayBufferLike): Promise<ArrayBufferLike> {
     const out = await inflateBlockAsync(new Uint8Array(buffer), blockBytes(this.parameters as DecoderParameters));
     // geotiff.js views the result as whole ArrayBuffer; a Buffer may share a larger one.

@@ -123,13 +123,31 @@ describe('registerNodeDecoders', () => {
   ];
   const params = { tileWidth: 16, tileHeight: 16, bitsPerSample: 16, planarConfiguration: 1, predictor: 1 };
 
+  // Floating-point predictor blocks: float32 one plane, three interleaved float32 samples, float64 and float16, full
+  // blocks and a last strip shorter than the others.
+  const predicted = [
+    { tileWidth: 37, tileHeight: 11, bitsPerSample: [32], planarConfiguration: 2, rows: 11 },
+    { tileWidth: 37, tileHeight: 11, bitsPerSample: [32, 32, 32], planarConfiguration: 1, rows: 11 },
+    { tileWidth: 29, tileHeight: 8, bitsPerSample: [64], planarConfiguration: 1, rows: 5 },
+    { tileWidth: 29, tileHeight: 8, bitsPerSample: [16, 16], planarConfiguration: 1, rows: 8 },
+  ];
+  const block = (q: (typeof predicted)[number], seed: number) =>
+    deflateSync(Uint8Array.from({ length: q.tileWidth * q.rows * q.bitsPerSample.reduce((a, b) => a + b, 0) / 8 }, (_, i) => (i * 2654435761 + seed) >>> 24));
+  const decodeAll = async () => Promise.all(predicted.map(async (q, k) => {
+    const d = await getDecoder(8, { ...q, predictor: 3 });
+    return new Uint8Array(await d.decode(new Uint8Array(block(q, k)).buffer));
+  }));
+
   it('reads every Deflate GeoTIFF to exactly the values geotiff.js\'s JavaScript inflate gives, with node:zlib', async () => {
     expect((await getDecoder(8, params)).constructor.name).not.toBe('NodeDeflateDecoder');
+    const jsPredicted = await decodeAll();
     const js = new Map<string, Dem>();
     for (const [name, bytes] of inputs()) js.set(name, await readDem(bytes, { name }));
     const jsError = await readDem(broken, { name: 'broken.tif' }).catch((e: unknown) => e);
     registerNodeDecoders();
     for (const c of [8, 32946]) expect((await getDecoder(c, params)).constructor.name).toBe('NodeDeflateDecoder');
+    const nativePredicted = await decodeAll();
+    nativePredicted.forEach((b, k) => expect(Buffer.from(b).equals(Buffer.from(jsPredicted[k])), `predictor 3 case ${k}`).toBe(true));
     for (const [name, bytes] of inputs()) {
       const native = await readDem(bytes, { name });
       expect(bits(native.elevations).equals(bits(js.get(name)!.elevations)), name).toBe(true);
