@@ -17,7 +17,9 @@ import { askToLoadRemoteDem } from '../projects/remote-consent';
 import { linkedDemAddress } from '../../core/project/link';
 import type { ProjectsApi } from '../projects';
 import type { DownloadRequest } from './protocol';
-import { PNG_SCALES, captureView, type RgbaImage } from './png';
+import { captureView, type RgbaImage } from './png';
+import { createPngOptions } from './png-options';
+import type { PngJob } from './png-worker';
 
 const FORMATS: Record<ExportFormat, { suffix: string; type: string; what: string }> = {
   glb: { suffix: '.glb', type: 'model/gltf-binary', what: 'glTF' },
@@ -43,16 +45,15 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
   const dispBtn = button('Download displacement GeoTIFF', 'The displacement (dx, dy, dz in metres per grid point) as a 3-band float GeoTIFF, at the export resolution');
   const demBtn = button('Download deformed DEM', 'The deformed terrain as a GeoTIFF DEM on the original grid, at the export resolution');
   const projBtn = button('Download project', 'The project file (JSON): handles, parameters, view and undo history; open it with "Import project" or the CLI');
-  const pngBtn = button('Download PNG', 'The terrain view as a PNG image, at the chosen size');
-  const pngSize = el('select', { 'aria-label': 'PNG size', title: 'Size of the PNG, as a multiple of the view on screen' });
-  for (const k of PNG_SCALES) pngSize.append(el('option', { value: String(k), text: k === 1 ? 'Screen size' : `${k}× screen` }));
+  const pngBtn = button('Download PNG', 'The terrain view as a PNG image, at the size and DPI chosen below; without the handles unless "Include handles" is on');
+  const pngOptions = createPngOptions(document.getElementById('viewport')!);
   const importBtn = button('Import project', 'Open a project file (.json); for a project on a local DEM, choose its DEM file together with it');
   const importInput = el('input', { type: 'file', multiple: '', accept: '.json,.tif,.tiff,.hgt,.asc,.prj,.png', 'aria-label': 'Project file', hidden: '' });
   // File: Import project, Download project; Export: the files made from the terrain, and the PNG's size.
   menuEntries('file-import', importBtn, importInput);
   menuEntries('file-project-download', projBtn);
   menuEntries('export-downloads', dispBtn, demBtn, pngBtn);
-  menuEntries('export-settings', el('label', { class: 'menu-setting' }, 'PNG size', pngSize));
+  menuEntries('export-settings', pngOptions.element);
 
   const label = el('span', { class: 'progress-label', id: 'downloads-label' });
   const bar = el('progress', { max: '1', 'aria-labelledby': 'downloads-label' });
@@ -131,6 +132,8 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     const s = store.getState();
     const container = document.getElementById('viewport');
     if (!s.fullDem || !container || running) return;
+    const choice = pngOptions.read();
+    if ('problem' in choice) { alert(choice.problem); return; }
     const fileName = `${baseName(s.fullDem.name)}.png`;
     label.textContent = `Rendering ${fileName}`;
     bar.value = 0;
@@ -139,15 +142,17 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
     running = { cancel: () => undefined };
     setDisabled();
     // The encoding (seconds at 4×) runs in a worker, so the page stays responsive and the export can be cancelled.
-    const encodeInWorker = (img: RgbaImage) => new Promise<Uint8Array | null>((resolve, reject) => {
+    const encodeInWorker = (img: RgbaImage, dpi: number) => new Promise<Uint8Array | null>((resolve, reject) => {
       const worker = new Worker(new URL('./png-worker.ts', import.meta.url), { type: 'module' });
       running = { cancel: () => { worker.terminate(); resolve(null); } };
       cancelBtn.hidden = false;
-      runWorker<Uint8Array>(worker, img, [img.data.buffer as ArrayBuffer]).then(resolve, reject);
+      const job: PngJob = { ...img, dpi };
+      runWorker<Uint8Array>(worker, job, [img.data.buffer as ArrayBuffer]).then(resolve, reject);
     });
     try {
-      const blob = await captureView(api.view, container, Number(pngSize.value), {
+      const blob = await captureView(api.view, container, choice.size, choice.dpi, {
         tileSide: window.berannPng?.tileSide,
+        includeHandles: choice.includeHandles,
         onProgress: (fraction, l) => { bar.value = fraction; label.textContent = `Rendering ${fileName}: ${l}`; },
       }, encodeInWorker);
       if (blob) triggerDownload(new Uint8Array(await blob.arrayBuffer()), fileName, 'image/png');
