@@ -26,6 +26,8 @@ export interface HandleGlyph {
   radius: number;
   strength: number;
   selected: boolean;
+  /** The pointer is over this handle's glyph or its row in the Handles panel. */
+  hovered?: boolean;
 }
 
 export interface PickResult {

@@ -11,6 +11,8 @@ import type { HandleGlyph } from './contract';
 
 /** Marker radius in CSS pixels. */
 export const GLYPH_PIXELS = 7;
+/** Height of a handle's label on screen, CSS pixels. */
+const LABEL_PIXELS = 17;
 
 const COLOURS = { point: 0x1f6fd1, vertical: 0x8a2be2, radial: 0xe07b00 } as const;
 const SELECTED = 0xffe600;
@@ -22,6 +24,8 @@ export class HandleGlyphs {
   private readonly cone = new THREE.ConeGeometry(0.8, 2, 16).translate(0, 1, 0);
   private readonly ring: THREE.BufferGeometry;
   private readonly materials = new Map<number, THREE.Material>();
+  /** Label sprites' materials by text and emphasis: set() runs every frame of a drag, so they are made once. */
+  private readonly labels = new Map<string, { material: THREE.SpriteMaterial; aspect: number }>();
   private glyphs: readonly HandleGlyph[] = [];
   private exaggeration = 1;
   private original = false;
@@ -59,8 +63,16 @@ export class HandleGlyphs {
       }
       const marker = new THREE.Mesh(g.kind === 'vertical' ? this.cone : this.sphere, this.material(colour, 'mesh'));
       marker.position.copy(at);
-      marker.userData = { id: g.id, screenSized: true, selected: g.selected };
+      marker.userData = { id: g.id, screenSized: true, selected: g.selected, factor: g.hovered ? 1.5 : 1 };
       this.group.add(marker);
+      // The handle's id beside its marker, as the Handles panel and the project name it.
+      const label = this.label(g.id, g.selected || !!g.hovered);
+      const sprite = new THREE.Sprite(label.material);
+      sprite.position.copy(at);
+      sprite.center.set(-0.35, -0.2); // up and to the right of the marker
+      sprite.userData = { id: g.id, label: label.aspect };
+      sprite.renderOrder = 11;
+      this.group.add(sprite);
       if (g.kind === 'radial' && g.radius > 0) {
         const ring = new THREE.LineLoop(this.ring, this.material(colour, 'line'));
         ring.position.copy(at);
@@ -86,6 +98,11 @@ export class HandleGlyphs {
   fitToScreen(camera: THREE.Camera, viewportHeight: number): void {
     const tmp = new THREE.Vector3();
     for (const o of this.group.children) {
+      if (o.userData.label) {
+        const h = this.perPixel(o.position, camera, viewportHeight, tmp) * LABEL_PIXELS;
+        o.scale.set(h * o.userData.label, h, 1);
+        continue;
+      }
       if (!o.userData.screenSized) continue;
       let perPixel: number;
       if (camera instanceof THREE.PerspectiveCamera) {
@@ -99,7 +116,46 @@ export class HandleGlyphs {
     }
   }
 
+  /** World units per CSS pixel at `p` for this camera. */
+  private perPixel(p: THREE.Vector3, camera: THREE.Camera, viewportHeight: number, tmp: THREE.Vector3): number {
+    if (camera instanceof THREE.PerspectiveCamera) {
+      const dist = tmp.copy(p).applyMatrix4(camera.matrixWorldInverse).z;
+      return (2 * Math.abs(dist) * Math.tan((camera.fov * Math.PI) / 360)) / viewportHeight;
+    }
+    const c = camera as THREE.OrthographicCamera;
+    return (c.top - c.bottom) / c.zoom / viewportHeight;
+  }
+
+  private label(text: string, strong: boolean): { material: THREE.SpriteMaterial; aspect: number } {
+    const key = `${strong ? 'b' : 'n'}:${text}`;
+    let l = this.labels.get(key);
+    if (!l) {
+      // Drawn at 3× for sharpness; dark text on a light halo reads on any terrain colour.
+      const px = 3 * LABEL_PIXELS, font = `${strong ? 'bold ' : ''}${Math.round(px * 0.8)}px system-ui, sans-serif`;
+      const canvas = document.createElement('canvas');
+      const ctx = canvas.getContext('2d')!;
+      ctx.font = font;
+      canvas.width = Math.ceil(ctx.measureText(text).width + px * 0.4);
+      canvas.height = px;
+      ctx.font = font;
+      ctx.textBaseline = 'middle';
+      ctx.lineJoin = 'round';
+      ctx.lineWidth = px * 0.18;
+      ctx.strokeStyle = 'rgba(255, 255, 255, 0.9)';
+      ctx.strokeText(text, px * 0.2, px / 2);
+      ctx.fillStyle = strong ? '#000000' : '#1d2430';
+      ctx.fillText(text, px * 0.2, px / 2);
+      const texture = new THREE.CanvasTexture(canvas);
+      texture.colorSpace = THREE.SRGBColorSpace;
+      l = { material: new THREE.SpriteMaterial({ map: texture, depthTest: false, transparent: true }), aspect: canvas.width / canvas.height };
+      this.labels.set(key, l);
+    }
+    return l;
+  }
+
   dispose(): void {
+    for (const l of this.labels.values()) { l.material.map?.dispose(); l.material.dispose(); }
+    this.labels.clear();
     for (const o of this.group.children) if (o instanceof THREE.Line && o.userData.path) o.geometry.dispose();
     this.group.clear();
     this.sphere.dispose();

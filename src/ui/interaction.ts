@@ -11,6 +11,7 @@ import type { TerrainView, ViewportId } from '../render/contract';
 import type { Store } from './store';
 import { nextHandleId } from './store';
 import { handlePositions } from './view-sync';
+import { setHoveredHandle } from './hover';
 
 /** A radial handle starts with a tenth of the DEM's extent as its radius and a gentle push. */
 export const RADIAL_DEFAULT_STRENGTH = 0.3;
@@ -233,6 +234,8 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
   }, { capture: true });
 
   el.addEventListener('pointermove', (e) => {
+    // Hovering (no button down): the glyph under the pointer and its row in the Handles panel light up.
+    if (!g && e.buttons === 0) setHoveredHandle(store.getState().dem ? view.pickHandle(e.clientX, e.clientY) : null);
     if (!g || e.pointerId !== g.pointerId) return;
     if (g.kind === 'handles') {
       g.lastX = e.clientX; g.lastY = e.clientY;
@@ -304,6 +307,8 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     if (el.hasPointerCapture(done.pointerId)) el.releasePointerCapture(done.pointerId);
     view.setNavigationEnabled(true);
   }, { capture: true });
+
+  el.addEventListener('pointerleave', () => setHoveredHandle(null));
 
   store.subscribe((s, prev) => {
     if (s.tool !== prev.tool) el.classList.toggle('tool-add', s.tool === 'point' || s.tool === 'vertical' || s.tool === 'radial');

@@ -11,6 +11,7 @@ import type { AppState, Store } from './store';
 import type { Dem } from '../core/dem';
 import { filledLevel } from '../core/voids';
 import { DragDetail, levelVertices } from './drag-detail';
+import { hoveredHandle, onHoveredHandle } from './hover';
 
 let positionsMemo: { handles: AppState['handles']; params: AppState['params']; dem: AppState['dem']; steps: number | undefined; at: Map<string, Vec3> } | null = null;
 
@@ -38,10 +39,11 @@ export function handleGlyphs(s: AppState): HandleGlyph[] {
   if (!s.dem) return [];
   const ms = modelSpaceFor(s.dem);
   const selected = new Set(s.selection);
+  const hover = hoveredHandle();
   const at = handlePositions(s);
   return s.handles.map((h) => {
     const cp = toControlPoint(h, ms);
-    return { id: h.id, kind: h.kind, p: cp.p, q: cp.q, at: at.get(h.id)!, radius: cp.radius, strength: cp.strength, selected: selected.has(h.id) };
+    return { id: h.id, kind: h.kind, p: cp.p, q: cp.q, at: at.get(h.id)!, radius: cp.radius, strength: cp.strength, selected: selected.has(h.id), hovered: h.id === hover };
   });
 }
 
@@ -111,6 +113,7 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     });
   };
 
+  onHoveredHandle(() => scheduleGlyphs());
   store.subscribe((s, prev) => {
     if (s.dem !== prev.dem && s.dem) {
       // Another level of the same DEM keeps the camera; a new DEM gets the view's default framing.

@@ -9,6 +9,7 @@ import type { Store } from '../store';
 import { MAX_COORDINATE, MAX_ELEVATION, MAX_LENGTH, MIN_LENGTH } from '../../core/project/bounds';
 import { bindNumberField, h, type NumberRange } from './fields';
 import { warnOfFarHandles } from '../far-handles';
+import { hoveredHandle, onHoveredHandle, setHoveredHandle } from '../hover';
 
 interface Row {
   el: HTMLLIElement;
@@ -67,6 +68,8 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
       });
     }
     const el = h('li', { class: 'handle-row', 'data-handle': id });
+    el.addEventListener('mouseenter', () => setHoveredHandle(id));
+    el.addEventListener('mouseleave', () => { if (hoveredHandle() === id) setHoveredHandle(null); });
     const selectBtn = h('button', { type: 'button', 'aria-label': `Select ${id}`, text: 'select' });
     selectBtn.addEventListener('click', (e) => {
       const sel = store.getState().selection;
@@ -115,6 +118,8 @@ export function buildHandlesPanel(store: Store, root: HTMLElement): void {
   store.subscribe((s, prev) => {
     if (s.handles !== prev.handles || s.selection !== prev.selection || s.dem !== prev.dem) render();
   });
+  // The row of the handle under the pointer on the terrain lights up too.
+  onHoveredHandle((hovered) => { for (const [id, row] of rows) row.el.classList.toggle('hovered', id === hovered); });
   warnOfFarHandles(store);
   render();
 }
