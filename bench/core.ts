@@ -22,6 +22,7 @@ import type { ControlPoint } from '../src/core/handle';
 import { makeFuji71 } from './fuji-71';
 import { exportPhases, phasesMarkdown, type PhaseResult } from './export-phases';
 import { codecs, codecsMarkdown } from './codecs';
+import { bigExport, bigMarkdown, type BigResult } from './big-export';
 
 const BARS = { idwPairsPerSecond: 1e9, mlsPairsPerSecond: 6e8, fujiExportSeconds: 3 };
 const SIZE = 1025, HANDLES = 64, RUNS = 9, EXPORT_RUNS = 3, FOLD_RUNS = 3;
@@ -106,15 +107,25 @@ function runPhases(repo: string, cliBin?: string): Promise<PhaseResult> {
   });
 }
 
-export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?: boolean; cliBin?: string } = {}): Promise<number> {
+async function runBig(repo: string): Promise<BigResult> {
+  console.log('big export: the UTM sample upsampled 14× (282,707,460 cells) --format displacement, 64 MLS handles (minutes)…');
+  const b = await bigExport(repo);
+  console.log(`  ${(b.wallMs / 1000).toFixed(1)} s whole, phases ${JSON.stringify(b.phasesMs)}, max RSS ${b.maxRssMiB?.toFixed(0) ?? '?'} MiB, ${b.nsPerCell.toFixed(0)} ns/cell`);
+  return b;
+}
+
+const nsPerCell = (p: PhaseResult) => (p.medianWallMs * 1e6) / p.dem.cells;
+
+export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?: boolean; big?: boolean; cliBin?: string } = {}): Promise<number> {
   if (opts.phasesOnly) {
     const p = await runPhases(repo, opts.cliBin);
     const c = await codecs(repo);
     console.log(codecsMarkdown(c));
+    const big = opts.big ? await runBig(repo) : null;
     mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
     const head = `${new Date().toISOString()} · Node ${process.version} · ${cpus()[0]?.model ?? 'unknown'} · ${availableParallelism()} threads`;
-    writeFileSync(join(repo, 'bench', 'results', 'phases.json'), JSON.stringify({ date: new Date().toISOString(), cpu: cpus()[0]?.model, cores: availableParallelism(), phases: p, codecs: c }, null, 2) + '\n');
-    writeFileSync(join(repo, 'bench', 'results', 'phases.md'), `# Export phases\n\n${head}\n\n${phasesMarkdown(p)}\n${codecsMarkdown(c)}`);
+    writeFileSync(join(repo, 'bench', 'results', 'phases.json'), JSON.stringify({ date: new Date().toISOString(), cpu: cpus()[0]?.model, cores: availableParallelism(), phases: p, codecs: c, big }, null, 2) + '\n');
+    writeFileSync(join(repo, 'bench', 'results', 'phases.md'), `# Export phases\n\n${head}\n\n${phasesMarkdown(p)}\n${codecsMarkdown(c)}${big ? `\n${bigMarkdown(big, nsPerCell(p))}` : ''}`);
     console.log('wrote bench/results/phases.json and phases.md');
     return 0;
   }
@@ -184,6 +195,7 @@ export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?
   const phases = await runPhases(repo, opts.cliBin);
   const codec = await codecs(repo);
   console.log(codecsMarkdown(codec));
+  const big = opts.big === false ? null : await runBig(repo);
   const load1 = loadavg()[0];
 
   // The bars are judged on wall time; on a shared machine the CPU-time figure (this thread's own time) is given too.
@@ -199,7 +211,7 @@ export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?
     date: new Date().toISOString(), node: process.version, cpu: cpus()[0]?.model ?? 'unknown', cores: threads,
     loadAverage: { before: load0, after: load1 },
     grid: { width: SIZE, height: SIZE, handles: HANDLES, pairs }, kernel: kernelAvailable() ? 'wasm-simd' : 'reference',
-    throughput: r, fujiExport: exp, bars, preventFolds: { ...foldInfo, timings: fold }, exportPhases: phases, codecs: codec,
+    throughput: r, fujiExport: exp, bars, preventFolds: { ...foldInfo, timings: fold }, exportPhases: phases, codecs: codec, bigExport: big,
   };
   mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
   writeFileSync(join(repo, 'bench', 'results', 'core.json'), JSON.stringify(result, null, 2) + '\n');
@@ -233,7 +245,7 @@ ${exp.available ? `median ${exp.medianSeconds!.toFixed(2)} s of ${EXPORT_RUNS} r
 
 ${phasesMarkdown(phases)}
 ${codecsMarkdown(codec)}
-| bar | measured (wall) | result | per CPU-second of this thread | result |
+${big ? `${bigMarkdown(big, nsPerCell(phases))}\n` : ''}| bar | measured (wall) | result | per CPU-second of this thread | result |
 |---|---|---|---|---|
 ${bars.map((b) => `| ${b.bar} | ${b.value === null ? 'n/a' : b.bar.startsWith('Fuji') ? `${b.value.toFixed(2)} s` : b.value.toExponential(2)} | ${b.pass === null ? 'not available' : b.pass ? 'pass' : 'FAIL'} | ${b.cpuValue === null ? '—' : b.cpuValue.toExponential(2)} | ${b.cpuPass === null ? '—' : b.cpuPass ? 'pass' : 'FAIL'} |`).join('\n')}
 

@@ -8,7 +8,8 @@
  * phases come from its --report. The kernel alone is deformGrid on one thread, in this process, on the same grid.
  */
 import { mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
-import { join } from 'node:path';
+import { dirname, join } from 'node:path';
+import { pathToFileURL } from 'node:url';
 import { tmpdir } from 'node:os';
 import { spawnSync } from 'node:child_process';
 import { createHash } from 'node:crypto';
@@ -78,6 +79,12 @@ export async function makePhaseInputs(repo: string, dir: string): Promise<{ tif:
   return { tif, project, dem: await readDem(bytes, { name: 'utm32n-1024.tif' }) };
 }
 
+/** Node arguments that run the CLI bundle beside `bin` (bin/berann.js → dist/cli/berann.mjs) with `argv`. */
+export function cliArgs(bin: string, argv: string[]): string[] {
+  const bundle = pathToFileURL(join(dirname(bin), '..', 'dist', 'cli', 'berann.mjs')).href;
+  return ['--input-type=module', '-e', `const { main } = await import(${JSON.stringify(bundle)}); process.exitCode = await main(${JSON.stringify(argv)});`];
+}
+
 /** `cliBin` is the script to run (default the repository's bin/berann.js; another checkout's to compare). */
 export async function exportPhases(repo: string, opts: { cliBin?: string; runs?: number } = {}): Promise<PhaseResult> {
   const runs = opts.runs ?? PHASE_RUNS;
@@ -86,9 +93,10 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
   try {
     const { tif, project, dem } = await makePhaseInputs(repo, dir);
     const out = join(dir, 'displacement.tif'), report = join(dir, 'report.json');
-    const args = [bin, 'export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet'];
-    // Builds the CLI bundle when sources changed, so that no timed run pays for it.
+    // Builds the CLI bundle when sources changed, then runs the bundle itself: bin/berann.js would rebuild it in a
+    // timed run whenever anything under src/ changed meanwhile.
     spawnSync(process.execPath, [bin, '--version'], { encoding: 'utf8' });
+    const args = cliArgs(bin, ['export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet']);
     const wallMs: number[] = [], phases: Record<string, number[]> = {};
     for (let i = 0; i < runs; i++) {
       rmSync(out, { force: true });

@@ -1,6 +1,8 @@
 // npm run bench: bundles bench/core.ts (and the deformation worker beside it, so deformGridParallel finds it) with
 // esbuild into a temporary folder and runs it. `--make-fuji` regenerates bench/fuji-71.json first; `--phases` runs
-// only the export-phases benchmark (bench/export-phases.ts), `--cli <bin/berann.js>` times another checkout's CLI.
+// only the export-phases and codec benchmarks (bench/export-phases.ts, bench/codecs.ts; with `--big` the generated
+// 282M-cell export too, bench/big-export.ts, which a full run includes unless `--no-big`), `--cli <bin/berann.js>`
+// times another checkout's CLI.
 import { build } from 'esbuild';
 import { mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { join, dirname } from 'node:path';
@@ -21,6 +23,7 @@ try {
   const cli = process.argv.indexOf('--cli');
   process.exitCode = await main(root, {
     makeFuji: process.argv.includes('--make-fuji'), phasesOnly: process.argv.includes('--phases'),
+    big: process.argv.includes('--phases') ? process.argv.includes('--big') : !process.argv.includes('--no-big'),
     ...(cli > 0 ? { cliBin: process.argv[cli + 1] } : {}),
   });
 } finally {
