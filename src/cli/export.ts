@@ -94,7 +94,10 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   try {
     // A GeoTIFF is sized from its header first: a GLB glTF cannot hold is refused before anything is read, and the
     // GeoTIFF outputs of a DEM beyond the app's 4096² (or with --window-rows) stream by windows at full resolution.
-    const header = isTiffFile(demPath) ? (await openStreamedDem(demPath)).source.header : null;
+    // A header that does not open is left to the whole-file reader, whose messages say what is wrong with the file.
+    const header = isTiffFile(demPath)
+      ? await openStreamedDem(demPath).then((d) => d.source.header, (e: unknown) => { if (windowRows !== undefined) throw e; return null; })
+      : null;
     if (format === 'glb' && header) checkGlbSize(basename(demPath), header.width, header.height, level);
     if (windowRows !== undefined && header === null) throw new UsageError(`export: --window-rows streams GeoTIFFs only; ${demPath} is not one`);
     if (format !== 'glb' && level === 0 && header && (windowRows !== undefined || header.width * header.height > MAX_CELLS)) {

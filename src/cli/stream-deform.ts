@@ -38,7 +38,9 @@ let nextId = 1;
 export class BandDeformer {
   private readonly path: string | null;
   private readonly workers: Worker[] = [];
-  private buffers: { el: SharedArrayBuffer; dx: SharedArrayBuffer; dy: SharedArrayBuffer; dz: SharedArrayBuffer } | null = null;
+  /** Two sets of shared buffers, so that one window can be deformed while the previous one is written. */
+  private buffers: Array<{ el: SharedArrayBuffer; dx: SharedArrayBuffer; dy: SharedArrayBuffer; dz: SharedArrayBuffer } | null> = [null, null];
+  private calls = 0;
 
   constructor(private readonly grid: BandGrid, private readonly cps: readonly ControlPoint[], private readonly params: DeformationParams,
     private readonly threads: number) {
@@ -46,7 +48,8 @@ export class BandDeformer {
   }
 
   /** Rows [row0, row0 + n) of the grid, whose elevations are `z` (n × width values): their displacement. With
-   *  params.preventFolds, `steps` is the fold-free step count K. The arrays returned are reused by the next call. */
+   *  params.preventFolds, `steps` is the fold-free step count K. The arrays returned are reused by the call after
+   *  next (two calls alternate between two sets), so one result can be used while the next is computed. */
   async deform(row0: number, z: Float32Array, steps?: number): Promise<Displacement> {
     const W = this.grid.width, n = z.length / W;
     // The band's own origin: row0 rows down the whole grid's transform, as the kernel offsets its row chunks.
@@ -59,11 +62,13 @@ export class BandDeformer {
       deformRowsInto(g, this.cps, this.params, out, 0, n, steps);
       return out;
     }
-    const bytes = 4 * z.length;
-    if (!this.buffers || this.buffers.el.byteLength !== bytes) {
-      this.buffers = { el: new SharedArrayBuffer(bytes), dx: new SharedArrayBuffer(bytes), dy: new SharedArrayBuffer(bytes), dz: new SharedArrayBuffer(bytes) };
+    const bytes = 4 * z.length, slot = this.calls++ % 2;
+    let set = this.buffers[slot];
+    if (!set || set.el.byteLength !== bytes) {
+      set = { el: new SharedArrayBuffer(bytes), dx: new SharedArrayBuffer(bytes), dy: new SharedArrayBuffer(bytes), dz: new SharedArrayBuffer(bytes) };
+      this.buffers[slot] = set;
     }
-    const { el, dx, dy, dz } = this.buffers;
+    const { el, dx, dy, dz } = set;
     new Float32Array(el).set(z);
     while (this.workers.length < threads) {
       const w = new Worker(this.path);

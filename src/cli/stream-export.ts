@@ -211,24 +211,35 @@ async function runPass(p: PassInput) {
   }, sink) : null;
   const scatter = writer && o.format === 'dem'
     ? new DeformedDemScatter(W, H, transform, p.halo, tileSize, (rows, row0) => {
-      const t = performance.now();
       for (let tc = 0; tc < writer.tilesAcross; tc++) writer.writeTile(0, row0 / tileSize, tc, rows, row0);
-      timings.write += performance.now() - t;
     })
     : null;
   const folds = { folded: 0, area: 0, valid: 0 };
   const best = { h2: 0, hi: -1, hv: [0, 0, 0] as [number, number, number], hz: 0, t2: 0, ti: -1, tv: [0, 0, 0] as [number, number, number], tz: 0 };
   let voids = 0, valid = 0, bad = 0;
   let prev: { z: Float32Array; dx: Float32Array; dy: Float32Array } | null = null;
+  // The window being deformed on the workers, awaited before anything else uses their buffers (also on failure).
+  let inFlight: Promise<Displacement> | null = null;
   try {
-    for (let r0 = 0; r0 < H; r0 += windowRows) {
-      const r1 = Math.min(H, r0 + windowRows), n = r1 - r0;
-      let t = performance.now();
-      const z = await source.readRows(r0, r1);
+    // A pipeline: this thread reads window k + 1 while the workers deform window k, then analyses and writes window
+    // k while they deform window k + 1. `timings.deform` is the time spent waiting for the workers.
+    const read = async (r0: number) => {
+      const t = performance.now();
+      const z = await source.readRows(r0, Math.min(H, r0 + windowRows));
       timings.read += performance.now() - t;
-      t = performance.now();
-      const local = await deformer.deform(r0, z, p.steps);
+      return z;
+    };
+    let cur: { r0: number; z: Float32Array } | null = { r0: 0, z: await read(0) };
+    inFlight = deformer.deform(0, cur.z, p.steps);
+    while (cur) {
+      const { r0, z } = cur;
+      const r1 = Math.min(H, r0 + windowRows), n = r1 - r0;
+      const nz = r1 < H ? await read(r1) : null;
+      let t = performance.now();
+      const local = await inFlight!;
       timings.deform += performance.now() - t;
+      inFlight = nz ? deformer.deform(r1, nz, p.steps) : null;
+      cur = nz ? { r0: r1, z: nz } : null;
       const t2 = transform;
       const band: GridPoints = { width: W, height: n, elevations: z, transform: [t2[0] + r0 * t2[2], t2[1], t2[2], t2[3] + r0 * t2[5], t2[4], t2[5]] };
       // Fold-over of the window's cells and of the cells between it and the previous window.
@@ -279,6 +290,7 @@ async function runPass(p: PassInput) {
     sink?.close();
   } catch (e) {
     sink?.close();
+    if (inFlight) await inFlight.catch(() => undefined);
     throw e;
   }
   const area = Math.abs(transform[1] * transform[5] - transform[2] * transform[4]);

@@ -40,7 +40,7 @@ describe('TiledGeoTiffWriter', () => {
       const { img, bands: back } = await readBack(bytes);
       expect([img.getWidth(), img.getHeight(), img.getSamplesPerPixel(), img.getTileWidth(), img.getTileHeight()]).toEqual([w, h, 3, 16, 16]);
       expect(img.getFileDirectory().getValue('Compression')).toBe(deflate ? 8 : 1);
-      if (deflate) expect(img.getFileDirectory().getValue('Predictor')).toBe(3);
+      if (deflate) expect(await img.getFileDirectory().loadValue('Predictor')).toBe(3);
       for (let b = 0; b < 3; b++) expect(back[b]).toEqual(bands[b]);
       expect(img.getBoundingBox()).toEqual([500000, 4100000 - 30 * h, 500000 + 30 * w, 4100000]);
       // No NaN written: no nodata declared.
