@@ -44,24 +44,27 @@ export function connectMenus(root: ParentNode = document): void {
     const popup = menu.querySelector<HTMLElement>(':scope > .menu-popup');
     if (!opener || !popup || menus.has(menu)) continue;
     menus.set(menu, { opener, popup });
-    opener.addEventListener('click', () => setOpen(menu, popup.hidden));
+    // Enter and Space reach the opener as a click without a pointer (detail 0): the focus then goes to the first
+    // command, as in a menu; a mouse click leaves it on the button.
+    opener.addEventListener('click', (e) => {
+      const open = popup.hidden;
+      setOpen(menu, open, open && e.detail === 0 ? 'first' : undefined);
+    });
     opener.addEventListener('keydown', (e) => {
       if (e.key === 'ArrowDown' || e.key === 'ArrowUp') {
         e.preventDefault();
         setOpen(menu, true, e.key === 'ArrowDown' ? 'first' : 'last');
       }
     });
-    // Enter and Space reach the opener as a click; the focus then goes to the first command, as in a menu.
-    opener.addEventListener('keyup', (e) => { if ((e.key === 'Enter' || e.key === ' ') && !popup.hidden) commandsIn(popup)[0]?.focus(); });
+    menu.addEventListener('keydown', (e) => {
+      if (e.key !== 'Escape' || popup.hidden) return;
+      // The page's own Escape (cancel the tool, clear the selection) is not what the user meant here.
+      e.stopPropagation();
+      e.preventDefault();
+      setOpen(menu, false, 'opener');
+    });
     popup.addEventListener('keydown', (e) => {
       const target = e.target as HTMLElement;
-      if (e.key === 'Escape') {
-        // The page's own Escape (cancel the tool, clear the selection) is not what the user meant here.
-        e.stopPropagation();
-        e.preventDefault();
-        setOpen(menu, false, 'opener');
-        return;
-      }
       // A select or a field inside the popup keeps its arrows.
       if (target.tagName !== 'BUTTON') return;
       const cmds = commandsIn(popup);

@@ -7,7 +7,7 @@ import { encode } from 'fast-png';
 import { writeArrayBuffer } from 'geotiff';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
-import { diffFraction, type Pixels, shot, useSharedAppPage, viewport, waitReady } from './app-helpers';
+import { command, diffFraction, type Pixels, shot, useSharedAppPage, viewport, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
@@ -36,13 +36,13 @@ test('a draped PNG colours the terrain; "Remove image" restores it', async () =>
   expect(magenta(before)).toBeLessThan(0.02);
   const png = magentaPng();
   const chooser = page.waitForEvent('filechooser');
-  await page.getByRole('button', { name: 'Drape image' }).click();
+  await command(page, 'File', 'Drape image');
   await (await chooser).setFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: png });
   await expect(page.locator('#status[role=status]')).toContainText('Draped magenta.png');
   await waitReady(page);
   const draped = await shot(viewport(page));
   expect(magenta(draped)).toBeGreaterThan(0.15);
-  await page.getByRole('button', { name: 'Remove image' }).click();
+  await command(page, 'File', 'Remove image');
   await waitReady(page);
   const removed = await shot(viewport(page));
   expect(magenta(removed)).toBeLessThan(0.02);
@@ -84,7 +84,7 @@ test('an RGB GeoTIFF with the DEM\'s extent drapes; one elsewhere is refused', a
   await waitReady(page);
   await expect(page.locator('#error[role=alert]')).toBeEmpty();
   expect(green(await shot(viewport(page)))).toBeGreaterThan(0.15);
-  await page.getByRole('button', { name: 'Remove image' }).click();
+  await command(page, 'File', 'Remove image');
   await waitReady(page);
 });
 
@@ -99,7 +99,7 @@ test('"Download glTF" exports the deformed terrain as a valid GLB', async () => 
   await page.locator('#drape-input').setInputFiles({ name: 'magenta.png', mimeType: 'image/png', buffer: magentaPng() });
   await expect(page.locator('#status[role=status]')).toContainText('Draped magenta.png');
   const download = page.waitForEvent('download');
-  await page.getByRole('button', { name: 'Download glTF' }).click();
+  await command(page, 'Export', 'Download glTF');
   const d = await download;
   expect(d.suggestedFilename()).toBe('fuji.glb');
   const file = await d.path();

@@ -137,3 +137,39 @@ export async function drag(page: Page, from: [number, number], to: [number, numb
   if (opts.alt) await page.keyboard.up('Alt');
   if (opts.shift) await page.keyboard.up('Shift');
 }
+
+/** The toolbar's menus (index.html, src/ui/menus.ts): their commands are buttons inside a popup. */
+export type Menu = 'File' | 'Edit' | 'Export';
+
+/** Opens a toolbar menu unless it is open already; returns its popup. */
+export async function openMenu(page: Page, menu: Menu): Promise<Locator> {
+  const opener = page.getByRole('button', { name: menu, exact: true });
+  if ((await opener.getAttribute('aria-expanded')) !== 'true') await opener.click();
+  const popup = page.getByRole('group', { name: menu, exact: true });
+  await expect(popup).toBeVisible();
+  return popup;
+}
+
+/**
+ * A command in a menu, by its name: `button` finds it even while its menu is closed (for toBeDisabled and the
+ * like), `click()` opens the menu first, as a user would.
+ */
+export function menuCommand(page: Page, menu: Menu, name: string): { button: Locator; click(): Promise<void> } {
+  const button = page.getByRole('button', { name, exact: true, includeHidden: true });
+  return { button, click: async () => { await openMenu(page, menu); await button.click(); } };
+}
+
+/** Runs a menu command: `command(page, 'File', 'Open URL')`. */
+export async function command(page: Page, menu: Menu, name: string): Promise<void> {
+  await menuCommand(page, menu, name).click();
+}
+
+/** The menu each command lives in, for helpers that take a command's name alone (downloads). */
+export const MENU_OF: Record<string, Menu> = {
+  'Open DEM': 'File', 'Open URL': 'File', 'Import project': 'File', Projects: 'File', 'Download project': 'File',
+  'Copy link': 'File', 'Drape image': 'File', 'Remove image': 'File',
+  Undo: 'Edit', Redo: 'Edit', 'Delete handle': 'Edit', 'Reset handle': 'Edit', 'Rotate selection…': 'Edit',
+  'Move selection…': 'Edit',
+  'Download glTF': 'Export', 'Download displacement GeoTIFF': 'Export', 'Download deformed DEM': 'Export',
+  'Download PNG': 'Export',
+};

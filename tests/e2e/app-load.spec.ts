@@ -4,7 +4,7 @@
  */
 import { test, expect, type Page } from '@playwright/test';
 import { readFileSync } from 'node:fs';
-import { diffFraction, lumaVariance, openApp, shot, testData, viewport, waitReady } from './app-helpers';
+import { command, diffFraction, lumaVariance, openApp, shot, testData, viewport, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
@@ -42,7 +42,7 @@ for (const f of FORMATS) {
   test(`"Open DEM" reads ${f.files.join(' + ')}`, async () => {
     const before = await shot(viewport(page));
     const chooser = page.waitForEvent('filechooser');
-    await page.getByRole('button', { name: 'Open DEM' }).click();
+    await command(page, 'File', 'Open DEM');
     await (await chooser).setFiles(f.files.map(testData));
     await expect(page.locator('#status[role=status]')).toContainText(`${f.files[0]}: ${f.size}`, { timeout: 120_000 });
     await waitReady(page);
@@ -116,7 +116,7 @@ test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progr
       if (!document.getElementById('progress')!.hidden) w.sawProgress = bar.getAttribute('aria-labelledby') && document.getElementById(bar.getAttribute('aria-labelledby')!)!.textContent;
     }).observe(document.getElementById('progress')!, { attributes: true, childList: true, subtree: true });
   });
-  await page.getByRole('button', { name: 'Open URL' }).click();
+  await command(page, 'File', 'Open URL');
   await page.getByLabel('DEM URL').fill(url);
   await page.getByRole('button', { name: 'Load URL' }).click();
   await expect(page.locator('#status[role=status]')).toContainText('fuji.tif: 1712 × 1425 cells');
@@ -124,7 +124,7 @@ test('"Open URL" reads a Cloud-Optimized GeoTIFF by range requests, with a progr
   expect(ranges.length).toBeGreaterThan(0);
   expect(await page.evaluate(() => (window as unknown as { sawProgress: string | null }).sawProgress)).toContain('Reading fuji.tif');
   // A URL that is no web address is refused in words.
-  await page.getByRole('button', { name: 'Open URL' }).click();
+  await command(page, 'File', 'Open URL');
   await page.getByLabel('DEM URL').fill('ftp://example.org/dem.tif');
   await page.getByRole('button', { name: 'Load URL' }).click();
   await expect(page.locator('#error[role=alert]')).toContainText('not an http(s) address');

@@ -5,6 +5,7 @@
 import { test, expect, type Page } from '@playwright/test';
 import { readFile } from 'node:fs/promises';
 import { flush, launchProfile, newProfileDir, openProjectsApp } from './projects-helpers';
+import { command, menuCommand } from './app-helpers';
 
 const bending = (page: Page) => page.evaluate(() => window.berann.store.getState().bending);
 /** How far the GPU bends the terrain: the largest |bent z − flat z| over the grid (0 when unbent). */
@@ -34,9 +35,9 @@ test('the bending is saved with the project, reopens after a reload, travels in 
   expect(await bentBy(page)).toBeGreaterThan(1000);
 
   // Undo takes the whole preset back; redo brings it again.
-  const undo = page.getByRole('button', { name: 'Undo', exact: true });
-  const redo = page.getByRole('button', { name: 'Redo', exact: true });
-  await expect(undo).toBeEnabled();
+  const undo = menuCommand(page, 'Edit', 'Undo');
+  const redo = menuCommand(page, 'Edit', 'Redo');
+  await expect(undo.button).toBeEnabled();
   await undo.click();
   expect(await bending(page)).toEqual(b0);
   await page.evaluate(() => window.berann.whenReady());
@@ -52,7 +53,7 @@ test('the bending is saved with the project, reopens after a reload, travels in 
   expect(await bentBy(page)).toBeGreaterThan(1000);
 
   // A link opens it in a fresh profile.
-  await page.getByRole('button', { name: 'Copy link' }).click();
+  await command(page, 'File', 'Copy link');
   const field = page.getByRole('textbox', { name: 'Share link' });
   await expect(field).toHaveValue(/#p=/);
   const link = await field.inputValue();
@@ -67,7 +68,7 @@ test('the bending is saved with the project, reopens after a reload, travels in 
 
 /** The lowest and highest glTF y (up) over the POSITION accessors of a downloaded GLB. */
 async function glbHeights(page: Page): Promise<[number, number]> {
-  const [download] = await Promise.all([page.waitForEvent('download'), page.getByRole('button', { name: 'Download glTF' }).click()]);
+  const [download] = await Promise.all([page.waitForEvent('download'), command(page, 'Export', 'Download glTF')]);
   const bytes = await readFile((await download.path())!);
   const jsonLength = bytes.readUInt32LE(12);
   const gltf = JSON.parse(bytes.subarray(20, 20 + jsonLength).toString('utf8'));

@@ -6,7 +6,7 @@
  * worker's request to a plain-http host, are refused and caught.
  */
 import { test, expect, type Page, type Worker } from '@playwright/test';
-import { drag, handleOnScreen, getHandles, viewportCentre, waitReady } from './app-helpers';
+import { command, drag, handleOnScreen, getHandles, viewportCentre, waitReady } from './app-helpers';
 import { download } from './projects-helpers';
 
 declare global {
@@ -89,7 +89,7 @@ test('a whole session under the Content-Security-Policy raises no violation', as
   await page.evaluate(() => window.berannProjects!.flush());
 
   // The Projects dialog shows the saved project's thumbnail (a data: or blob: image).
-  await page.getByRole('button', { name: 'Projects', exact: true }).click();
+  await command(page, 'File', 'Projects');
   await expect(page.getByRole('dialog', { name: 'Projects' }).locator('img').first()).toBeVisible();
   await page.getByRole('button', { name: 'Close', exact: true }).click();
 

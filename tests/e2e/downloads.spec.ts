@@ -10,7 +10,7 @@ import { execFileSync } from 'node:child_process';
 import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 import path from 'node:path';
-import { REPO_ROOT, waitReady } from './app-helpers';
+import { REPO_ROOT, openMenu, waitReady } from './app-helpers';
 import { centreHandles, download, flush, glbPositions, openProjectsApp } from './projects-helpers';
 
 const LIFT = 800;
@@ -56,6 +56,7 @@ test('downloads: GeoTIFFs, project, PNG, and a GLB equal to the CLI', async ({ p
   let min = 255, max = 0;
   for (let i = 0; i < img.data.length; i += 4 * 97) { min = Math.min(min, img.data[i]); max = Math.max(max, img.data[i]); }
   expect(max - min).toBeGreaterThan(30); // a picture of terrain, not a blank buffer
+  await openMenu(page, 'Export');
   await page.getByLabel('PNG size').selectOption('2');
   const png2 = decode((await download(page, 'Download PNG')).bytes);
   expect([png2.width, png2.height]).toEqual([canvas[0] * 2, canvas[1] * 2]);
@@ -110,10 +111,11 @@ test('an export runs while the view keeps rendering, and Cancel stops it', async
   await page.getByLabel('Exponent t').fill('2.63');
   await page.getByLabel('Exponent t').press('Enter');
   await waitReady(page);
+  await openMenu(page, 'Export');
   await page.getByLabel('Export resolution').selectOption('full');
   let downloaded = false;
   page.on('download', () => { downloaded = true; });
-  await page.getByRole('button', { name: 'Download deformed DEM' }).click();
+  await page.getByRole('button', { name: 'Download deformed DEM' }).click(); // the Export menu is open
   const bar = page.getByRole('progressbar', { name: /Exporting fuji-deformed\.tif/ });
   await expect(bar).toBeVisible();
   // The page keeps drawing while the worker deforms: animation frames tick and the view renders whole frames.

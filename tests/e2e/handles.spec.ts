@@ -3,7 +3,7 @@
  * select and deleting; each must change the picture and leave the expected handle data.
  */
 import { test, expect, type Page } from '@playwright/test';
-import { diffFraction, drag, getHandles, handleOnScreen, toModel, shot, useSharedAppPage, viewport, viewportCentre, waitReady } from './app-helpers';
+import { command, diffFraction, drag, getHandles, handleOnScreen, toModel, shot, useSharedAppPage, viewport, viewportCentre, waitReady } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
@@ -167,7 +167,7 @@ test('"Delete handle" and "Reset handle" act on the selection; the panel edits a
   const h2 = (await getHandles(page))[0];
   await page.getByRole('button', { name: 'Select h2' }).click();
   const before = await shot(viewport(page));
-  await page.getByRole('button', { name: 'Reset handle' }).click();
+  await command(page, 'Edit', 'Reset handle');
   await waitReady(page);
   const reset = (await getHandles(page))[0];
   expect(reset.to).toEqual(reset.from);
@@ -180,7 +180,7 @@ test('"Delete handle" and "Reset handle" act on the selection; the panel edits a
   await waitReady(page);
   expect((await getHandles(page))[0].to[2]).toBeCloseTo(z, 3);
 
-  await page.getByRole('button', { name: 'Delete handle' }).click();
+  await command(page, 'Edit', 'Delete handle');
   await waitReady(page);
   expect(await getHandles(page)).toEqual([]);
 });

@@ -8,7 +8,7 @@ import { test, expect, type BrowserContext, type Page } from '@playwright/test';
 import { createHash } from 'node:crypto';
 import { readFileSync } from 'node:fs';
 import path from 'node:path';
-import { REPO_ROOT, waitReady } from './app-helpers';
+import { REPO_ROOT, command, waitReady } from './app-helpers';
 import { launchProfile, newProfileDir } from './projects-helpers';
 import { encodeProjectLink } from '../../src/core/project/link';
 import { parseProject } from '../../src/core/project';
@@ -133,7 +133,7 @@ test('a remote DEM over 64 MiB is read by ranges only, from a link or Open URL; 
   await page.goto('/');
   await started(page);
   await waitReady(page);
-  await page.getByRole('button', { name: 'Open URL' }).click();
+  await command(page, 'File', 'Open URL');
   await page.locator('#url-input').fill('https://dem.example.org/big/fuji_padded.tif');
   await page.locator('#url-input').press('Enter');
   await expect.poll(() => demName(page), { timeout: 150_000 }).toBe('fuji_padded.tif');
@@ -146,7 +146,7 @@ test('a remote DEM over 64 MiB is read by ranges only, from a link or Open URL; 
   expect(sent()).toBeLessThan(FUJI.length + 1024 * 1024);
 
   // Its link: Load reads by ranges, and the identity (address, size, ETag) matches, so no note.
-  await page.getByRole('button', { name: 'Copy link' }).click();
+  await command(page, 'File', 'Copy link');
   const link = await page.getByRole('textbox', { name: 'Share link' }).inputValue();
   const before = sent();
   await openLink(page, link);
@@ -160,7 +160,7 @@ test('a remote DEM over 64 MiB is read by ranges only, from a link or Open URL; 
   await expect(page.locator('#projects-alert')).not.toContainText('could not be checked');
 
   // Open URL on an address with a malformed escape: the file opens under the name as written.
-  await page.getByRole('button', { name: 'Open URL' }).click();
+  await command(page, 'File', 'Open URL');
   await page.locator('#url-input').fill('https://dem.example.org/odd/%E0%A4%A.tif');
   await page.locator('#url-input').press('Enter');
   await expect.poll(() => demName(page), { timeout: 150_000 }).toBe('%E0%A4%A.tif');

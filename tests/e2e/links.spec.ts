@@ -4,7 +4,7 @@
  * saved projects as they were.
  */
 import { test, expect, type Page } from '@playwright/test';
-import { testData } from './app-helpers';
+import { command, testData } from './app-helpers';
 import { centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
 
 const savedProjects = (page: Page) => page.evaluate(async () => {
@@ -22,7 +22,7 @@ test('a copied link reproduces the project in a fresh profile; bad links are ref
   await moveCamera(page);
   const before = await shown(page);
 
-  await page.getByRole('button', { name: 'Copy link' }).click();
+  await command(page, 'File', 'Copy link');
   const field = page.getByRole('textbox', { name: 'Share link' });
   await expect(field).toHaveValue(/#p=b1\./);
   const link = await field.inputValue();
@@ -77,7 +77,7 @@ test('a link to a local-file DEM asks for the file and checks it', async () => {
     await window.berann.setHandles([{ id: 'h1', kind: 'vertical', from: [X, Y, 500], to: [X, Y, 650] }]);
   });
   await expect.poll(() => page.evaluate(() => window.berannProjects!.session.meta?.dem.source)).toBe('file');
-  await page.getByRole('button', { name: 'Copy link' }).click();
+  await command(page, 'File', 'Copy link');
   const link = await page.getByRole('textbox', { name: 'Share link' }).inputValue();
   const before = await shown(page);
   await ctxA.close();

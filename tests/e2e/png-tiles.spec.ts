@@ -7,11 +7,13 @@ import { test, expect, type Page } from '@playwright/test';
 import { decode } from 'fast-png';
 import { readFileSync } from 'node:fs';
 import { centreHandles, flush, openProjectsApp } from './projects-helpers';
+import { openMenu } from './app-helpers';
 
 type Img = { width: number; height: number; data: Uint8Array | Uint8ClampedArray | Uint16Array };
 
 async function downloadPng(page: Page, tileSide: number | undefined): Promise<Img> {
   await page.evaluate((t) => { window.berannPng!.tileSide = t; }, tileSide);
+  await openMenu(page, 'Export');
   const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name: 'Download PNG', exact: true }).click()]);
   const img = decode(readFileSync((await d.path())!));
   expect(img.channels).toBe(4);
@@ -40,6 +42,7 @@ test('a 2× PNG stitched from 512-pixel tiles equals the one-piece render; 1× e
   await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 800));
   await flush(page);
   const canvas = await page.locator('#viewport canvas').evaluate((c: HTMLCanvasElement) => [c.width, c.height]);
+  await openMenu(page, 'Export');
   await page.getByLabel('PNG size').selectOption('2');
 
   for (const mode of ['perspective', 'split'] as const) {
@@ -90,12 +93,13 @@ test.describe('a large window', () => {
     page.on('download', () => { downloaded = true; });
     const canvasSize = () => page.locator('#viewport canvas').evaluate((c: HTMLCanvasElement) => [c.width, c.height]);
     const before = await canvasSize();
+    await openMenu(page, 'Export');
     await page.getByLabel('PNG size').selectOption('4');
-    await page.getByRole('button', { name: 'Download PNG', exact: true }).click();
+    await page.getByRole('button', { name: 'Download PNG', exact: true }).click(); // the Export menu is open
     // One download at a time: while the tiles render, the other downloads wait.
     await expect(page.getByRole('progressbar', { name: /^Rendering fuji\.png/ })).toBeVisible();
-    await expect(page.getByRole('button', { name: 'Download deformed DEM' })).toBeDisabled();
-    await expect(page.getByRole('button', { name: 'Download PNG', exact: true })).toBeDisabled();
+    await expect(page.getByRole('button', { name: 'Download deformed DEM', includeHidden: true })).toBeDisabled();
+    await expect(page.getByRole('button', { name: 'Download PNG', exact: true, includeHidden: true })).toBeDisabled();
     const encoding = page.getByRole('progressbar', { name: /Rendering fuji\.png: encoding/ });
     await expect(encoding).toBeVisible({ timeout: 240_000 });
     // The progress bar and its Cancel button take no room from the terrain view.
@@ -119,6 +123,7 @@ test.describe('a large window', () => {
     await page.waitForTimeout(1000);
     expect(downloaded).toBe(false);
     // The next PNG is made as before.
+    await openMenu(page, 'Export');
     await page.getByLabel('PNG size').selectOption('1');
     const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name: 'Download PNG', exact: true }).click()]);
     const img = decode(readFileSync((await d.path())!));

@@ -4,6 +4,7 @@
  */
 import { test, expect, type Page } from '@playwright/test';
 import { flush, launchProfile, newProfileDir, openProjectsApp } from './projects-helpers';
+import { menuCommand } from './app-helpers';
 
 /** The setting as the store holds it, as the open project would be saved, and as it is stored in IndexedDB. */
 const setting = (page: Page) => page.evaluate(async () => {
@@ -22,8 +23,8 @@ test('Prevent folds: the checkbox sets the project state, survives a reload and 
   const page = ctx.pages()[0] ?? await ctx.newPage();
   await openProjectsApp(page);
   const box = page.getByRole('checkbox', { name: 'Prevent folds' });
-  const undo = page.getByRole('button', { name: 'Undo', exact: true });
-  const redo = page.getByRole('button', { name: 'Redo', exact: true });
+  const undo = menuCommand(page, 'Edit', 'Undo');
+  const redo = menuCommand(page, 'Edit', 'Redo');
   await expect(box).not.toBeChecked();
   await expect(box).toHaveAttribute('title', /folds far less .*can miss its target\); slower/);
   await flush(page);
@@ -49,7 +50,7 @@ test('Prevent folds: the checkbox sets the project state, survives a reload and 
   expect(await setting(page)).toEqual({ store: true, project: true, stored: true });
 
   // The undo history came back with the project: Undo turns it off again, and that is saved too.
-  await expect(undo).toBeEnabled();
+  await expect(undo.button).toBeEnabled();
   await undo.click();
   await expect(box).not.toBeChecked();
   await page.evaluate(() => window.berann.whenReady());

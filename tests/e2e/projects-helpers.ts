@@ -8,7 +8,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { CHROMIUM_ARGS } from '../../playwright.config';
 import type { Handle } from '../../src/core/handle';
-import { waitReady } from './app-helpers';
+import { MENU_OF, openMenu, waitReady } from './app-helpers';
 
 export const BASE_URL = `http://127.0.0.1:${Number(process.env.BERANN_TEST_PORT || 4199)}/`;
 
@@ -88,6 +88,9 @@ export async function moveCamera(page: Page): Promise<void> {
 }
 
 export async function download(page: Page, name: string): Promise<{ file: string; bytes: Buffer }> {
+  // A download in a toolbar menu is clicked with its menu open; one in a panel (strip panorama) directly.
+  const menu = MENU_OF[name];
+  if (menu) await openMenu(page, menu);
   const [d] = await Promise.all([page.waitForEvent('download', { timeout: 120_000 }), page.getByRole('button', { name, exact: true }).click()]);
   const file = path.join(mkdtempSync(path.join(tmpdir(), 'berann-dl-')), d.suggestedFilename());
   await d.saveAs(file);

@@ -5,7 +5,7 @@
  */
 import { test, expect, type Page } from '@playwright/test';
 import { encode } from 'fast-png';
-import { testData } from './app-helpers';
+import { command, testData } from './app-helpers';
 import { BASE_URL, centreHandles, expectSameState, flush, launchProfile, moveCamera, newProfileDir, openProjectsApp, shown } from './projects-helpers';
 
 test('an edit survives a reload and a browser restart; the projects dialog manages it', async () => {
@@ -44,7 +44,7 @@ test('an edit survives a reload and a browser restart; the projects dialog manag
   expect(await drape()).toEqual(drapeBefore);
 
   // The dialog: one project with a thumbnail, its DEM and the storage used.
-  await page.getByRole('button', { name: 'Projects' }).click();
+  await command(page, 'File', 'Projects');
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   await expect(dialog.getByRole('listitem')).toHaveCount(1);
   await expect(dialog.getByRole('img')).toHaveAttribute('src', /^data:image\/jpeg/);
@@ -72,7 +72,7 @@ test('an edit survives a reload and a browser restart; the projects dialog manag
   await dialog.getByRole('button', { name: 'Close' }).click();
   await page.evaluate(() => window.berann.setHandles([]));
   await flush(page);
-  await page.getByRole('button', { name: 'Projects' }).click();
+  await command(page, 'File', 'Projects');
   await dialog.getByRole('listitem', { name: 'Fuji lifted (copy)' }).getByRole('button', { name: 'Open' }).click();
   await expect(dialog).toBeHidden();
   await expect.poll(() => page.evaluate(() => window.berann.getHandles().length)).toBe(2);
@@ -92,7 +92,7 @@ test('a browser that refuses storage shows a warning and keeps the work in memor
   await page.evaluate(async (hs) => window.berann.setHandles(hs), await centreHandles(page, 500));
   await flush(page);
   expect((await shown(page)).handles).toHaveLength(2);
-  await page.getByRole('button', { name: 'Projects' }).click();
+  await command(page, 'File', 'Projects');
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   await expect(dialog.getByRole('listitem')).toHaveCount(1);
   await expect(dialog).toContainText('in memory only');
@@ -114,7 +114,7 @@ test('a full storage quota gives a warning, and the work stays in memory', async
   await expect(page.getByRole('alert').filter({ hasText: 'the storage space for this site is full' })).toBeVisible();
   // Nothing is lost: the DEM and the handles are still shown and the project is listed (in memory).
   expect((await shown(page)).handles).toHaveLength(2);
-  await page.getByRole('button', { name: 'Projects' }).click();
+  await command(page, 'File', 'Projects');
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   await expect(dialog.getByRole('listitem').filter({ hasText: 'N46W122' })).toHaveCount(1);
   await ctx.close();
@@ -214,7 +214,7 @@ test('a project open in another tab is not saved over: the second tab works on a
 test('undoing the delete of the open project after opening another DEM restores it without taking the new one over', async ({ page }) => {
   const { id: first } = await startWithTwoHandles(page);
 
-  await page.getByRole('button', { name: 'Projects' }).click();
+  await command(page, 'File', 'Projects');
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   const row = dialog.getByRole('listitem').first();
   await row.getByRole('button', { name: 'Delete' }).click();

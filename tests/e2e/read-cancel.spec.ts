@@ -4,7 +4,7 @@
  * error in the page.
  */
 import { test, expect, type Page, type Worker } from '@playwright/test';
-import { openApp } from './app-helpers';
+import { command, openApp } from './app-helpers';
 
 test.describe.configure({ mode: 'serial' });
 
@@ -34,7 +34,7 @@ test.beforeAll(async ({ browser }) => {
 test.afterAll(async () => { await page.close(); });
 
 async function openUrl(url: string): Promise<void> {
-  await page.locator('#open-url').click();
+  await command(page, 'File', 'Open URL');
   await page.locator('#url-input').fill(url);
   await page.locator('#url-form').getByRole('button', { name: 'Load URL' }).click();
 }

@@ -4,6 +4,7 @@
  */
 import { test, expect } from '@playwright/test';
 import { flush, openProjectsApp } from './projects-helpers';
+import { command } from './app-helpers';
 
 test('the Projects dialog lists damaged records as damaged, with Delete, beside the good ones', async ({ page }) => {
   await openProjectsApp(page);
@@ -21,7 +22,7 @@ test('the Projects dialog lists damaged records as damaged, with Delete, beside 
     };
   }));
 
-  await page.getByRole('button', { name: 'Projects', exact: true }).click();
+  await command(page, 'File', 'Projects');
   const dialog = page.getByRole('dialog', { name: 'Projects' });
   const rows = dialog.locator('li.project-row');
   await expect(rows).toHaveCount(3);

@@ -3,7 +3,7 @@
  * Ctrl+Shift+Z, Ctrl+Y and the "Undo"/"Redo" buttons walk the steps; the history survives a reload.
  */
 import { test, expect, type Page } from '@playwright/test';
-import { drag, handleOnScreen, viewportCentre } from './app-helpers';
+import { drag, handleOnScreen, menuCommand, viewportCentre } from './app-helpers';
 import { flush, launchProfile, newProfileDir, openProjectsApp } from './projects-helpers';
 
 const state = (page: Page) => page.evaluate(() => ({
@@ -15,10 +15,10 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   const ctx = await launchProfile(newProfileDir());
   const page = ctx.pages()[0] ?? await ctx.newPage();
   await openProjectsApp(page);
-  const undo = page.getByRole('button', { name: 'Undo', exact: true });
-  const redo = page.getByRole('button', { name: 'Redo', exact: true });
-  await expect(undo).toBeDisabled();
-  await expect(redo).toBeDisabled();
+  const undo = menuCommand(page, 'Edit', 'Undo');
+  const redo = menuCommand(page, 'Edit', 'Redo');
+  await expect(undo.button).toBeDisabled();
+  await expect(redo.button).toBeDisabled();
   const s0 = await state(page);
   const defaultExponent = s0.exponent;
 
@@ -29,7 +29,7 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   await page.getByRole('button', { name: 'Navigate' }).click();
   await page.evaluate(() => window.berann.whenReady());
   const s1 = await state(page);
-  await expect(undo).toBeEnabled();
+  await expect(undo.button).toBeEnabled();
 
   // A drag of several pointer moves.
   const at = await handleOnScreen(page, s1.handles[0].id);
@@ -48,8 +48,8 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   expect(await state(page)).toEqual(s1); // the whole drag at once
   await page.locator('body').press('Control+z');
   expect(await state(page)).toEqual(s0);
-  await expect(undo).toBeDisabled();
-  await expect(redo).toBeEnabled();
+  await expect(undo.button).toBeDisabled();
+  await expect(redo.button).toBeEnabled();
 
   await page.locator('body').press('Control+Shift+z');
   expect(await state(page)).toEqual(s1);
@@ -57,7 +57,7 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   expect(await state(page)).toEqual(s2);
   await redo.click();
   expect(await state(page)).toEqual(s3);
-  await expect(redo).toBeDisabled();
+  await expect(redo.button).toBeDisabled();
 
   // Delete is a step too.
   await page.evaluate((id) => window.berann.store.dispatch({ type: 'deleteHandles', ids: [id] }), s1.handles[0].id);
@@ -72,8 +72,8 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   await page.reload();
   await openProjectsApp(page);
   expect(await state(page)).toEqual(s2);
-  await expect(undo).toBeEnabled();
-  await expect(redo).toBeEnabled();
+  await expect(undo.button).toBeEnabled();
+  await expect(redo.button).toBeEnabled();
   await redo.click();
   expect((await state(page)).exponent).toBe(3.5);
   await undo.click();
@@ -81,7 +81,7 @@ test('undo and redo walk every edit, a drag is one step, and the history survive
   expect(await state(page)).toEqual(s1);
   await undo.click();
   expect(await state(page)).toEqual({ ...s0, exponent: defaultExponent });
-  await expect(undo).toBeDisabled();
+  await expect(undo.button).toBeDisabled();
 
   // A group move: two selected handles dragged together are one step.
   await page.evaluate(async () => {

@@ -2,6 +2,7 @@
  *  A damaged record is listed as damaged, with why, and can only be deleted. */
 import { demUnavailableMessage, type ProjectSummary } from '../persistence/storage';
 import { button, el, formatBytes } from './dom';
+import { focusCommand } from '../menus';
 import type { ProjectMeta, ProjectSession } from './session';
 
 const TOAST_MS = 30_000;
@@ -22,7 +23,7 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
   let toastTimer: ReturnType<typeof setTimeout> | null = null;
   const thumbUrls: string[] = [];
 
-  const hide = () => { overlay.hidden = true; openBtn.focus(); };
+  const hide = () => { overlay.hidden = true; focusCommand(openBtn); };
   close.addEventListener('click', hide);
   overlay.addEventListener('keydown', (e) => { if (e.key === 'Escape') { e.stopPropagation(); hide(); } });
 
