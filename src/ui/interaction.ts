@@ -6,6 +6,7 @@
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { toControlPoint, toControlPoints, modelToHandleCoords } from '../core/handle';
 import { placeControlPoint } from '../core/handle-placement';
+import { dragReadout } from '../core/handle-transform';
 import { gridToModelTransform, modelSpaceFor, type ModelSpace } from '../core/model-space';
 import type { TerrainView, ViewportId } from '../render/contract';
 import type { Store } from './store';
@@ -133,6 +134,28 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
       moves.push({ id, to: h.kind === 'vertical' ? [h.from[0], h.from[1], to[2]] : to });
     }
     if (moves.length) store.dispatch({ type: 'moveHandles', moves });
+    showReadout(d, dx, dy, dz);
+  };
+
+  // The live readout beside the pointer while a handle is dragged: how far this drag has taken the grabbed handle.
+  const readout = document.createElement('div');
+  readout.className = 'drag-readout';
+  readout.setAttribute('role', 'status');
+  readout.hidden = true;
+  el.append(readout);
+  const fmtM = (m: number) => (Math.abs(m) >= 10_000 ? `${(m / 1000).toFixed(1)} km` : `${Math.round(m).toLocaleString('en')} m`);
+  const showReadout = (d: HandleDrag, dx: number, dy: number, dz: number) => {
+    const q0 = d.startQ.get(d.grabbed);
+    if (!q0) return;
+    const { distance, dz: up } = dragReadout(q0, [q0[0] + dx, q0[1] + dy, q0[2] + dz]);
+    const group = d.ids.length > 1 ? ` (${d.ids.length} handles)` : '';
+    readout.textContent = d.vertical
+      ? `${d.grabbed}${group}: Δz ${up >= 0 ? '+' : '−'}${fmtM(Math.abs(up))}`
+      : `${d.grabbed}${group}: ${fmtM(distance)}`;
+    const r = el.getBoundingClientRect();
+    readout.style.left = `${d.lastX - r.left + 16}px`;
+    readout.style.top = `${d.lastY - r.top + 16}px`;
+    readout.hidden = false;
   };
 
   const scheduleDrag = () => {
@@ -284,6 +307,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
       return;
     }
     el.classList.remove('dragging');
+    readout.hidden = true;
     if (el.hasPointerCapture(e.pointerId)) el.releasePointerCapture(e.pointerId);
     view.setNavigationEnabled(true);
     e.stopPropagation();
@@ -304,6 +328,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     }
     showBox(null);
     el.classList.remove('dragging');
+    readout.hidden = true;
     if (el.hasPointerCapture(done.pointerId)) el.releasePointerCapture(done.pointerId);
     view.setNavigationEnabled(true);
   }, { capture: true });

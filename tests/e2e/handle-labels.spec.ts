@@ -55,3 +55,24 @@ test('hovering the panel row enlarges the glyph; hovering the glyph marks the ro
   await page.mouse.move(gx - 200, gy + 150);
   await expect(page.locator('li.handle-row[data-handle="h1"]')).not.toHaveClass(/hovered/);
 });
+
+test('while a handle is dragged, a readout beside the pointer says how far it has gone', async () => {
+  const [gx, gy] = await handleOnScreen(page, 'h1');
+  const q0 = await page.evaluate(() => window.berann.getHandles()[0].to);
+  await page.mouse.move(gx, gy);
+  await page.mouse.down();
+  await page.mouse.move(gx + 60, gy - 20, { steps: 4 });
+  await waitReady(page);
+  const readout = page.locator('.drag-readout');
+  await expect(readout).toBeVisible();
+  const text = (await readout.textContent())!;
+  const shown = Number(/^h1: ([\d,]+) m$/.exec(text)![1].replace(/,/g, ''));
+  const moved = await page.evaluate((q0) => {
+    const ms = window.berann.modelSpace()!, q = window.berann.getHandles()[0].to;
+    return Math.hypot((q[0] - q0[0]) * ms.scale[0], (q[1] - q0[1]) * ms.scale[1]);
+  }, q0);
+  expect(moved).toBeGreaterThan(50);
+  expect(Math.abs(shown - moved)).toBeLessThanOrEqual(1);
+  await page.mouse.up();
+  await expect(readout).toBeHidden();
+});
