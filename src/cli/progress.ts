@@ -12,12 +12,30 @@ export interface Progress {
 
 import { printable } from './terminal';
 
-export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = process.stderr): Progress {
+/** A stage running longer than this (ms) shows how long it has left, estimated from its pace so far. */
+export const ETA_AFTER_MS = 3000;
+
+/** "about 40 s left", "about 3 min 20 s left", "about 1 h 05 min left". */
+export function etaText(ms: number): string {
+  const s = Math.max(1, Math.round(ms / 1000));
+  if (s < 60) return `about ${s} s left`;
+  if (s < 3600) return `about ${Math.floor(s / 60)} min ${String(s % 60).padStart(2, '0')} s left`;
+  return `about ${Math.floor(s / 3600)} h ${String(Math.floor((s % 3600) / 60)).padStart(2, '0')} min left`;
+}
+
+export function createProgress(quiet: boolean, stream: Pick<NodeJS.WriteStream, 'write' | 'isTTY'> = process.stderr,
+  now: () => number = () => performance.now()): Progress {
   if (quiet) return { stage() {}, fraction() {}, done() {} };
   const tty = stream.isTTY === true;
   let current = '';
   let lastPct = -1;
   let open = false;
+  let started = 0;
+  // The time left at fraction f, once the stage has run ETA_AFTER_MS: its pace so far, extrapolated.
+  const eta = (f: number) => {
+    const elapsed = now() - started;
+    return elapsed >= ETA_AFTER_MS && f >= 0.01 && f < 1 ? ` (${etaText((elapsed * (1 - f)) / f)})` : '';
+  };
   const end = () => {
     if (open) stream.write('\n');
     open = false;
@@ -28,6 +46,7 @@ export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = proc
       // File names reach the stage lines; the only control characters written are the display's own.
       current = printable(text);
       lastPct = -1;
+      started = now();
       stream.write(tty ? `\r\x1b[K${current}` : current);
       open = true;
     },
@@ -37,13 +56,13 @@ export function createProgress(quiet: boolean, stream: NodeJS.WriteStream = proc
       if (tty) {
         if (pct === lastPct) return;
         lastPct = pct;
-        stream.write(`\r\x1b[K${current} ${pct}%`);
+        stream.write(`\r\x1b[K${current} ${pct}%${eta(f)}`);
       } else {
         // Quarters only, and not 0%: a log keeps a few marks rather than a hundred.
         const q = Math.floor(pct / 25) * 25;
         if (q === 0 || q <= lastPct) return;
         lastPct = q;
-        stream.write(` ${q}%`);
+        stream.write(` ${q}%${eta(f)}`);
       }
     },
     done() {

@@ -117,9 +117,9 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
   timings.read += performance.now() - t0;
 
   const tileSize = o.tileSize ?? 512;
-  const windowRows = o.format === 'displacement'
-    ? Math.ceil(Math.max(1, o.windowRows ?? tileSize) / tileSize) * tileSize
-    : Math.max(2, o.windowRows ?? tileSize);
+  // By default one tile row, or the DEM's own blocks if taller, so that each of its blocks is decoded once.
+  const rows = o.windowRows ?? Math.max(tileSize, h.blockHeight);
+  const windowRows = o.format === 'displacement' ? Math.ceil(Math.max(1, rows) / tileSize) * tileSize : Math.max(2, rows);
   const deformer = new BandDeformer({ width: W, height: H, transform }, cps, params, o.threads);
   try {
     // The bending's frame needs the lowest elevation of the DEM as read: one pass first.
