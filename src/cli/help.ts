@@ -50,6 +50,9 @@ options:
   --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
   --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
   --threads <n>        deform on n threads (default: all cores); the result does not depend on it
+  --window-rows <n>    stream a GeoTIFF's displacement or dem export by windows of about n rows into a tiled
+                       GeoTIFF, whatever its size (a DEM beyond 4096² cells always streams, in windows of 512
+                       rows); streaming leaves every void empty
   --no-bending         ignore the project's bending section: export the unbent model
   --prevent-folds      compose the deformation from small steps so the terrain folds far less (a few squeezed
                        cells can remain; a handle whose path meets another's can miss its target; the
