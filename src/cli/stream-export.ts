@@ -12,7 +12,6 @@
  */
 import { closeSync, constants, fstatSync, ftruncateSync, openSync, readSync, writeSync } from 'node:fs';
 import { createHash } from 'node:crypto';
-import { deflateSync } from 'node:zlib';
 import { basename } from 'node:path';
 import { fromFile } from 'geotiff';
 import type { Dem } from '../core/dem';
@@ -31,6 +30,7 @@ import type { DeformationParams } from '../core/deformation/params';
 import { EXPORT_NODATA } from '../core/export/nodata';
 import { levelSize } from '../core/pyramid';
 import { CliError } from './files';
+import { nodeDeflate } from '../node/codecs';
 import { BandDeformer } from './stream-deform';
 import { handleResiduals, type DeformationAnalysis, type LargestDisplacement } from './report';
 import { nonFiniteVertices } from './result-check';
@@ -78,8 +78,6 @@ export interface StreamExportResult {
   timings: { read: number; deform: number; write: number };
 }
 
-/** node:zlib's Deflate, 2–4× faster than fflate; a zlib stream (RFC 1950) as TIFF compression 8 needs. */
-export const nodeDeflate: Deflate = (data, level) => deflateSync(data, { level });
 
 const yieldToSignals = () => new Promise<void>((resolve) => setImmediate(resolve));
 const count = (n: number) => n.toLocaleString('en-US');
