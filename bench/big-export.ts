@@ -84,7 +84,7 @@ export async function bigExport(repo: string): Promise<BigResult> {
     const bin = join(repo, 'bin', 'berann.js');
     spawnSync(process.execPath, [bin, '--version']);
     const timeBin = existsSync('/usr/bin/time') ? '/usr/bin/time' : null;
-    const args = cliArgs(bin, ['export', tif, '--project', projectPath, '--out', out, '--format', 'displacement', '--report', report, '--quiet']);
+    const args = cliArgs(bin, ['export', tif, '--project', projectPath, '--out', out, '--format', 'displacement', '--report', report, '--quiet'], dir);
     const t1 = performance.now();
     const r = timeBin
       ? spawnSync(timeBin, ['-f', 'BERANN_MAXRSS_KB=%M', process.execPath, ...args], { encoding: 'utf8' })

@@ -123,7 +123,7 @@ export async function main(repo: string, opts: { makeFuji?: boolean; phasesOnly?
     console.log(codecsMarkdown(c));
     const big = opts.big ? await runBig(repo) : null;
     mkdirSync(join(repo, 'bench', 'results'), { recursive: true });
-    const head = `${new Date().toISOString()} · Node ${process.version} · ${cpus()[0]?.model ?? 'unknown'} · ${availableParallelism()} threads`;
+    const head = `${new Date().toISOString()} · Node ${process.version} · ${cpus()[0]?.model ?? 'unknown'} · ${availableParallelism()} threads · load average ${loadavg()[0].toFixed(1)} at the end`;
     writeFileSync(join(repo, 'bench', 'results', 'phases.json'), JSON.stringify({ date: new Date().toISOString(), cpu: cpus()[0]?.model, cores: availableParallelism(), phases: p, codecs: c, big }, null, 2) + '\n');
     writeFileSync(join(repo, 'bench', 'results', 'phases.md'), `# Export phases\n\n${head}\n\n${phasesMarkdown(p)}\n${codecsMarkdown(c)}${big ? `\n${bigMarkdown(big, nsPerCell(p))}` : ''}`);
     console.log('wrote bench/results/phases.json and phases.md');

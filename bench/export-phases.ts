@@ -79,10 +79,12 @@ export async function makePhaseInputs(repo: string, dir: string): Promise<{ tif:
   return { tif, project, dem: await readDem(bytes, { name: 'utm32n-1024.tif' }) };
 }
 
-/** Node arguments that run the CLI bundle beside `bin` (bin/berann.js → dist/cli/berann.mjs) with `argv`. */
-export function cliArgs(bin: string, argv: string[]): string[] {
-  const bundle = pathToFileURL(join(dirname(bin), '..', 'dist', 'cli', 'berann.mjs')).href;
-  return ['--input-type=module', '-e', `const { main } = await import(${JSON.stringify(bundle)}); process.exitCode = await main(${JSON.stringify(argv)});`];
+/** Node arguments that run the CLI bundle beside `bin` (bin/berann.js → dist/cli/berann.mjs) with `argv`, through a
+ *  small runner written to `dir` (not `node -e`: the deformation's worker threads inherit the execArgv). */
+export function cliArgs(bin: string, argv: string[], dir: string): string[] {
+  const runner = join(dir, 'run-cli.mjs');
+  if (!existsSync(runner)) writeFileSync(runner, 'const { main } = await import(process.argv[2]);\nprocess.exitCode = await main(process.argv.slice(3));\n');
+  return [runner, pathToFileURL(join(dirname(bin), '..', 'dist', 'cli', 'berann.mjs')).href, ...argv];
 }
 
 /** `cliBin` is the script to run (default the repository's bin/berann.js; another checkout's to compare). */
@@ -96,7 +98,7 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
     // Builds the CLI bundle when sources changed, then runs the bundle itself: bin/berann.js would rebuild it in a
     // timed run whenever anything under src/ changed meanwhile.
     spawnSync(process.execPath, [bin, '--version'], { encoding: 'utf8' });
-    const args = cliArgs(bin, ['export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet']);
+    const args = cliArgs(bin, ['export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet'], dir);
     const wallMs: number[] = [], phases: Record<string, number[]> = {};
     for (let i = 0; i < runs; i++) {
       rmSync(out, { force: true });

@@ -95,7 +95,7 @@ function inflatePrefix(data: Uint8Array, limit: number): Uint8Array {
  * Undoes TIFF predictor 3 (floating point) in place, exactly as geotiff.js's applyPredictor does, for a block of
  * `width`-cell rows: per row, a byte-wise running sum over `stride` interleaved samples, then the bytes regrouped from
  * most-significant-first planes into little-endian values. geotiff.js copies every row and indexes byte by byte; this
- * reuses one scratch row and takes float32 four bytes at a time, about 3× faster (docs/geotiff-exports.md).
+ * reuses one scratch row and takes float32 four bytes at a time: 2–2.5× faster on 1M float32 cells.
  */
 export function undoFloatPredictor(block: ArrayBufferLike, width: number, height: number, bits: readonly number[], planar: number): ArrayBufferLike {
   const bps = bits[0] / 8;
