@@ -104,6 +104,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       const preventFolds = project.deformation.preventFolds === true;
       const r = await streamExport({
         demPath, projectFile: basename(projectPath), project, format, bending: !a.flags.has('no-bending'), threads,
+        fillVoids: a.flags.has('fill-voids') ? 'all' : fillVoidsOf(project),
         ...(windowRows !== undefined ? { windowRows } : {}),
         residuals: reportPath !== undefined || preventFolds, progress, target: output,
         warn: (text) => { progress.done(); warn(text); },

@@ -29,6 +29,8 @@ import type { Displacement, GridPoints } from '../core/deformation';
 import type { DeformationParams } from '../core/deformation/params';
 import { EXPORT_NODATA } from '../core/export/nodata';
 import { levelSize } from '../core/pyramid';
+import { VoidRegions } from '../core/stream-voids';
+import type { VoidFill } from '../core/voids';
 import { CliError } from './files';
 import { nodeDeflate } from '../node/codecs';
 import { BandDeformer } from './stream-deform';
@@ -45,6 +47,9 @@ export interface StreamExportOptions {
   /** The project, with --prevent-folds already applied. */
   project: Project;
   format: StreamFormat;
+  /** The voids the in-memory export would fill ('interior': those enclosed by data; 'all'); streaming fills none and
+   *  says how many of these it left empty. */
+  fillVoids: VoidFill;
   bending: boolean;
   threads: number;
   /** Tile side (a multiple of 16); default 512. */
@@ -74,6 +79,8 @@ export interface StreamExportResult {
   analysis: DeformationAnalysis;
   /** Void cells in the DEM, all left empty. */
   voids: number;
+  /** The void cells in regions enclosed by data (the in-memory export fills these) and in regions reaching the edge. */
+  voidRegions: { interior: number; edge: number };
   bent: boolean;
   timings: { read: number; deform: number; write: number };
 }
@@ -158,14 +165,17 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
     for (;;) {
       try {
         const r = await pass(steps, true, halo);
-        if (r.voids > 0) {
-          o.warn(`${name}: ${count(r.voids)} cells without data were left empty: an export streamed by windows (a DEM beyond 4096² cells) does not fill voids; ` +
-            `fill them first (gdal_fillnodata.py) or export a coarser level (--level 1), which fills those enclosed by data`);
+        // Voids that reach the edge stay empty in memory too (unless 'all'); only the ones it would fill are news.
+        const unfilled = o.fillVoids === 'all' ? r.regions.interior + r.regions.edge : r.regions.interior;
+        if (unfilled > 0) {
+          o.warn(`${name}: ${count(unfilled)} cells without data${o.fillVoids === 'all' ? '' : ' enclosed by data'} were left empty: ` +
+            `an export streamed by windows (a DEM beyond 4096² cells, or --window-rows) does not fill voids; ` +
+            `fill them first (gdal_fillnodata.py) or export a coarser level (--level 1), which is read whole and filled`);
         }
         if (source.undeclaredVoids > 0) o.warn(undeclaredNotice(name, h.dtype, source.undeclaredVoids));
         const residuals = o.residuals ? handleResiduals(handles, cps, params, steps) : null;
         return {
-          sha256, bytes: r.bytes, grid: { width: W, height: H }, transform, params, modelSpace: ms, voids: r.voids, bent: table !== null, timings,
+          sha256, bytes: r.bytes, grid: { width: W, height: H }, transform, params, modelSpace: ms, voids: r.voids, voidRegions: r.regions, bent: table !== null, timings,
           analysis: { folds: r.folds, largest: r.largest(transform, ms), residuals },
         };
       } catch (e) {
@@ -215,6 +225,7 @@ async function runPass(p: PassInput) {
   const folds = { folded: 0, area: 0, valid: 0 };
   const best = { h2: 0, hi: -1, hv: [0, 0, 0] as [number, number, number], hz: 0, t2: 0, ti: -1, tv: [0, 0, 0] as [number, number, number], tz: 0 };
   let voids = 0, valid = 0, bad = 0;
+  const regions = new VoidRegions(W, H);
   let prev: { z: Float32Array; dx: Float32Array; dy: Float32Array } | null = null;
   // The window being deformed on the workers, awaited before anything else uses their buffers (also on failure).
   let inFlight: Promise<Displacement> | null = null;
@@ -250,7 +261,11 @@ async function runPass(p: PassInput) {
       const s = (n - 1) * W;
       prev = { z: z.slice(s), dx: local.dx.slice(s), dy: local.dy.slice(s) };
       largestInto(best, local, z, r0 * W);
-      for (let i = 0; i < z.length; i++) if (z[i] !== z[i]) voids++;
+      let windowVoids = 0;
+      for (let i = 0; i < z.length; i++) if (z[i] !== z[i]) windowVoids++;
+      voids += windowVoids;
+      if (windowVoids > 0 || regions.hasOpenRuns) for (let r = 0; r < n; r++) regions.addRow(z, r * W);
+      else regions.skipRows(n);
       if (!writer) { progress(o, r1, H); await yieldToSignals(); continue; }
       // The bent total for the deformed DEM (displacementFor); the displacement GeoTIFF is the local one.
       let d: Displacement = local;
@@ -294,7 +309,7 @@ async function runPass(p: PassInput) {
   const area = Math.abs(transform[1] * transform[5] - transform[2] * transform[4]);
   const fold: FoldOver = { flags: new Uint8Array(0), foldedCells: folds.folded, area: folds.folded * area, fraction: folds.valid > 0 ? folds.folded / folds.valid : 0 };
   return {
-    folds: fold, voids, bytes: writer?.bytesWritten ?? 0,
+    folds: fold, voids, regions: regions.counts(), bytes: writer?.bytesWritten ?? 0,
     largest(a: GridPoints['transform'], ms: ModelSpace): { horizontal: LargestDisplacement; threeD: LargestDisplacement } {
       const where = (i: number, m2: number, v: [number, number, number], z: number): LargestDisplacement => {
         if (i < 0) return { metres: 0, vector: null, at: null };

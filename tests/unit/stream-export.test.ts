@@ -18,6 +18,7 @@ import { BENDING_PRESETS, bendingFrame } from '../../src/core/bending';
 import { gridPointsFor } from '../../src/core/deformation/grid';
 import { checkGlbSize, streamExport, type StreamFormat } from '../../src/cli/stream-export';
 import type { Dem } from '../../src/core/dem';
+import { borderVoids } from '../../src/core/voids';
 
 const FRONTRANGE = DATA('samples/frontrange_srtmgl3.tif'); // 758², 256² tiles, no voids
 const UTM = DATA('test/srtm3_N00E010_utm32n.tif'); // 1205 × 1197, strips, projected, 112 voids
@@ -67,7 +68,7 @@ async function windowed(file: string, project: Project, format: StreamFormat, wi
   const tmp = join(dir, `out-${n++}.tif`);
   const warnings: string[] = [];
   const r = await streamExport({
-    demPath: file, projectFile: 'stream.json', project, format, bending: true, threads: 1, tileSize, windowRows,
+    demPath: file, projectFile: 'stream.json', project, format, fillVoids: 'interior', bending: true, threads: 1, tileSize, windowRows,
     residuals: true, progress: quiet, warn: (w) => warnings.push(w),
     target: { open() { writeFileSync(tmp, ''); }, get tmp() { return tmp; } },
   });
@@ -116,6 +117,8 @@ describe('streamed export (windows of rows, tiled output) equals the whole-grid 
         const small = await windowed(file, project, format, format === 'dem' ? 23 : 32, 16);
         await expectSameRaster(whole, small.bytes);
         expect(small.result.voids).toBe(0 + (file === UTM ? 112 : 0));
+        // Voids that reach the edge stay empty in memory too: nothing to warn about.
+        expect(small.warnings).toEqual([]);
         // The window size changes nothing: one window holding the whole DEM gives the same file, byte for byte.
         const one = await windowed(file, project, format, d.height, 16);
         expect(Buffer.compare(Buffer.from(one.bytes), Buffer.from(small.bytes))).toBe(0);
@@ -176,12 +179,18 @@ describe('streamed export (windows of rows, tiled output) equals the whole-grid 
     expect(got.residuals).toEqual(whole.residuals);
   }, 60_000);
 
-  it('voids: streaming fills none, and says so (the whole-grid export fills those enclosed by data)', async () => {
+  it('voids: streaming fills none, and says how many of those the whole-grid export fills it left empty', async () => {
     const d = await dem(EVEREST);
+    const border = borderVoids(d.elevations, d.width, d.height);
+    let edge = 0;
+    for (const b of border) edge += b;
+    const interior = 130_953 - edge;
+    expect(interior).toBeGreaterThan(1000);
     const project = projectFor(EVEREST, d, {});
     const small = await windowed(EVEREST, project, 'displacement', 512, 256);
     expect(small.result.voids).toBe(130_953);
-    expect(small.warnings.join('\n')).toMatch(/130,953 cells without data were left empty: an export streamed by windows .* does not fill voids; fill them first \(gdal_fillnodata\.py\) or export a coarser level \(--level 1\)/);
+    expect(small.result.voidRegions).toEqual({ interior, edge });
+    expect(small.warnings.join('\n')).toMatch(new RegExp(`${interior.toLocaleString('en-US')} cells without data enclosed by data were left empty: an export streamed by windows .* does not fill voids; fill them first \\(gdal_fillnodata\\.py\\) or export a coarser level \\(--level 1\\)`));
     const back = await bands(small.bytes);
     let nodata = 0;
     for (const v of back.bands[0]) if (v === Math.fround(-3.4028234663852886e38)) nodata++;
