@@ -85,3 +85,19 @@ describe('the views section', () => {
     expect(fromJson.safeParse({ ...base, view: { overlays: { vectors: 1 } } }).success).toBe(false);
   });
 });
+
+describe('saved views in the undo history', () => {
+  const state = { handles: [], params: { method: 'idw', exponent: 2, alpha: 1, influenceRadius: null }, bending: undefined };
+
+  it('are part of each saved state, and a history saved before them reads as none', async () => {
+    const { parseEditState } = await import('../../src/ui/projects/edit-history');
+    expect(parseEditState({ ...state, views: VIEWS }).views).toEqual(VIEWS);
+    expect(parseEditState(state).views).toEqual([]);
+  });
+
+  it('refuses a saved state whose views the project format would refuse', async () => {
+    const { parseEditState } = await import('../../src/ui/projects/edit-history');
+    expect(() => parseEditState({ ...state, views: [VIEWS[0], { ...VIEWS[1], name: VIEWS[0].name }] })).toThrow(/duplicate view name/);
+    expect(() => parseEditState({ ...state, views: [{ ...VIEWS[0], fov: 0 }] })).toThrow();
+  });
+});
