@@ -58,6 +58,8 @@ export interface StreamExportOptions {
   windowRows?: number;
   bigTiff?: boolean | 'auto';
   deflate?: Deflate;
+  /** The deformed DEM's first halo in rows, instead of the bound from the handles (tests: 0 forces a restart). */
+  initialHalo?: number;
   /** Residuals for the report and the miss warning. */
   residuals: boolean;
   /** Called with the DEM's SHA-256 as soon as it is known (before the long work), for the mismatch warning. */
@@ -81,6 +83,8 @@ export interface StreamExportResult {
   voids: number;
   /** The void cells in regions enclosed by data (the in-memory export fills these) and in regions reaching the edge. */
   voidRegions: { interior: number; edge: number };
+  /** How often the deformed DEM was started again with a wider halo. */
+  restarts: number;
   bent: boolean;
   timings: { read: number; deform: number; write: number };
 }
@@ -160,7 +164,8 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
         K = next;
       }
     }
-    let halo = o.format === 'dem' ? haloBound(cps, params, transform) : 0;
+    let restarts = 0;
+    let halo = o.format === 'dem' ? (o.initialHalo ?? haloBound(cps, params, transform)) : 0;
     progress.stage(`deforming and writing ${count(W * H)} points × ${count(cps.length)} handle${cps.length === 1 ? '' : 's'} in windows of ${count(windowRows)} rows…`);
     for (;;) {
       try {
@@ -175,13 +180,14 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
         if (source.undeclaredVoids > 0) o.warn(undeclaredNotice(name, h.dtype, source.undeclaredVoids));
         const residuals = o.residuals ? handleResiduals(handles, cps, params, steps) : null;
         return {
-          sha256, bytes: r.bytes, grid: { width: W, height: H }, transform, params, modelSpace: ms, voids: r.voids, voidRegions: r.regions, bent: table !== null, timings,
+          sha256, bytes: r.bytes, grid: { width: W, height: H }, transform, params, modelSpace: ms, voids: r.voids, voidRegions: r.regions, restarts, bent: table !== null, timings,
           analysis: { folds: r.folds, largest: r.largest(transform, ms), residuals },
         };
       } catch (e) {
         if (!(e instanceof HaloExceeded)) throw e;
         // The displacement reached farther than the handles suggested (MLS turns the terrain): again, wider.
         halo = Math.max(2 * halo, Math.ceil(e.needed * 1.25) + 2);
+        restarts++;
         progress.stage(`the terrain moves farther than expected; again with ${count(halo)} rows of margin…`);
       }
     }

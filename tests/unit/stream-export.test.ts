@@ -64,12 +64,12 @@ async function wholeGrid(file: string, project: Project, format: StreamFormat): 
 }
 
 let n = 0;
-async function windowed(file: string, project: Project, format: StreamFormat, windowRows: number, tileSize: number) {
+async function windowed(file: string, project: Project, format: StreamFormat, windowRows: number, tileSize: number, initialHalo?: number) {
   const tmp = join(dir, `out-${n++}.tif`);
   const warnings: string[] = [];
   const r = await streamExport({
     demPath: file, projectFile: 'stream.json', project, format, fillVoids: 'interior', bending: true, threads: 1, tileSize, windowRows,
-    residuals: true, progress: quiet, warn: (w) => warnings.push(w),
+    residuals: true, progress: quiet, warn: (w) => warnings.push(w), ...(initialHalo !== undefined ? { initialHalo } : {}),
     target: { open() { writeFileSync(tmp, ''); }, get tmp() { return tmp; } },
   });
   return { bytes: new Uint8Array(readFileSync(tmp)), result: r, warnings };
@@ -134,6 +134,39 @@ describe('streamed export (windows of rows, tiled output) equals the whole-grid 
     const small = await windowed(FRONTRANGE, project, 'dem', 40, 16);
     expect(small.result.bent).toBe(true);
     await expectSameRaster(whole, small.bytes);
+  }, 60_000);
+
+  it('the deformed DEM when the terrain moves farther than the halo: started again, wider, with the same cells', async () => {
+    const d = await dem(FRONTRANGE);
+    const base = projectFor(FRONTRANGE, d, { method: 'mls' });
+    // The peak dragged north (up the rows), 4 % of the extent: 30 rows, against the order rows are written in.
+    const north = 0.04 * d.height * Math.abs(d.georef.transform[5]);
+    const peak = base.handles[0];
+    const project = { ...base, handles: [{ ...peak, to: [peak.to[0], peak.from[1] + north, peak.to[2]] }, ...base.handles.slice(1)] } as Project;
+    const whole = await wholeGrid(FRONTRANGE, project, 'dem');
+    // No halo at all: the first triangle that moves up a row overtakes a row already written.
+    const small = await windowed(FRONTRANGE, project, 'dem', 16, 16, 0);
+    expect(small.result.restarts).toBeGreaterThan(0);
+    await expectSameRaster(whole, small.bytes);
+  }, 60_000);
+
+  it('a south-up GeoTIFF: windows read from the bottom of the file, north first, as the whole-file reader flips it', async () => {
+    const d = await dem(FRONTRANGE);
+    const { writeGeoTiff } = await import('../../src/core/export/geotiff-writer');
+    const t = d.georef.transform;
+    const flipped = new Float32Array(d.elevations.length);
+    for (let r = 0; r < d.height; r++) flipped.set(d.elevations.subarray(r * d.width, (r + 1) * d.width), (d.height - 1 - r) * d.width);
+    const southUp = join(dir, 'south-up.tif');
+    writeFileSync(southUp, writeGeoTiff({ width: d.width, height: d.height, bands: [flipped],
+      georef: { ...d.georef, transform: [t[0], t[1], 0, t[3] + d.height * t[5], 0, -t[5]] } }));
+    const su = await dem(southUp);
+    expect(su.elevations).toEqual(d.elevations);
+    const project = projectFor(southUp, su, {});
+    for (const format of ['displacement', 'dem'] as const) {
+      const whole = await wholeGrid(southUp, project, format);
+      const small = await windowed(southUp, project, format, 48, 16);
+      await expectSameRaster(whole, small.bytes);
+    }
   }, 60_000);
 
   it('Prevent folds: the step count searched over the windows as over the whole grid, the same cells', async () => {
