@@ -61,8 +61,13 @@ test('Download PNG is clean by default, Include handles draws the handles and ov
   await expect(page.getByLabel('PNG height')).toHaveValue(String(screen.height));
   await expect(page.getByLabel('PNG DPI')).toHaveValue('300');
   await expect(page.getByLabel('Include handles')).not.toBeChecked();
-  // An overlay on: the displacement arrows, drawn over the terrain.
+  // In the map view, an overlay on: the displacement arrows, drawn over the terrain where a handle moves it sideways.
+  const hs = await centreHandles(page, 800);
+  const tenth = await page.evaluate(() => { const d = window.berann.store.getState().fullDem!; return d.georef.transform[1] * d.width * 0.1; });
+  hs[1].to = [hs[1].to[0] + tenth, hs[1].to[1], hs[1].to[2]]; // a tenth of the DEM east, in its CRS's units
+  await page.evaluate(async (x) => window.berann.setHandles(x), hs);
   await page.getByLabel('Displacement arrows').check();
+  await page.getByRole('button', { name: 'Map view', exact: true }).click();
   await page.evaluate(() => window.berann.whenReady());
 
   const size = { width: 480, height: 300 };
@@ -80,11 +85,16 @@ test('Download PNG is clean by default, Include handles draws the handles and ov
     view.setHandles([]);
     view.setOverlays({ vectors: false, foldOver: false, originalContours: false });
     const px = await view.renderTile(s, { x: 0, y: 0, ...s });
-    return { ...s, data: Array.from(px) };
+    // And with the arrows alone, to show that the view does draw them at this size.
+    view.setOverlays({ vectors: true, foldOver: false, originalContours: false });
+    const arrows = await view.renderTile(s, { x: 0, y: 0, ...s });
+    return { ...s, data: Array.from(px), arrows: Array.from(arrows) };
   }, size);
+  const arrowsDiff = differing({ ...size, data: bare.arrows }, bare);
   const cleanDiff = differing(clean, bare);
   const handlesDiff = differing(withHandles, bare);
-  console.log(`clean vs bare: ${(cleanDiff * 100).toFixed(3)}% differ; with handles vs bare: ${(handlesDiff * 100).toFixed(3)}%`);
+  console.log(`clean vs bare: ${(cleanDiff * 100).toFixed(3)}% differ; with handles vs bare: ${(handlesDiff * 100).toFixed(3)}%; arrows alone vs bare: ${(arrowsDiff * 100).toFixed(3)}%`);
+  expect(arrowsDiff, 'the arrows are in the view').toBeGreaterThan(0.0005);
   // The glyphs are small at this size (their share of the picture is as on screen): some 150 pixels.
   expect(cleanDiff, 'the clean PNG has no glyphs or arrows').toBeLessThan(0.0002);
   expect(handlesDiff, 'Include handles draws the glyphs and the arrows').toBeGreaterThan(0.0005);
