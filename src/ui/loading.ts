@@ -46,7 +46,11 @@ export function cancelReading(): void {
   for (const r of reads) r.abort();
 }
 
-function errorMessage(e: unknown, name: string): string {
+function errorMessage(e: unknown, name: string, req?: ReadRequest): string {
+  // Offline, a remote read fails wherever it fails first (even the reading worker's own script may not load).
+  if (req?.kind === 'url' && typeof navigator !== 'undefined' && navigator.onLine === false) {
+    return `You are offline: ${name} on ${new URL(req.url).host} can be read once the connection is back.`;
+  }
   if (e instanceof DemError) return e.message;
   return `${name} could not be opened: ${(e as Error)?.message ?? String(e)}`;
 }
@@ -74,7 +78,7 @@ export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
         store.dispatch({ type: 'status', text: `${message} ${shown}` });
         throw new ReadCancelled(message);
       }
-      const message = errorMessage(e, req.name);
+      const message = errorMessage(e, req.name, req);
       store.dispatch({ type: 'error', message });
       store.dispatch({ type: 'status', text: shown });
       throw new DemError(message);

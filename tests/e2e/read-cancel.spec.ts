@@ -75,7 +75,7 @@ test('Cancel while a DEM is read terminates the worker; the terrain, handles and
 
 test('a DEM address that fails says why in words, keeps the terrain, and leaves no uncaught error', async () => {
   const cases: Array<[string, RegExp]> = [
-    ['refused.tif', /^refused\.tif could not be fetched from dem\.example\.org \(.+\); check the address, your connection/],
+    ['refused.tif', /^refused\.tif could not be fetched: dem\.example\.org did not answer\. Check the address and your connection\.$/],
     ['missing.tif', /^missing\.tif could not be fetched: the server at dem\.example\.org answered HTTP 404/],
     ['page.tif', /^page\.tif: this address returned a web page, not a GeoTIFF/],
   ];
@@ -86,5 +86,11 @@ test('a DEM address that fails says why in words, keeps the terrain, and leaves 
     expect(await page.evaluate(() => window.berann.store.getState().fullDem?.name)).toBe('fuji.tif');
   }
   await expect(page.locator('#error')).not.toContainText('byte order');
+  // Offline: its own sentence, not a guess at the server.
+  await page.context().setOffline(true);
+  await openUrl(`${HOST}/elsewhere.tif`);
+  await expect(page.locator('#error')).toHaveText(/^You are offline: elsewhere\.tif on dem\.example\.org can be read once the connection is back\.$/);
+  await page.context().setOffline(false);
+  expect(await page.evaluate(() => window.berann.store.getState().fullDem?.name)).toBe('fuji.tif');
   expect(pageErrors).toEqual([]);
 });

@@ -106,6 +106,27 @@ export class BoundedClient extends BaseClient {
     }
   }
 
+  /**
+   * Why a fetch failed, in one sentence each: offline; a host that answers but does not let other sites read the file
+   * (CORS: a fetch in no-cors mode then gets an opaque answer, which it cannot when the host is unreachable); or no
+   * answer at all. Fetch reports all three as the same TypeError.
+   */
+  private async unreachable(e: unknown): Promise<DemError> {
+    const nav = (globalThis as { navigator?: { onLine?: boolean } }).navigator;
+    if (nav?.onLine === false) {
+      return new DemError(`You are offline: ${this.name} on ${this.host} can be read once the connection is back.`);
+    }
+    if (typeof (globalThis as { document?: unknown; WorkerGlobalScope?: unknown }).document !== 'undefined'
+      || typeof (globalThis as { WorkerGlobalScope?: unknown }).WorkerGlobalScope !== 'undefined') {
+      try {
+        await fetch(this.url, { mode: 'no-cors', method: 'HEAD', credentials: 'omit', referrerPolicy: 'no-referrer' });
+        return new DemError(`${this.host} answered, but does not let other web sites read ${this.name} (it sends no CORS header): download the file and open it with Open DEM, or ask the host to allow cross-origin reading.`);
+      } catch { /* no answer at all: below */ }
+    }
+    const why = e instanceof Error && e.message && !/^(failed to fetch|fetch failed|load failed|networkerror)/i.test(e.message) ? ` (${e.message})` : '';
+    return new DemError(`${this.name} could not be fetched: ${this.host} did not answer${why}. Check the address and your connection.`);
+  }
+
   tooMuch(): DemError {
     return new DemError(`${this.name} needs more than ${fmtBytes(this.maxBytes)} downloaded from ${this.host}, Berann's limit for a remote DEM; download the file, or make a Cloud-Optimized GeoTIFF with overviews (gdal_translate -of COG).`);
   }
@@ -115,7 +136,8 @@ export class BoundedClient extends BaseClient {
     try {
       res = await fetch(this.url, { headers, signal, credentials: 'omit', referrerPolicy: 'no-referrer' });
     } catch (e) {
-      throw new DemError(`${this.name} could not be fetched from ${this.host} (${e instanceof Error ? e.message : String(e)}); check the address, your connection, and that the server allows other sites to read it (CORS).`);
+      if (signal?.aborted) throw e;
+      throw await this.unreachable(e);
     }
     const type = res.headers.get('content-type') ?? '';
     if (!res.ok) {
