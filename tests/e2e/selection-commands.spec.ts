@@ -3,7 +3,7 @@
  * typed 55°), one undo step each; invalid numbers are marked and apply nothing.
  */
 import { test, expect, type Page } from '@playwright/test';
-import { getHandles, useSharedAppPage, waitReady } from './app-helpers';
+import { getHandles, menuCommand, useSharedAppPage, waitReady } from './app-helpers';
 import { rotateTargets, moveTargets } from '../../src/core/handle-transform';
 import type { Handle } from '../../src/core/handle';
 
@@ -32,8 +32,8 @@ const ms = () => page.evaluate(() => window.berann.modelSpace()!);
 
 test('Rotate selection… turns the targets by a typed 55° about the centre; Undo takes it back', async () => {
   const before = await ring();
-  const rotate = page.getByRole('button', { name: 'Rotate selection…' });
-  await expect(rotate).toBeEnabled();
+  const rotate = menuCommand(page, 'Edit', 'Rotate selection…');
+  await expect(rotate.button).toBeEnabled();
   await rotate.click();
   const dialog = page.getByRole('dialog', { name: 'Rotate selection' });
   await expect(dialog).toBeVisible();
