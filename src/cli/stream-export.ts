@@ -32,7 +32,8 @@ import { levelSize } from '../core/pyramid';
 import { VoidRegions } from '../core/stream-voids';
 import type { VoidFill } from '../core/voids';
 import { CliError } from './files';
-import { nodeDeflate } from '../node/codecs';
+import { nodeDeflate, nodeDeflateAsync } from '../node/codecs';
+import type { AsyncDeflate } from '../core/export/compressor';
 import { BandDeformer } from './stream-deform';
 import { handleResiduals, type DeformationAnalysis, type LargestDisplacement } from './report';
 import { nonFiniteVertices } from './result-check';
@@ -58,6 +59,9 @@ export interface StreamExportOptions {
   windowRows?: number;
   bigTiff?: boolean | 'auto';
   deflate?: Deflate;
+  /** Compresses tiles off this thread, several at once (default node:zlib's threadpool); ignored when `deflate` is
+   *  given. The file is the same: tiles are put in order. */
+  deflateAsync?: AsyncDeflate;
   /** The deformed DEM's first halo in rows, instead of the bound from the handles (tests: 0 forces a restart). */
   initialHalo?: number;
   /** Residuals for the report and the miss warning. */
@@ -90,6 +94,8 @@ export interface StreamExportResult {
 }
 
 
+/** Tiles compressed at once: enough for libuv's 4 threads and more, few enough to bound the memory (1 MiB each). */
+const TILES_IN_FLIGHT = 8;
 const yieldToSignals = () => new Promise<void>((resolve) => setImmediate(resolve));
 const count = (n: number) => n.toLocaleString('en-US');
 
@@ -223,9 +229,26 @@ async function runPass(p: PassInput) {
     deflate: o.deflate ?? nodeDeflate, bigTiff: o.bigTiff ?? 'auto', nodata: EXPORT_NODATA,
     ...(o.format === 'displacement' ? displacementTags(p.ms) : { description: ['deformed elevation (metres)'], unit: 'metre' }),
   }, sink) : null;
+  // Tiles are compressed in parallel off this thread, a batch at a time, and put in order.
+  const deflateAsync = o.deflate ? null : (o.deflateAsync ?? nodeDeflateAsync);
+  const writeTiles = async (jobs: Array<[number, number, number, Float32Array, number]>) => {
+    if (!writer) return;
+    for (let i = 0; i < jobs.length; i += TILES_IN_FLIGHT) {
+      const batch = jobs.slice(i, i + TILES_IN_FLIGHT);
+      if (!deflateAsync || !writer.compresses) {
+        for (const j of batch) writer.writeTile(...j);
+      } else {
+        const ready = batch.map((j) => writer.prepareTile(...j));
+        const zipped = await Promise.all(ready.map((r) => deflateAsync(r.bytes, writer.deflateLevel)));
+        ready.forEach((r, k) => writer.putTile(r.index, zipped[k]));
+      }
+      await yieldToSignals();
+    }
+  };
+  const emitted: Array<[number, number, number, Float32Array, number]> = [];
   const scatter = writer && o.format === 'dem'
     ? new DeformedDemScatter(W, H, transform, p.halo, tileSize, (rows, row0) => {
-      for (let tc = 0; tc < writer.tilesAcross; tc++) writer.writeTile(0, row0 / tileSize, tc, rows, row0);
+      for (let tc = 0; tc < writer.tilesAcross; tc++) emitted.push([0, row0 / tileSize, tc, rows, row0]);
     })
     : null;
   const folds = { folded: 0, area: 0, valid: 0 };
@@ -286,15 +309,17 @@ async function runPass(p: PassInput) {
           `(past the range of 32-bit numbers); check the handles' coordinates, elevations and radii. Nothing was written.`);
       }
       t = performance.now();
-      if (scatter) scatter.addRows(r0, z, d);
-      else {
+      if (scatter) {
+        scatter.addRows(r0, z, d);
+        await writeTiles(emitted.splice(0));
+      } else {
+        // The workers reuse these buffers two windows on: the tiles are compressed before then.
         const bands = [d.dx, d.dy, d.dz];
+        const jobs: Array<[number, number, number, Float32Array, number]> = [];
         for (let tr = r0 / tileSize; tr * tileSize < r1; tr++) {
-          for (let b = 0; b < 3; b++) {
-            for (let tc = 0; tc < writer.tilesAcross; tc++) writer.writeTile(b, tr, tc, bands[b], r0);
-            await yieldToSignals();
-          }
+          for (let b = 0; b < 3; b++) for (let tc = 0; tc < writer.tilesAcross; tc++) jobs.push([b, tr, tc, bands[b], r0]);
         }
+        await writeTiles(jobs);
       }
       timings.write += performance.now() - t;
       progress(o, r1, H);

@@ -136,6 +136,36 @@ export class TiledGeoTiffWriter {
    * must cover the tile's rows. Cells beyond the raster's edge (a partial tile) are padded with 0.
    */
   writeTile(band: number, tileRow: number, tileCol: number, src: Float32Array, srcRow0: number): void {
+    const { index, bytes } = this.tileBytes(band, tileRow, tileCol, src, srcRow0, false);
+    this.putTile(index, this.deflate ? this.deflate(bytes, this.level) : bytes);
+  }
+
+  /**
+   * writeTile in two halves, for compressing tiles elsewhere (node:zlib's threadpool) and in parallel: the tile's
+   * bytes as they are to be compressed (predicted; a fresh array), and `putTile` with the zlib stream of them (or, for
+   * compression 'none', the bytes themselves). Tiles may be put in any order; the file holds them in the order put.
+   */
+  prepareTile(band: number, tileRow: number, tileCol: number, src: Float32Array, srcRow0: number): { index: number; bytes: Uint8Array } {
+    return this.tileBytes(band, tileRow, tileCol, src, srcRow0, true);
+  }
+
+  /** Whether tiles are compressed (prepareTile's bytes must then be a zlib stream when put). */
+  get compresses(): boolean { return this.deflate !== null; }
+
+  /** Deflate level for prepareTile's bytes. */
+  get deflateLevel(): number { return this.level; }
+
+  putTile(index: number, data: Uint8Array): void {
+    if (this.finished) throw new Error('TiledGeoTiffWriter: already finished');
+    if (this.offsets[index] >= 0) throw new Error(`TiledGeoTiffWriter: tile ${index} written twice`);
+    // Word-aligned tiles, as libtiff writes them.
+    if (this.position % 2 === 1) this.emit(new Uint8Array(1));
+    this.offsets[index] = this.position;
+    this.counts[index] = data.length;
+    this.emit(data);
+  }
+
+  private tileBytes(band: number, tileRow: number, tileCol: number, src: Float32Array, srcRow0: number, fresh: boolean): { index: number; bytes: Uint8Array } {
     if (this.finished) throw new Error('TiledGeoTiffWriter: already finished');
     const { width, height } = this.opts;
     const ts = this.tileSize;
@@ -158,21 +188,16 @@ export class TiledGeoTiffWriter {
       }
     }
     const bytes = new Uint8Array(t.buffer);
-    let data: Uint8Array;
     if (this.deflate) {
-      predictFloatRows(bytes, this.shuffled, ts, ts);
-      data = this.deflate(this.shuffled, this.level);
-    } else if (LITTLE_ENDIAN) data = bytes;
-    else {
-      data = new Uint8Array(bytes.length);
-      const v = new DataView(data.buffer);
-      for (let i = 0; i < t.length; i++) v.setFloat32(4 * i, t[i], true);
+      const out = fresh ? new Uint8Array(bytes.length) : this.shuffled;
+      predictFloatRows(bytes, out, ts, ts);
+      return { index, bytes: out };
     }
-    // Word-aligned tiles, as libtiff writes them.
-    if (this.position % 2 === 1) this.emit(new Uint8Array(1));
-    this.offsets[index] = this.position;
-    this.counts[index] = data.length;
-    this.emit(data);
+    if (LITTLE_ENDIAN) return { index, bytes: fresh ? bytes.slice() : bytes };
+    const data = new Uint8Array(bytes.length);
+    const v = new DataView(data.buffer);
+    for (let i = 0; i < t.length; i++) v.setFloat32(4 * i, t[i], true);
+    return { index, bytes: data };
   }
 
   /** Writes the IFD after the last tile and points the header at it. Every tile must have been written. */
