@@ -9,7 +9,9 @@ import type { DeformationParams } from '../core/deformation/params';
 import type { Bending, BendingFrame } from '../core/bending';
 
 export type ViewMode = 'perspective' | 'map' | 'split';
-export type ViewportId = 'perspective' | 'map';
+export type ViewportId = 'perspective' | 'map' | 'original';
+/** What the right half of Side by side shows: the map view, or the panorama as it was before the deformation. */
+export type SecondPane = 'map' | 'original';
 
 /** A handle as the view draws it: model-space positions (the UI converts from the project's CRS coordinates). */
 export interface HandleGlyph {
@@ -86,6 +88,9 @@ export interface TerrainView {
   /** "Show original": draws the terrain as it was before the deformation, the glyphs at the handles' origins. */
   setShowOriginal(on: boolean): void;
   setViewMode(mode: ViewMode): void;
+  /** Side by side's right half: the map view, or the original terrain from the same camera (for looking only:
+   *  nothing is picked there). */
+  setSecondPane(pane: SecondPane): void;
   setFov(degrees: number): void;
   setExaggeration(factor: number): void;
   setOverlays(o: Overlays): void;

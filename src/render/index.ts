@@ -12,7 +12,7 @@ import type { ControlPoint, Vec3 } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { gridPointsFor } from '../core/deformation/grid';
 import type { GridPoints } from '../core/deformation/reference';
-import type { CameraState, HandleGlyph, Overlays, PickResult, TerrainView, TileOptions, ViewMode, ViewportId } from './contract';
+import type { CameraState, HandleGlyph, Overlays, PickResult, SecondPane, TerrainView, TileOptions, ViewMode, ViewportId } from './contract';
 import { GpuDeformation } from './gpu-deformation';
 import { TerrainMesh } from './terrain-mesh';
 import { DeformedSurface } from './deformed-surface';
@@ -216,6 +216,13 @@ export class ThreeTerrainView implements TerrainView {
     this.invalidate();
   }
 
+  setSecondPane(pane: SecondPane): void {
+    this.viewports.setSecondPane(pane);
+    this.size = { width: 0, height: 0 }; // re-layout on the next frame
+    this.layout();
+    this.invalidate();
+  }
+
   setViewMode(mode: ViewMode): void {
     this.viewports.setMode(mode);
     this.size = { width: 0, height: 0 }; // re-layout on the next frame
@@ -311,7 +318,7 @@ export class ThreeTerrainView implements TerrainView {
           v.camera.updateMatrixWorld();
           // Sized for the viewport on screen: the glyphs cover the same share of the picture at every size.
           this.glyphs.fitToScreen(v.camera, v.rect.height * fit.taller);
-          r.render(this.scene, v.camera);
+          this.renderViewport(v);
           v.camera.clearViewOffset();
         } finally {
           fit.restore();
@@ -404,7 +411,8 @@ export class ThreeTerrainView implements TerrainView {
   pick(clientX: number, clientY: number): PickResult | null {
     const t = this.terrain;
     const at = this.viewports.at(this.container, clientX, clientY);
-    if (!t || !at) return null;
+    // The original pane is for looking: its terrain is not the one the handles move.
+    if (!t || !at || at.viewport.id === 'original') return null;
     const ray = this.rayFor(at.viewport, at.ndc);
     const e = this.exaggeration;
     // The ray in model space: undo the exaggeration on the height axis (an affine map keeps t).
@@ -418,7 +426,7 @@ export class ThreeTerrainView implements TerrainView {
 
   pickHandle(clientX: number, clientY: number): string | null {
     const at = this.viewports.at(this.container, clientX, clientY);
-    if (!at) return null;
+    if (!at || at.viewport.id === 'original') return null;
     let best: string | null = null, bestD = GLYPH_PIXELS * 1.6 + 3;
     for (const g of this.flatGlyphs) {
       const s = this.project(g.at, at.viewport.id);
@@ -571,9 +579,23 @@ export class ThreeTerrainView implements TerrainView {
       if (v.camera instanceof THREE.PerspectiveCamera) this.fitClipPlanes(v);
       v.camera.updateMatrixWorld();
       this.glyphs.fitToScreen(v.camera, height);
-      r.render(this.scene, v.camera);
+      this.renderViewport(v);
     }
     r.setScissorTest(false);
+  }
+
+  /** One viewport's scene; the original pane shows the terrain as it was, without glyphs or overlays. */
+  private renderViewport(v: Viewport): void {
+    if (v.id !== 'original') { this.renderer.render(this.scene, v.camera); return; }
+    const terrains = this.terrains(), glyphs = this.glyphs.group.visible;
+    for (const t of terrains) t.mesh.setOriginal(true);
+    this.glyphs.group.visible = false;
+    try {
+      this.renderer.render(this.scene, v.camera);
+    } finally {
+      for (const t of terrains) t.mesh.setOriginal(this.original);
+      this.glyphs.group.visible = glyphs;
+    }
   }
 
   /** Near and far planes that follow the orbit distance, so zooming in close does not clip the terrain. */

@@ -7,7 +7,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import { MapControls } from 'three/examples/jsm/controls/MapControls.js';
-import type { ViewMode, ViewportId } from './contract';
+import type { SecondPane, ViewMode, ViewportId } from './contract';
 import { MAP_LAYER } from './vector-overlay';
 
 export interface Viewport {
@@ -32,7 +32,11 @@ function overlay(container: HTMLElement, id: ViewportId): HTMLDivElement {
 export class Viewports {
   readonly perspective: Viewport;
   readonly map: Viewport;
+  /** Side by side with the original: the perspective camera again, in the right half, drawing the terrain as it was
+   *  (its own controls turn the same camera about the same target, so both halves always show the same view). */
+  readonly original: Viewport;
   mode: ViewMode = 'perspective';
+  secondPane: SecondPane = 'map';
 
   constructor(container: HTMLElement, onChange: () => void) {
     const pc = new THREE.PerspectiveCamera(40, 1, 1, 1e6);
@@ -52,23 +56,36 @@ export class Viewports {
     mapControls.zoomToCursor = true;
     mapControls.addEventListener('change', onChange);
 
+    const oe = overlay(container, 'original');
+    const twin = new OrbitControls(pc, oe);
+    twin.target = orbit.target; // one target for both halves
+    twin.maxPolarAngle = orbit.maxPolarAngle;
+    twin.screenSpacePanning = false;
+    twin.addEventListener('change', onChange);
+
     this.perspective = { id: 'perspective', camera: pc, controls: orbit, element: pe, rect: { x: 0, y: 0, width: 1, height: 1 }, visible: true };
     this.map = { id: 'map', camera: mc, controls: mapControls, element: me, rect: { x: 0, y: 0, width: 1, height: 1 }, visible: false };
+    this.original = { id: 'original', camera: pc, controls: twin, element: oe, rect: { x: 0, y: 0, width: 1, height: 1 }, visible: false };
   }
 
-  list(): Viewport[] { return [this.perspective, this.map]; }
+  list(): Viewport[] { return [this.perspective, this.map, this.original]; }
   visible(): Viewport[] { return this.list().filter((v) => v.visible); }
 
   setMode(mode: ViewMode): void { this.mode = mode; }
+  setSecondPane(pane: SecondPane): void { this.secondPane = pane; }
 
   /** Lays the viewports out in a container of the given CSS size. */
   layout(width: number, height: number): void {
     const split = this.mode === 'split';
+    const twin = split && this.secondPane === 'original';
     const half = Math.floor(width / 2);
     this.perspective.visible = this.mode !== 'map';
-    this.map.visible = this.mode !== 'perspective';
+    this.map.visible = this.mode === 'map' || (split && !twin);
+    this.original.visible = twin;
     this.perspective.rect = { x: 0, y: 0, width: split ? half : width, height };
     this.map.rect = split ? { x: half, y: 0, width: width - half, height } : { x: 0, y: 0, width, height };
+    // Both halves are the same width, so the one perspective camera's aspect fits both.
+    this.original.rect = { x: half, y: 0, width: width - half, height };
     for (const v of this.list()) {
       Object.assign(v.element.style, {
         display: v.visible ? 'block' : 'none', left: `${v.rect.x}px`, top: `${v.rect.y}px`,

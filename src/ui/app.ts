@@ -136,6 +136,11 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   for (const b of modeButtons) b.addEventListener('click', () => store.dispatch({ type: 'setViewMode', mode: b.dataset.mode as ViewMode }));
   const foldBtn = $<HTMLButtonElement>('go-to-fold');
   foldBtn.addEventListener('click', () => goToFold(store, view));
+  const paneSel = $<HTMLSelectElement>('second-pane');
+  paneSel.addEventListener('change', () => {
+    store.dispatch({ type: 'setSecondPane', pane: paneSel.value === 'original' ? 'original' : 'map' });
+    store.dispatch({ type: 'setViewMode', mode: 'split' }); // choosing what the right half shows means showing it
+  });
   const originalBtn = $('show-original');
   originalBtn.addEventListener('click', () => store.dispatch({ type: 'setShowOriginal', value: !store.getState().showOriginal }));
 
@@ -158,6 +163,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
     for (const b of toolButtons) b.setAttribute('aria-pressed', String(b.dataset.tool === s.tool));
     for (const b of modeButtons) b.setAttribute('aria-pressed', String(b.dataset.mode === s.viewMode));
     originalBtn.setAttribute('aria-pressed', String(s.showOriginal));
+    paneSel.value = s.secondPane;
     foldBtn.disabled = !(s.foldOver && s.foldOver.area > 0);
     deleteBtn.disabled = s.selection.length === 0;
     resetBtn.disabled = s.selection.length === 0;

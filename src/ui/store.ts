@@ -6,7 +6,7 @@
 import type { Dem } from '../core/dem';
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { DEFAULT_PARAMS, type DeformationParams } from '../core/deformation/params';
-import type { Overlays, ViewMode } from '../render/contract';
+import type { Overlays, SecondPane, ViewMode } from '../render/contract';
 import { DEFAULT_BENDING, type Bending } from '../core/bending';
 import type { SavedView } from '../core/project';
 
@@ -67,6 +67,8 @@ export interface AppState {
   dragging: boolean;
   /** "Show original": the view shows the terrain as it was before the deformation (for comparing; not an edit). */
   showOriginal: boolean;
+  /** The right half of Side by side: the map view, or the original terrain from the same camera. */
+  secondPane: SecondPane;
   /** Saved views (the Views panel, the project's `views` section): an edit, undone like the handles. */
   views: readonly SavedView[];
 }
@@ -84,6 +86,7 @@ export type Action =
   | { type: 'select'; ids: readonly string[] }
   | { type: 'dragging'; value: boolean }
   | { type: 'setShowOriginal'; value: boolean }
+  | { type: 'setSecondPane'; pane: SecondPane }
   | { type: 'setParams'; params: Partial<DeformationParams> }
   | { type: 'setExaggeration'; value: number }
   | { type: 'setFov'; value: number }
@@ -127,6 +130,7 @@ export const INITIAL_STATE: AppState = {
   bending: DEFAULT_BENDING,
   dragging: false,
   showOriginal: false,
+  secondPane: 'map',
   views: [],
 };
 
@@ -173,6 +177,8 @@ export function reduce(s: AppState, a: Action): AppState {
     }
     case 'select':
       return { ...s, selection: [...new Set(a.ids)] };
+    case 'setSecondPane':
+      return a.pane === s.secondPane ? s : { ...s, secondPane: a.pane };
     case 'setShowOriginal':
       return a.value === s.showOriginal ? s : { ...s, showOriginal: a.value };
     case 'dragging':

@@ -132,6 +132,7 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     if (s.fov !== prev.fov) view.setFov(s.fov);
     if (s.viewMode !== prev.viewMode) view.setViewMode(s.viewMode);
     if (s.showOriginal !== prev.showOriginal) view.setShowOriginal(s.showOriginal);
+    if (s.secondPane !== prev.secondPane) view.setSecondPane(s.secondPane);
     if (s.overlays !== prev.overlays) view.setOverlays(s.overlays);
     if (s.drape !== prev.drape) view.setTexture(s.drape ? s.drape.image : null);
   });

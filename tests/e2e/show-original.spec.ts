@@ -96,3 +96,40 @@ test('a moved handle shows its path: a line from its origin to the glyph', async
   await waitReady(page);
   expect(await blueAtMiddle()).toBe(0);
 });
+
+test('Side by side with the original: the right half is the panorama before the deformation, from the same camera', async () => {
+  await page.locator('#second-pane').selectOption('original');
+  await expect(page.getByRole('button', { name: 'Side by side' })).toHaveAttribute('aria-pressed', 'true');
+  await page.evaluate(() => window.berann.store.dispatch({ type: 'select', ids: [] }));
+  const hs = await getHandles(page);
+  // Unmoved (no deformation), the two halves show the same picture, but for the glyphs on the left.
+  await page.evaluate((hs) => window.berann.store.dispatch({ type: 'setHandles', handles: hs.map((h) => ({ ...h, to: [...h.from] })) }), hs);
+  await waitReady(page);
+  const flat = await shot(viewport(page));
+  expect(diffFraction(flat, flat, 24, { x0: 0, x1: 0.5, shiftB: 0.5 })).toBeLessThan(0.01);
+  // Moved, the left half changes and the right half does not.
+  const [cx, cy] = await viewportCentre(page);
+  const moved = hs.map((h) => ({ ...h, to: [h.to[0], h.to[1], h.to[2] + 1500] }));
+  await page.evaluate((hs) => window.berann.store.dispatch({ type: 'setHandles', handles: hs }), moved);
+  await waitReady(page);
+  const deformed = await shot(viewport(page));
+  expect(diffFraction(deformed, deformed, 24, { x0: 0, x1: 0.5, shiftB: 0.5 })).toBeGreaterThan(0.01);
+  expect(diffFraction(flat, deformed, 24, { x0: 0.5, x1: 1 })).toBeLessThan(0.003);
+  // Orbiting in the right half turns the one camera: both halves follow.
+  const cam0 = await page.evaluate(() => window.berann.view.getCamera().position);
+  await page.mouse.move(cx + cx / 2, cy);
+  await page.mouse.down();
+  await page.mouse.move(cx + cx / 2 + 80, cy, { steps: 5 });
+  await page.mouse.up();
+  await waitReady(page);
+  const cam1 = await page.evaluate(() => window.berann.view.getCamera().position);
+  expect(Math.hypot(cam1[0] - cam0[0], cam1[1] - cam0[1])).toBeGreaterThan(10);
+  // The right half is for looking: a click there with an add tool places nothing.
+  await page.getByRole('button', { name: 'Add point handle' }).click();
+  await page.mouse.click(cx + cx / 2, cy);
+  await waitReady(page);
+  expect(await getHandles(page)).toHaveLength(hs.length);
+  await page.getByRole('button', { name: 'Navigate' }).click();
+  await page.locator('#second-pane').selectOption('map');
+  await page.getByRole('button', { name: 'Perspective' }).click();
+});
