@@ -122,7 +122,7 @@ describe('the bending section', () => {
   });
 
   it('the unknown-top-level-field message lists bending', () => {
-    expect(problems({ ...base(), bend: {} }).message).toMatch(/unknown top-level field "bend" \(format version 1 knows .*deformation, handles, bending and the reserved sections view, exaggeration, texture, history\)/);
+    expect(problems({ ...base(), bend: {} }).message).toMatch(/unknown top-level field "bend" \(format version 1 knows .*deformation, handles, bending, views and the reserved sections view, exaggeration, texture, history\)/);
   });
 
   it('the reserved exaggeration section stays opaque and is kept', () => {
