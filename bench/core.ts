@@ -14,7 +14,7 @@ import type { Dem } from '../src/core/dem';
 import { modelSpaceFor } from '../src/core/model-space';
 import { gridPointsFor } from '../src/core/deformation/grid';
 import { deformGrid, kernelAvailable } from '../src/core/deformation/index';
-import { deformGridParallel } from '../src/core/deformation/parallel-node';
+import { deformGridParallel } from '../src/node/parallel-deform';
 import { kernelStats } from '../src/core/deformation/kernel';
 import { detectFoldOver } from '../src/core/foldover';
 import type { DeformationParams } from '../src/core/deformation/params';

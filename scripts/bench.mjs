@@ -14,7 +14,7 @@ const out = mkdtempSync(join(tmpdir(), 'berann-bench-build-'));
 try {
   writeFileSync(join(out, 'entry.ts'), `export { main } from ${JSON.stringify(join(root, 'bench/core.ts'))};\n`);
   await build({
-    entryPoints: { core: join(out, 'entry.ts'), 'deform-worker': join(root, 'src/core/deformation/worker-node.ts') },
+    entryPoints: { core: join(out, 'entry.ts'), 'deform-worker': join(root, 'src/node/deform-worker.ts') },
     outdir: out, outExtension: { '.js': '.mjs' }, bundle: true, platform: 'node', format: 'esm', target: 'node20',
     logLevel: 'warning',
     banner: { js: "import { createRequire as __cr } from 'node:module'; const require = __cr(import.meta.url);" },

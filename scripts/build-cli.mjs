@@ -4,9 +4,11 @@ import { join } from 'node:path';
 import { existsSync, mkdirSync, renameSync, writeFileSync } from 'node:fs';
 import { root } from './ensure.mjs';
 
-const entryPoints = { berann: join(root, 'src/cli/main.ts') };
-const worker = join(root, 'src/core/deformation/worker-node.ts');
-if (existsSync(worker)) entryPoints['deform-worker'] = worker;
+// The worker is found at run time beside the bundle, as ./deform-worker.mjs (src/node/parallel-deform.ts); without it
+// the CLI would still run, silently on one thread, so its source is required here.
+const worker = join(root, 'src/node/deform-worker.ts');
+if (!existsSync(worker)) throw new Error(`build-cli: the deformation worker ${worker} is missing`);
+const entryPoints = { berann: join(root, 'src/cli/main.ts'), 'deform-worker': worker };
 
 // Outputs are written to a temporary name and renamed, so a CLI started while another process rebuilds (bin/berann.js
 // rebuilds when src/ changed) never imports a half-written bundle.

@@ -3,7 +3,7 @@
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import type { Displacement, GridPoints } from '../core/deformation';
-import { deformGridParallel } from '../core/deformation/parallel-node';
+import { deformGridParallel } from '../node/parallel-deform';
 
 export function cliDeform(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, threads: number): Promise<Displacement> {
   return deformGridParallel(grid, cps, params, threads);

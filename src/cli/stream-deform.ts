@@ -7,13 +7,11 @@
  * so the band is handed over as a grid of the WHOLE grid's width and height whose elevations hold only the band's
  * rows, with rows [0, n) asked for: nothing reads beyond them, and every band weighs alike.
  */
-import { existsSync } from 'node:fs';
-import { fileURLToPath } from 'node:url';
 import { Worker } from 'node:worker_threads';
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { deformRowsInto, type Displacement, type GridPoints } from '../core/deformation';
-import type { DeformJob, DeformReply } from '../core/deformation/parallel-node';
+import { deformWorkerPath, type DeformJob, type DeformReply } from '../node/parallel-deform';
 
 export interface BandGrid {
   /** The whole grid's size, for the kernel's normalising length. */
@@ -21,15 +19,6 @@ export interface BandGrid {
   height: number;
   /** The whole grid's model-space transform. */
   transform: GridPoints['transform'];
-}
-
-function workerPath(): string | null {
-  try {
-    const p = fileURLToPath(new URL('./deform-worker.mjs', import.meta.url));
-    return existsSync(p) ? p : null;
-  } catch {
-    return null;
-  }
 }
 
 let nextId = 1;
@@ -44,7 +33,7 @@ export class BandDeformer {
 
   constructor(private readonly grid: BandGrid, private readonly cps: readonly ControlPoint[], private readonly params: DeformationParams,
     private readonly threads: number) {
-    this.path = threads > 1 && cps.length > 0 ? workerPath() : null;
+    this.path = threads > 1 && cps.length > 0 ? deformWorkerPath() : null;
   }
 
   /** Rows [row0, row0 + n) of the grid, whose elevations are `z` (n × width values): their displacement. With

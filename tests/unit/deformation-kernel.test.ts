@@ -9,7 +9,7 @@ import type { Dem } from '../../src/core/dem';
 import { modelSpaceFor } from '../../src/core/model-space';
 import { gridPointsFor } from '../../src/core/deformation/grid';
 import { deformGrid, deformGridReference, kernelAvailable, type Displacement, type GridPoints } from '../../src/core/deformation/index';
-import { deformGridParallel } from '../../src/core/deformation/parallel-node';
+import { deformGridParallel } from '../../src/node/parallel-deform';
 import type { DeformationParams } from '../../src/core/deformation/params';
 import type { ControlPoint, HandleKind } from '../../src/core/handle';
 

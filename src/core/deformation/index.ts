@@ -1,6 +1,6 @@
 /**
  * The deformation for export and the CLI: the fast path of docs/deformation.md. Browser-safe (no Node APIs); the
- * multi-threaded Node variant is parallel-node.ts.
+ * multi-threaded Node variant is src/node/parallel-deform.ts.
  */
 import type { ControlPoint } from '../handle';
 import { deformGridReference, radialField, type Displacement, type GridPoints } from './reference';

@@ -1,15 +1,15 @@
 /**
  * deformGrid on all cores, for Node (the CLI): bands of rows on node:worker_threads, outputs in SharedArrayBuffers.
  * The worker is the bundled dist/cli/deform-worker.mjs next to the bundle that contains this module; where there is
- * none (running from sources, e.g. under vitest) it runs on this thread. Node-only: index.ts does not import it.
+ * none (running from sources, e.g. under vitest) it runs on this thread. Node only, hence outside src/core.
  */
 import { availableParallelism } from 'node:os';
 import { existsSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { Worker } from 'node:worker_threads';
-import type { ControlPoint } from '../handle';
-import type { DeformationParams } from './params';
-import { deformGrid, foldFreeGrid, type Displacement, type GridPoints } from './index';
+import type { ControlPoint } from '../core/handle';
+import type { DeformationParams } from '../core/deformation/params';
+import { deformGrid, foldFreeGrid, type Displacement, type GridPoints } from '../core/deformation/index';
 
 export interface DeformJob {
   id: number;
@@ -30,8 +30,9 @@ export interface DeformJob {
 
 export type DeformReply = { id: number; error?: string };
 
-/** Where the worker bundle sits (beside the bundle that contains this code), or null when there is none. */
-function workerPath(): string | null {
+/** Where the worker bundle sits (beside the bundle that contains this code), or null when there is none. The name
+ *  is build-cli.mjs's entry point 'deform-worker' (src/node/deform-worker.ts). */
+export function deformWorkerPath(): string | null {
   try {
     const p = fileURLToPath(new URL('./deform-worker.mjs', import.meta.url));
     return existsSync(p) ? p : null;
@@ -70,7 +71,7 @@ let nextId = 1;
 /** The displacement of every grid point, on `threads` threads (rows split in bands). Same values as deformGrid. */
 export async function deformGridParallel(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
   threads = availableParallelism()): Promise<Displacement> {
-  const path = workerPath();
+  const path = deformWorkerPath();
   const n = Math.max(1, Math.min(threads, Math.floor(grid.height / 8)));
   if (!path || n <= 1 || cps.length === 0) return deformGrid(grid, cps, params);
   if (params.preventFolds) return foldFreeGrid(grid, cps, params, (steps) => inBands(path, n, grid, cps, params, steps));

@@ -1,7 +1,7 @@
 /** Worker entry for deformGridParallel (bundled to dist/cli/deform-worker.mjs): evaluates one band of rows. */
 import { parentPort } from 'node:worker_threads';
-import { deformRowsInto } from './index';
-import type { DeformJob, DeformReply } from './parallel-node';
+import { deformRowsInto } from '../core/deformation/index';
+import type { DeformJob, DeformReply } from './parallel-deform';
 
 parentPort?.on('message', (job: DeformJob) => {
   let reply: DeformReply = { id: job.id };
