@@ -1,5 +1,6 @@
-// `npm test`: installs what is missing (node_modules, Chromium), builds, then runs every test:
-// the core tests (Vitest, in Node) and the app tests (Playwright, headless Chromium on SwiftShader).
+// `npm test`: installs what is missing (node_modules, Chromium), type-checks and lints (the whole project, and the
+// core alone without DOM or Node types), builds, then runs every test: the core tests (Vitest, in Node) and the app
+// tests (Playwright, headless Chromium on SwiftShader).
 import { ensureNodeModules, ensureChromium, ensureAppBuilt, ensureCliBuilt, run, root } from './ensure.mjs';
 import { join } from 'node:path';
 import { readFileSync, existsSync, mkdirSync } from 'node:fs';
@@ -15,6 +16,27 @@ function freePort() {
 }
 
 ensureNodeModules();
+
+// The static checks come first: they take seconds, and a core that imports Node or the DOM should fail before the
+// minutes of tests. Each failure says which rule was broken and how to rerun just that check.
+const checks = [
+  { what: 'type check of the whole project', cmd: 'npm run typecheck', args: ['node_modules/typescript/bin/tsc', '--noEmit', '-p', 'tsconfig.json'] },
+  { what: 'type check of src/core without DOM or Node types (tsconfig.core.json)', cmd: 'npm run typecheck:core',
+    why: 'src/core runs in browsers, Web Workers and Node: document, window, process or Buffer belong in src/ui, src/render, src/node or src/cli',
+    args: ['node_modules/typescript/bin/tsc', '--noEmit', '-p', 'tsconfig.core.json'] },
+  { what: 'lint (biome.json)', cmd: 'npm run lint',
+    why: 'src/core may not import three, Node built-ins, or src/ui, src/render, src/cli, src/node',
+    args: ['node_modules/@biomejs/biome/bin/biome', 'lint', 'src'] },
+];
+for (const c of checks) {
+  console.error(`berann: ${c.what} …`);
+  const status = run(process.execPath, c.args.map((a, i) => (i === 0 ? join(root, a) : a)));
+  if (status !== 0) {
+    console.error(`\nberann: the ${c.what} failed (exit ${status}); the tests were not run.${c.why ? `\n  ${c.why}.` : ''}\n  Rerun it alone with: ${c.cmd}`);
+    process.exit(1);
+  }
+}
+
 ensureChromium();
 ensureAppBuilt();
 ensureCliBuilt();
