@@ -109,7 +109,7 @@ test('Side by side with the original: the right half is the panorama before the 
   expect(diffFraction(flat, flat, 24, { x0: 0, x1: 0.5, shiftB: 0.5 })).toBeLessThan(0.01);
   // Moved, the left half changes and the right half does not.
   const [cx, cy] = await viewportCentre(page);
-  const moved = hs.map((h) => ({ ...h, to: [h.to[0], h.to[1], h.to[2] + 1500] }));
+  const moved = hs.map((h) => ({ ...h, to: [h.to[0], h.to[1], h.to[2] + 1500] as [number, number, number] }));
   await page.evaluate((hs) => window.berann.store.dispatch({ type: 'setHandles', handles: hs }), moved);
   await waitReady(page);
   const deformed = await shot(viewport(page));
