@@ -9,8 +9,9 @@
 
 /** A drag step (pointer move → the frame on screen) should take at most this long. */
 export const DRAG_STEP_BUDGET_MS = 150;
-/** The first guess without a GPU: a frame of this many vertices takes about 100–150 ms on SwiftShader here. */
-export const SOFTWARE_DRAG_VERTICES = 40_000;
+/** The first guess without a GPU: a drag step drawing this many vertices takes about 100 ms on SwiftShader on two
+ *  cores (measured: 38k vertices 200–280 ms, 9.5k about 50 ms, pointer move to painted frame). */
+export const SOFTWARE_DRAG_VERTICES = 30_000;
 /** Never coarser than this many vertices: below it the shape being dragged is no longer recognisable. */
 export const MIN_DRAG_VERTICES = 2_000;
 /** Steps timed before the level is changed in the middle of a drag. */
