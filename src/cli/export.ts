@@ -14,6 +14,7 @@ import { cliDeform } from './backends';
 import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
+import { isPngSignature } from '../core/readers/png';
 import { nodeDeflateAsync } from '../node/codecs';
 import { MAX_CELLS } from '../core/dem';
 import { checkGlbSize, isTiffFile, openStreamedDem, streamExport } from './stream-export';
@@ -32,7 +33,7 @@ export function defaultFormat(out: string): ExportFormat {
 
 /** PNG or JPEG, by magic bytes (the extension may lie). */
 export function textureMime(path: string, b: Uint8Array): 'image/png' | 'image/jpeg' {
-  if (b.length >= 8 && b[0] === 0x89 && b[1] === 0x50 && b[2] === 0x4e && b[3] === 0x47 && b[4] === 0x0d && b[5] === 0x0a && b[6] === 0x1a && b[7] === 0x0a) return 'image/png';
+  if (isPngSignature(b)) return 'image/png';
   if (b.length >= 3 && b[0] === 0xff && b[1] === 0xd8 && b[2] === 0xff) return 'image/jpeg';
   throw new CliError(`${path}: not a PNG or JPEG image (a texture must be one of these)`);
 }

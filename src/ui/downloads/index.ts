@@ -20,6 +20,7 @@ import type { DownloadRequest } from './protocol';
 import { captureView, type RgbaImage } from './png';
 import { createPngOptions } from './png-options';
 import type { PngJob } from './png-worker';
+import { storedBytes } from '../persistence/storage';
 
 const FORMATS: Record<ExportFormat, { suffix: string; type: string; what: string }> = {
   glb: { suffix: '.glb', type: 'model/gltf-binary', what: 'glTF' },
@@ -194,7 +195,7 @@ export function startDownloads(api: BerannApi, projects: ProjectsApi): Downloads
           }
         } else {
           const stored = await projects.storage.getDem(project.dem.sha256);
-          if (stored) bytes = stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes;
+          if (stored) bytes = await storedBytes(stored);
           else bytes = (await askForLinkedFile(project.dem.name, project.dem.sha256)) ?? undefined;
           if (!bytes) return;
         }

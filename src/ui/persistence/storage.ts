@@ -34,6 +34,12 @@ export interface StoredDem {
 }
 
 /** What the projects dialog lists. */
+/** A stored file's bytes as an ArrayBuffer (IndexedDB keeps them as a Blob or an ArrayBuffer, by browser), a copy the
+ *  caller may transfer or change. */
+export async function storedBytes(f: Pick<StoredDem, 'bytes'>): Promise<ArrayBuffer> {
+  return f.bytes instanceof Blob ? f.bytes.arrayBuffer() : f.bytes.slice(0);
+}
+
 export interface ProjectSummary {
   id: string;
   name: string;

@@ -1,6 +1,6 @@
 /** The "Projects" dialog: the saved projects with thumbnail, name, date and DEM; open, rename, duplicate, delete.
  *  A damaged record is listed as damaged, with why, and can only be deleted. */
-import { demUnavailableMessage, type ProjectSummary } from '../persistence/storage';
+import { demUnavailableMessage, storedBytes, type ProjectSummary } from '../persistence/storage';
 import { button, el, formatBytes } from './dom';
 import { focusCommand } from '../menus';
 import type { ProjectMeta, ProjectSession } from './session';
@@ -65,7 +65,7 @@ export function buildProjectsDialog(openBtn: HTMLButtonElement, session: Project
         if (stored.project.dem.source === 'file') {
           const found = await storage.lookupDem(stored.demSha256);
           if (found.kind !== 'stored') { alert(demUnavailableMessage(stored.name, stored.project.dem.name, found)); return; }
-          bytes = found.dem.bytes instanceof Blob ? await found.dem.bytes.arrayBuffer() : found.dem.bytes;
+          bytes = await storedBytes(found.dem);
         }
         const note = await session.open(stored.project, { id: stored.id, demBytes: bytes, history: stored.project.history ?? stored.history });
         await storage.setLastProjectId(stored.id);

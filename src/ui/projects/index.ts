@@ -5,7 +5,7 @@
  */
 import './projects.css';
 import type { BerannApi } from '../app';
-import { openStorage, type ProjectStorage } from '../persistence/storage';
+import { openStorage, storedBytes, type ProjectStorage } from '../persistence/storage';
 import { chooseStartup } from '../persistence/startup';
 import { connectEditHistory, type EditHistory } from './edit-history';
 import { ProjectSession } from './session';
@@ -148,7 +148,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
             banner.show(`The linked DEM ${address.fileName} was not loaded: ${address.host} was not contacted, and the terrain shown is unchanged. Open the link again to load it.`);
           }
         } else if (c.dem.kind === 'file') {
-          if (c.storedDem) bytes = c.storedDem.bytes instanceof Blob ? await c.storedDem.bytes.arrayBuffer() : c.storedDem.bytes;
+          if (c.storedDem) bytes = await storedBytes(c.storedDem);
           else {
             // The page is usable while it asks.
             session.held = 0;
@@ -168,7 +168,7 @@ export function startProjects(api: BerannApi): ProjectsApi {
           await session.adoptShownDem();
         }
       } else if (c.kind === 'last') {
-        const bytes = c.dem ? (c.dem.bytes instanceof Blob ? await c.dem.bytes.arrayBuffer() : c.dem.bytes) : undefined;
+        const bytes = c.dem ? await storedBytes(c.dem) : undefined;
         const note = await session.open(c.stored.project, { id: c.stored.id, demBytes: bytes, history: c.stored.project.history ?? c.stored.history });
         if (note) banner.show(note);
       } else {

@@ -15,7 +15,7 @@ import { changeLevel, loadDem, setFillVoids, SAMPLE_NAME, SAMPLE_URL } from '../
 import { encodedDrape } from '../drape';
 import type { AppState } from '../store';
 import { Autosaver, flushOnHide } from '../persistence/autosave';
-import type { ProjectStorage } from '../persistence/storage';
+import { storedBytes, type ProjectStorage } from '../persistence/storage';
 import type { EditHistory } from './edit-history';
 import { ProjectLock } from './lock';
 
@@ -205,7 +205,7 @@ export class ProjectSession {
       if (dem.source.startsWith('sample:')) return await fetch(SAMPLE_URL).then((r) => r.arrayBuffer());
       const stored = await this.storage.getDem(dem.sha256);
       if (!stored) return null;
-      return stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes.slice(0);
+      return await storedBytes(stored);
     } catch {
       return null;
     }
@@ -387,7 +387,7 @@ export class ProjectSession {
     if (typeof sha !== 'string') return undefined;
     const stored = await this.storage.getDem(sha);
     if (!stored) return undefined;
-    return new TextDecoder().decode(stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes);
+    return new TextDecoder().decode(await storedBytes(stored));
   }
 
   private async restoreTexture(project: Project): Promise<string | null> {
@@ -397,7 +397,7 @@ export class ProjectSession {
     if (!t || typeof t.sha256 !== 'string') { this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: null })); return null; }
     const stored = await this.storage.getDem(t.sha256);
     if (!stored) { this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: null })); return `The draped image ${t.name ?? ''} is not stored in this browser; drape it again.`; }
-    const bytes = new Uint8Array(stored.bytes instanceof Blob ? await stored.bytes.arrayBuffer() : stored.bytes);
+    const bytes = new Uint8Array(await storedBytes(stored));
     const mimeType = t.mimeType === 'image/jpeg' ? 'image/jpeg' : 'image/png';
     const image = await createImageBitmap(new Blob([bytes], { type: mimeType }));
     this.edits.quietly(() => store.dispatch({ type: 'setDrape', drape: { name: String(t.name ?? 'image'), image, encoded: { bytes, mimeType } } }));
