@@ -10,6 +10,10 @@
  */
 import { type AsyncDeflate, type Deflate, clampLevel, fflateDeflate } from './compressor';
 import { DemError, type Georef } from '../dem';
+import {
+  entryBytes, entryCount, formatNodata, gdalMetadata, georefEntries, predictFloatRows, TiffType, type TiffEntry,
+  writeEntryValues,
+} from './tiff-tags';
 
 export interface GeoTiffOptions {
   width: number;
@@ -34,31 +38,10 @@ export interface GeoTiffOptions {
   deflate?: Deflate;
 }
 
-const TiffType = { ASCII: 2, SHORT: 3, LONG: 4, DOUBLE: 12 } as const;
-type TiffType = (typeof TiffType)[keyof typeof TiffType];
-
-interface Entry {
-  tag: number;
-  type: TiffType;
-  /** Numbers for SHORT/LONG/DOUBLE; the string (without NUL, added here) for ASCII. */
-  values: number[] | string;
-}
-
-const TYPE_SIZE: Record<TiffType, number> = { [TiffType.ASCII]: 1, [TiffType.SHORT]: 2, [TiffType.LONG]: 4, [TiffType.DOUBLE]: 8 };
-
 /** Target uncompressed strip size: big enough that per-strip overhead is negligible, small enough for readers that
  *  decode a strip at a time. */
 const STRIP_BYTES = 256 * 1024;
 
-const GEOKEY = {
-  GTModelType: 1024, GTRasterType: 1025, GTCitation: 1026,
-  GeographicType: 2048, GeogAngularUnits: 2054,
-  ProjectedCSType: 3072, ProjLinearUnits: 3076,
-} as const;
-const TAG_GEO_ASCII = 34737;
-const USER_DEFINED = 32767;
-
-const LINEAR_UNIT_CODE: Partial<Record<Georef['unit'], number>> = { metre: 9001, foot: 9002, 'us-survey-foot': 9003 };
 
 /** How the strips are cut, decided from the options alone, so that they can be compressed in any order. */
 interface StripPlan {
@@ -99,6 +82,7 @@ function stripInput(opts: GeoTiffOptions, plan: StripPlan, i: number, scratch: F
   const band = opts.bands[Math.floor(i / plan.stripsPerBand)];
   const r0 = (i % plan.stripsPerBand) * plan.rowsPerStrip, rows = Math.min(plan.rowsPerStrip, height - r0);
   copyWithFill(band, r0 * width, rows * width, scratch, plan.fill);
+  if (!LITTLE_ENDIAN) throw new Error('Deflate GeoTIFF export needs a little-endian host.');
   predictFloatRows(new Uint8Array(scratch.buffer), out, width, rows);
   return out.subarray(0, rows * width * 4);
 }
@@ -152,7 +136,7 @@ function assemble(opts: GeoTiffOptions, plan: StripPlan, compressed: Uint8Array[
   }
 
   const spp = bands.length;
-  const entries: Entry[] = [
+  const entries: TiffEntry[] = [
     { tag: 256, type: TiffType.LONG, values: [width] },
     { tag: 257, type: TiffType.LONG, values: [height] },
     { tag: 258, type: TiffType.SHORT, values: repeat(32, spp) },
@@ -178,7 +162,7 @@ function assemble(opts: GeoTiffOptions, plan: StripPlan, compressed: Uint8Array[
   const ifdSize = 2 + entries.length * 12 + 4;
   let extra = 8 + ifdSize;
   const valueOffsets = entries.map((e) => {
-    const size = byteSize(e);
+    const size = entryBytes(e);
     if (size <= 4) return -1;
     extra = align(extra, 8);
     const at = extra;
@@ -203,11 +187,11 @@ function assemble(opts: GeoTiffOptions, plan: StripPlan, compressed: Uint8Array[
     const p = 10 + k * 12;
     view.setUint16(p, e.tag, true);
     view.setUint16(p + 2, e.type, true);
-    view.setUint32(p + 4, count(e), true);
-    if (valueOffsets[k] < 0) writeValues(view, p + 8, e);
+    view.setUint32(p + 4, entryCount(e), true);
+    if (valueOffsets[k] < 0) writeEntryValues(view, p + 8, e);
     else {
       view.setUint32(p + 8, valueOffsets[k], true);
-      writeValues(view, valueOffsets[k], e);
+      writeEntryValues(view, valueOffsets[k], e);
     }
   });
   view.setUint32(10 + entries.length * 12, 0, true); // no next IFD
@@ -237,122 +221,6 @@ function writeFloatsLE(view: DataView, at: number, src: Float32Array, fill: numb
   for (let i = 0; i < src.length; i++) {
     const v = src[i];
     view.setFloat32(at + 4 * i, v !== v && fill !== null ? fill : v, true);
-  }
-}
-
-/** TIFF predictor 3 (as libtiff writes it): each row's bytes regrouped most-significant byte first across the row,
- *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. */
-function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number): void {
-  if (!LITTLE_ENDIAN) throw new Error('Deflate GeoTIFF export needs a little-endian host.');
-  const rowBytes = width * 4;
-  for (let r = 0; r < rows; r++) {
-    const base = r * rowBytes;
-    for (let i = 0; i < width; i++) {
-      const s = base + 4 * i;
-      out[base + i] = bytes[s + 3];
-      out[base + width + i] = bytes[s + 2];
-      out[base + 2 * width + i] = bytes[s + 1];
-      out[base + 3 * width + i] = bytes[s];
-    }
-    for (let k = base + rowBytes - 1; k > base; k--) out[k] = (out[k] - out[k - 1]) & 0xff;
-  }
-}
-
-function georefEntries(g: Georef): Entry[] {
-  const t = g.transform;
-  const out: Entry[] = [];
-  const northUp = t[2] === 0 && t[4] === 0 && t[1] > 0 && t[5] < 0;
-  if (northUp) {
-    out.push({ tag: 33550, type: TiffType.DOUBLE, values: [t[1], -t[5], 0] });
-    out.push({ tag: 33922, type: TiffType.DOUBLE, values: [0, 0, 0, t[0], t[3], 0] });
-  } else {
-    out.push({ tag: 34264, type: TiffType.DOUBLE, values: [t[1], t[2], 0, t[0], t[4], t[5], 0, t[3], 0, 0, 0, 0, 0, 0, 0, 1] });
-  }
-
-  const keys: Array<[number, number | string]> = [
-    [GEOKEY.GTModelType, g.geographic ? 2 : 1],
-    [GEOKEY.GTRasterType, 1], // PixelIsArea: the transform we hold is for cell corners
-  ];
-  if (g.epsg === null && g.wkt !== null) keys.push([GEOKEY.GTCitation, `ESRI PE String = ${g.wkt}`]);
-  if (g.geographic) {
-    if (g.epsg !== null) keys.push([GEOKEY.GeographicType, g.epsg]);
-    keys.push([GEOKEY.GeogAngularUnits, 9102]);
-  } else {
-    keys.push([GEOKEY.ProjectedCSType, g.epsg ?? USER_DEFINED]);
-    const unit = LINEAR_UNIT_CODE[g.unit];
-    if (unit !== undefined) keys.push([GEOKEY.ProjLinearUnits, unit]);
-  }
-  keys.sort((a, b) => a[0] - b[0]);
-
-  const dir: number[] = [1, 1, 0, keys.length];
-  let ascii = '';
-  for (const [id, v] of keys) {
-    if (typeof v === 'string') {
-      const s = `${v.replace(/\|/g, '/')}|`;
-      dir.push(id, TAG_GEO_ASCII, s.length, ascii.length);
-      ascii += s;
-    } else {
-      if (v > 0xffff) throw new DemError(`EPSG code ${v} does not fit a GeoTIFF key.`);
-      dir.push(id, 0, 1, v);
-    }
-  }
-  out.push({ tag: 34735, type: TiffType.SHORT, values: dir });
-  if (ascii.length > 0) out.push({ tag: TAG_GEO_ASCII, type: TiffType.ASCII, values: ascii });
-  return out;
-}
-
-function gdalMetadata(description: string[] | undefined, unit: string | undefined, spp: number,
-  dataset: Record<string, string> | undefined): string | null {
-  const items: string[] = [];
-  for (const [name, value] of Object.entries(dataset ?? {})) items.push(`  <Item name="${xml(name)}">${xml(value)}</Item>`);
-  for (let b = 0; b < spp; b++) {
-    const d = description?.[b];
-    if (d !== undefined) items.push(`  <Item name="DESCRIPTION" sample="${b}" role="description">${xml(d)}</Item>`);
-    if (unit !== undefined) items.push(`  <Item name="UNITTYPE" sample="${b}" role="unittype">${xml(unit)}</Item>`);
-  }
-  return items.length === 0 ? null : `<GDALMetadata>\n${items.join('\n')}\n</GDALMetadata>\n`;
-}
-
-function xml(s: string): string {
-  return s.replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;').replace(/"/g, '&quot;');
-}
-
-/** GDAL writes nodata with enough digits to round-trip a float32; NaN as "nan". */
-function formatNodata(v: number): string {
-  if (Number.isNaN(v)) return 'nan';
-  return String(Math.fround(v) === v ? v : Math.fround(v));
-}
-
-function count(e: Entry): number {
-  return typeof e.values === 'string' ? asciiBytes(e.values).length + 1 : e.values.length;
-}
-
-function byteSize(e: Entry): number {
-  return count(e) * TYPE_SIZE[e.type];
-}
-
-function asciiBytes(s: string): Uint8Array {
-  // TIFF ASCII is 7-bit; anything else is replaced rather than written as invalid bytes.
-  const out = new Uint8Array(s.length);
-  for (let i = 0; i < s.length; i++) {
-    const c = s.charCodeAt(i);
-    out[i] = c < 128 ? c : 0x3f;
-  }
-  return out;
-}
-
-function writeValues(view: DataView, at: number, e: Entry): void {
-  if (typeof e.values === 'string') {
-    const b = asciiBytes(e.values);
-    for (let i = 0; i < b.length; i++) view.setUint8(at + i, b[i]);
-    view.setUint8(at + b.length, 0);
-    return;
-  }
-  const v = e.values;
-  for (let i = 0; i < v.length; i++) {
-    if (e.type === TiffType.SHORT) view.setUint16(at + 2 * i, v[i], true);
-    else if (e.type === TiffType.LONG) view.setUint32(at + 4 * i, v[i], true);
-    else view.setFloat64(at + 8 * i, v[i], true);
   }
 }
 

@@ -1,7 +1,7 @@
 /**
- * The georeferencing and metadata tags of Berann's GeoTIFFs, for the tiled streaming writer (tiled-writer.ts). They
- * are the same tags, with the same values, as the strip writer's (geotiff-writer.ts), so GDAL and geotiff.js recover
- * the same geotransform, CRS, band descriptions and nodata from either file.
+ * The georeferencing and metadata tags of Berann's GeoTIFFs and the floating-point predictor, shared by the strip
+ * writer (geotiff-writer.ts) and the tiled streaming writer (tiled-writer.ts), so GDAL and geotiff.js recover the
+ * same geotransform, CRS, band descriptions and nodata from either file.
  */
 import { DemError, type Georef } from '../dem';
 
@@ -125,5 +125,22 @@ export function writeEntryValues(view: DataView, at: number, e: TiffEntry): void
     else if (e.type === TiffType.LONG) view.setUint32(at + 4 * i, v[i], true);
     else if (e.type === TiffType.LONG8) view.setBigUint64(at + 8 * i, BigInt(v[i]), true);
     else view.setFloat64(at + 8 * i, v[i], true);
+  }
+}
+
+/** TIFF predictor 3 (as libtiff writes it): each row's bytes regrouped most-significant byte first across the row,
+ *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. */
+export function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number): void {
+  const rowBytes = width * 4;
+  for (let r = 0; r < rows; r++) {
+    const base = r * rowBytes;
+    for (let i = 0; i < width; i++) {
+      const s = base + 4 * i;
+      out[base + i] = bytes[s + 3];
+      out[base + width + i] = bytes[s + 2];
+      out[base + 2 * width + i] = bytes[s + 1];
+      out[base + 3 * width + i] = bytes[s];
+    }
+    for (let k = base + rowBytes - 1; k > base; k--) out[k] = (out[k] - out[k - 1]) & 0xff;
   }
 }

@@ -15,7 +15,7 @@ import { DemError, type Georef } from '../dem';
 import { fflateDeflate, type Deflate } from './compressor';
 import { EXPORT_NODATA } from './nodata';
 import {
-  entryBytes, entryCount, formatNodata, gdalMetadata, georefEntries, TiffType, type TiffEntry, writeEntryValues,
+  entryBytes, entryCount, formatNodata, gdalMetadata, georefEntries, predictFloatRows, TiffType, type TiffEntry, writeEntryValues,
 } from './tiff-tags';
 
 export interface TiledGeoTiffOptions {
@@ -274,23 +274,6 @@ export class TiledGeoTiffWriter {
   private emit(bytes: Uint8Array): void {
     this.sink.write(bytes);
     this.position += bytes.length;
-  }
-}
-
-/** TIFF predictor 3 (as libtiff writes it): each row's bytes regrouped most-significant byte first across the row,
- *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. */
-function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number): void {
-  const rowBytes = width * 4;
-  for (let r = 0; r < rows; r++) {
-    const base = r * rowBytes;
-    for (let i = 0; i < width; i++) {
-      const s = base + 4 * i;
-      out[base + i] = bytes[s + 3];
-      out[base + width + i] = bytes[s + 2];
-      out[base + 2 * width + i] = bytes[s + 1];
-      out[base + 3 * width + i] = bytes[s];
-    }
-    for (let k = base + rowBytes - 1; k > base; k--) out[k] = (out[k] - out[k - 1]) & 0xff;
   }
 }
 
