@@ -11,8 +11,10 @@ import { elevationRange } from '../core/dem';
 import type { ControlPoint, Vec3 } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { gridPointsFor } from '../core/deformation/grid';
+import { gridExtent } from '../core/extent';
 import type { GridPoints } from '../core/deformation/reference';
-import type { CameraState, HandleGlyph, Overlays, PickResult, SecondPane, TerrainView, TileOptions, ViewMode, ViewportId } from './contract';
+import type { CameraState, HandleGlyph, Overlays, PickResult, SecondPane, TerrainView, TerrainViewEvents, TileOptions, ViewMode, ViewportId } from './contract';
+import { Evented } from './evented';
 import { GpuDeformation } from './gpu-deformation';
 import { TerrainMesh } from './terrain-mesh';
 import { DeformedSurface } from './deformed-surface';
@@ -106,6 +108,10 @@ export class ThreeTerrainView implements TerrainView {
   private frameRequest = 0;
   private size = { width: 0, height: 0 };
   private disposed = false;
+  private readonly events = new Evented<TerrainViewEvents>();
+  /** > 0 while the view moves its own cameras: the controls' 'change' is then not the user's, and one camerachange
+   *  (cause 'api') is emitted when the move is done. */
+  private cameraQuiet = 0;
 
   readonly softwareRendering: boolean;
 
@@ -121,9 +127,30 @@ export class ThreeTerrainView implements TerrainView {
     this.scene.add(new THREE.HemisphereLight(0xffffff, 0x667788, 2.2));
     this.scene.add(this.glyphs.group, this.vectors.lines);
     this.viewports = new Viewports(container, () => this.invalidate());
+    // Forwarded as the view's own events, so that the page never listens to the controls or polls the camera.
+    for (const v of this.viewports.list()) {
+      v.controls.addEventListener('change', () => { if (this.cameraQuiet === 0) this.events.emit('camerachange', { cause: 'gesture' }); });
+      v.controls.addEventListener('start', () => this.events.emit('gesturestart', { viewport: v.id }));
+      v.controls.addEventListener('end', () => this.events.emit('gestureend', { viewport: v.id }));
+    }
     this.resizeObserver = new ResizeObserver(() => this.invalidate());
     this.resizeObserver.observe(container);
     this.invalidate();
+  }
+
+  on<K extends keyof TerrainViewEvents>(type: K, fn: (event: TerrainViewEvents[K]) => void): () => void {
+    return this.events.on(type, fn);
+  }
+
+  off<K extends keyof TerrainViewEvents>(type: K, fn: (event: TerrainViewEvents[K]) => void): void {
+    this.events.off(type, fn);
+  }
+
+  /** Runs a camera move of the view's own; `emit`: whether the model-space camera changes (one camerachange). */
+  private moveCamera(f: () => void, emit = true): void {
+    this.cameraQuiet++;
+    try { f(); } finally { this.cameraQuiet--; }
+    if (emit && this.cameraQuiet === 0) this.events.emit('camerachange', { cause: 'api' });
   }
 
   setTerrain(dem: Dem): void {
@@ -131,7 +158,7 @@ export class ThreeTerrainView implements TerrainView {
     this.detail = this.buildTerrain(dem);
     this.show(this.detail);
     this.vectors.update(this.detail.grid, null, 0);
-    this.frameCameras();
+    this.moveCamera(() => this.frameCameras());
     this.invalidate();
   }
 
@@ -232,8 +259,10 @@ export class ThreeTerrainView implements TerrainView {
 
   setFov(degrees: number): void {
     const c = this.viewports.perspective.camera as THREE.PerspectiveCamera;
-    c.fov = degrees;
-    c.updateProjectionMatrix();
+    this.moveCamera(() => {
+      c.fov = degrees;
+      c.updateProjectionMatrix();
+    }, c.fov !== degrees);
     this.invalidate();
   }
 
@@ -242,9 +271,12 @@ export class ThreeTerrainView implements TerrainView {
     // Keep the perspective camera's model-space view: scale its heights with the terrain.
     const s = factor / this.exaggeration;
     const v = this.viewports.perspective;
-    v.camera.position.y *= s;
-    v.controls.target.y *= s;
-    v.controls.update();
+    // The three.js heights change, the model-space camera does not: no camerachange.
+    this.moveCamera(() => {
+      v.camera.position.y *= s;
+      v.controls.target.y *= s;
+      v.controls.update();
+    }, false);
     this.exaggeration = factor;
     for (const t of this.terrains()) t.mesh.setExaggeration(factor);
     this.glyphs.setExaggeration(factor);
@@ -395,12 +427,14 @@ export class ThreeTerrainView implements TerrainView {
 
   setCamera(c: Partial<CameraState>): void {
     const p = this.viewports.perspective;
-    if (c.position) p.camera.position.copy(this.toThree(c.position));
-    if (c.target) p.controls.target.copy(this.toThree(c.target));
-    if (c.fov !== undefined) this.setFov(c.fov);
-    p.controls.update();
-    if (c.mapCentre) this.viewports.setMapCentre(c.mapCentre[0], -c.mapCentre[1], MAP_CAMERA_ALTITUDE);
-    if (c.mapHeight !== undefined && c.mapHeight > 0) this.viewports.setMapHeight(c.mapHeight);
+    this.moveCamera(() => {
+      if (c.position) p.camera.position.copy(this.toThree(c.position));
+      if (c.target) p.controls.target.copy(this.toThree(c.target));
+      if (c.fov !== undefined) this.setFov(c.fov);
+      p.controls.update();
+      if (c.mapCentre) this.viewports.setMapCentre(c.mapCentre[0], -c.mapCentre[1], MAP_CAMERA_ALTITUDE);
+      if (c.mapHeight !== undefined && c.mapHeight > 0) this.viewports.setMapHeight(c.mapHeight);
+    });
     this.invalidate();
   }
 
@@ -500,11 +534,13 @@ export class ThreeTerrainView implements TerrainView {
     const offset = p.camera.position.clone().sub(p.controls.target);
     const fov = ((p.camera as THREE.PerspectiveCamera).fov * Math.PI) / 180;
     const dist = Math.min(offset.length(), Math.max(3 * size / (2 * Math.tan(fov / 2)), 50));
-    p.controls.target.copy(at);
-    p.camera.position.copy(at).add(offset.setLength(dist));
-    p.controls.update();
-    this.viewports.setMapCentre(at.x, at.z, MAP_CAMERA_ALTITUDE);
-    this.viewports.setMapHeight(Math.max(3 * size, 100));
+    this.moveCamera(() => {
+      p.controls.target.copy(at);
+      p.camera.position.copy(at).add(offset.setLength(dist));
+      p.controls.update();
+      this.viewports.setMapCentre(at.x, at.z, MAP_CAMERA_ALTITUDE);
+      this.viewports.setMapHeight(Math.max(3 * size, 100));
+    });
     this.invalidate();
   }
 
@@ -522,7 +558,7 @@ export class ThreeTerrainView implements TerrainView {
       const x = a[0] + col * a[1] + row * a[2] + rgba[i * 4], y = a[3] + col * a[4] + row * a[5] + rgba[i * 4 + 1];
       const z = g.elevations[i] + rgba[i * 4 + 2];
       const [c0, r0, c1, r1] = p.bounds;
-      const size = Math.max(Math.hypot(a[1], a[4]) * (c1 - c0), Math.hypot(a[2], a[5]) * (r1 - r0));
+      const size = gridExtent(a, c1 - c0, r1 - r0).longer;
       return { at: [x, y, z === z ? z : 0] as Vec3, size, cells: p.cells };
     });
   }
@@ -544,6 +580,7 @@ export class ThreeTerrainView implements TerrainView {
     this.bending.dispose();
     this.drape?.dispose();
     this.viewports.dispose();
+    this.events.clear();
     this.renderer.dispose();
     this.renderer.domElement.remove();
   }
@@ -609,18 +646,14 @@ export class ThreeTerrainView implements TerrainView {
   }
 
   private extent(t: Terrain): number {
-    const a = t.grid.transform;
-    return Math.max(Math.hypot(a[1], a[4]) * t.grid.width, Math.hypot(a[2], a[5]) * t.grid.height);
+    return gridExtent(t.grid.transform, t.grid.width, t.grid.height).longer;
   }
 
   /** The default views: an oblique panorama from the south, and a map of the whole DEM. */
   private frameCameras(): void {
     const t = this.terrain;
     if (!t) return;
-    const { width, height, transform: a } = t.grid;
-    const cx = a[0] + ((width - 1) / 2) * a[1] + ((height - 1) / 2) * a[2];
-    const cy = a[3] + ((width - 1) / 2) * a[4] + ((height - 1) / 2) * a[5];
-    const sizeX = Math.hypot(a[1], a[4]) * width, sizeY = Math.hypot(a[2], a[5]) * height;
+    const { centre: [cx, cy], size: [sizeX, sizeY] } = gridExtent(t.grid.transform, t.grid.width, t.grid.height);
     const ground = ((t.range.min + t.range.max) / 2) * this.exaggeration * 0.6;
     const dist = 1.05 * Math.max(sizeX, sizeY);
     const ang = (DEFAULT_ELEVATION_ANGLE * Math.PI) / 180;

@@ -5,7 +5,7 @@
  */
 import type { Dem } from '../core/dem';
 import type { Handle, Vec3 } from '../core/handle';
-import { modelSpaceFor } from '../core/model-space';
+import { modelExtent } from '../core/extent';
 import type { Store } from './store';
 
 /** How far a point (CRS X, Y) lies outside the DEM's extent, in metres, and the extent itself (its longer side). */
@@ -18,13 +18,8 @@ export function distanceBeyondDem(dem: Pick<Dem, 'width' | 'height' | 'georef'>,
   const row = (-t[4] * dx + t[1] * dy) / det;
   const outCols = Math.max(0, -col, col - dem.width);
   const outRows = Math.max(0, -row, row - dem.height);
-  const [sx, sy] = modelSpaceFor(dem).scale;
-  const colMetres = Math.hypot(t[1] * sx, t[4] * sy);
-  const rowMetres = Math.hypot(t[2] * sx, t[5] * sy);
-  return {
-    beyond: Math.hypot(outCols * colMetres, outRows * rowMetres),
-    extent: Math.max(dem.width * colMetres, dem.height * rowMetres),
-  };
+  const e = modelExtent(dem);
+  return { beyond: Math.hypot(outCols * e.cell[0], outRows * e.cell[1]), extent: e.longer };
 }
 
 const km = (m: number) => `${(m / 1000).toLocaleString('en-US', { maximumFractionDigits: m < 100_000 ? 1 : 0 })} km`;
