@@ -7,6 +7,7 @@ import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { toControlPoint, toControlPoints, modelToHandleCoords } from '../core/handle';
 import { placeControlPoint } from '../core/handle-placement';
 import { dragReadout } from '../core/handle-transform';
+import { modelExtent } from '../core/extent';
 import { gridToModelTransform, modelSpaceFor, type ModelSpace } from '../core/model-space';
 import type { TerrainView, ViewportId } from '../render/contract';
 import type { Store } from './store';
@@ -20,12 +21,7 @@ const CLICK_SLOP_PX = 5;
 
 export function demExtentMetres(store: Store): number {
   const dem = store.getState().dem;
-  if (!dem) return 0;
-  const ms = modelSpaceFor(dem);
-  const t = dem.georef.transform;
-  const w = Math.hypot(t[1] * ms.scale[0], t[4] * ms.scale[1]) * dem.width;
-  const h = Math.hypot(t[2] * ms.scale[0], t[5] * ms.scale[1]) * dem.height;
-  return Math.max(w, h);
+  return dem ? modelExtent(dem).longer : 0;
 }
 
 /**
