@@ -70,7 +70,24 @@ export interface TileOptions {
   overlays?: boolean;
 }
 
+/** The events a TerrainView emits (on/off): what happened to the view, with its cause. */
+export interface TerrainViewEvents {
+  /**
+   * The camera moved (perspective or map): `cause` 'gesture' while the user orbits, pans or zooms (OrbitControls'
+   * 'change'), 'api' when the page set it (setCamera, lookAt: saved views, Go to fold, a project reopening) or a new
+   * terrain was framed. Emitted once per change, synchronously; listeners that save debounce it themselves.
+   */
+  camerachange: { cause: 'gesture' | 'api' };
+  /** The user began orbiting, panning or zooming in a viewport (OrbitControls' 'start'; a wheel turn is one gesture). */
+  gesturestart: { viewport: ViewportId };
+  /** That gesture ended (OrbitControls' 'end'): after its last camerachange. */
+  gestureend: { viewport: ViewportId };
+}
+
 export interface TerrainView {
+  /** Calls `fn` on each `type` event until the returned function (or off) is called. */
+  on<K extends keyof TerrainViewEvents>(type: K, fn: (event: TerrainViewEvents[K]) => void): () => void;
+  off<K extends keyof TerrainViewEvents>(type: K, fn: (event: TerrainViewEvents[K]) => void): void;
   /** Shows a DEM (already at the chosen pyramid level); model space is derived from its georef. */
   setTerrain(dem: Dem): void;
   /**

@@ -7,7 +7,7 @@ import type { TerrainView, ViewMode } from '../render/contract';
 import { createStore, type AppState, type Store, type Tool } from './store';
 import { connectView } from './view-sync';
 import { connectInteraction } from './interaction';
-import { cancelReading, isReading, loadDem, loadFiles, loadSample, urlRequest } from './loading';
+import { bytesRequest, cancelReading, isReading, loadDem, loadFiles, loadSample, urlRequest } from './loading';
 import { buildParamsPanel } from './panels/params';
 import { buildHandlesPanel } from './panels/handles';
 import { buildTerrainPanel } from './panels/terrain';
@@ -204,10 +204,7 @@ export function startApp(createView: (container: HTMLElement) => TerrainView): B
   const api: BerannApi = {
     store,
     view,
-    loadDemBytes: (bytes, name, prj) => {
-      const buf = bytes instanceof Uint8Array ? bytes.slice().buffer : bytes.slice(0);
-      return loadDem(store, { kind: 'bytes', name, bytes: buf, prj });
-    },
+    loadDemBytes: (bytes, name, prj) => loadDem(store, bytesRequest(bytes, name, prj)),
     setHandles: (handles) => {
       store.dispatch({ type: 'setHandles', handles: handles.map((h) => ({ ...h, from: [...h.from], to: [...h.to] })) });
       return whenReady();

@@ -8,7 +8,7 @@ import { DemError, type Dem } from '../core/dem';
 import { levelCount, levelForBudget } from '../core/pyramid';
 import { filledLevel, type VoidFill } from '../core/voids';
 import { track, type Store } from './store';
-import type { ReadRequest } from './workers/protocol';
+import type { DemOrigin, ReadRequest, WorkerReadRequest } from './workers/protocol';
 import { runWorker, WorkCancelled } from './workers/run';
 import { describeDem } from './format';
 import { fileNameOfUrl, hasCredentials } from '../core/project/remote-dem';
@@ -17,6 +17,8 @@ import { fileNameOfUrl, hasCredentials } from '../core/project/remote-dem';
 export const PREVIEW_VERTEX_BUDGET = 400_000;
 export const SAMPLE_URL = 'samples/fuji.tif';
 export const SAMPLE_NAME = 'fuji.tif';
+/** The sample as a project records its source (dem.source). */
+export const SAMPLE_SOURCE = 'sample:fuji';
 
 const voidFill = (all: boolean): VoidFill => (all ? 'all' : 'interior');
 
@@ -27,7 +29,10 @@ export function shownLevel(full: Dem, level: number, fillAll: boolean): Dem {
 
 function readInWorker(req: ReadRequest, onProgress: (f: number) => void, signal: AbortSignal): Promise<Dem> {
   const worker = new Worker(new URL('./workers/read-dem.ts', import.meta.url), { type: 'module' });
-  return runWorker<Dem>(worker, req, req.kind === 'bytes' ? [req.bytes] : [], onProgress, signal);
+  const { origin, ...msg } = req;
+  // Bytes the origin keeps (to hash and store them for the project) are copied to the worker, not handed over.
+  const transfer = msg.kind === 'bytes' && origin?.bytes !== msg.bytes ? [msg.bytes] : [];
+  return runWorker<Dem>(worker, msg satisfies WorkerReadRequest, transfer, onProgress, signal);
 }
 
 /** A read the user stopped with Cancel; loadDem rejects with it, and the page shows no error for it. */
@@ -68,7 +73,7 @@ export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
       const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }), abort.signal);
       const level = levelForBudget(full, PREVIEW_VERTEX_BUDGET);
       const dem = shownLevel(full, level, false); // a new DEM starts with the default: interior voids only
-      store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full) });
+      store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full), origin: req.origin });
       store.dispatch({ type: 'status', text: describeDem(full, dem, level) });
     } catch (e) {
       const cur = store.getState();
@@ -122,7 +127,8 @@ export async function requestFromFiles(files: readonly File[]): Promise<ReadRequ
     throw new DemError(`Choose one DEM at a time (you chose ${dems.map((f) => f.name).join(', ')}); an .asc may come with its .prj.`);
   }
   const dem = dems[0];
-  return { kind: 'bytes', name: dem.name, bytes: await dem.arrayBuffer(), prj: prjFile ? await prjFile.text() : undefined };
+  const bytes = await dem.arrayBuffer(), prj = prjFile ? await prjFile.text() : undefined;
+  return { kind: 'bytes', name: dem.name, bytes, prj, origin: { source: 'file', bytes, prj } };
 }
 
 export async function loadFiles(store: Store, files: readonly File[]): Promise<void> {
@@ -146,7 +152,18 @@ export function urlRequest(url: string): ReadRequest {
   if (u.protocol !== 'https:' && u.protocol !== 'http:') throw new DemError(`${url} is not an http(s) address.`);
   if (hasCredentials(u)) throw new DemError(`The address on ${u.host} contains a user name or password; Berann does not send credentials written in an address.`);
   const name = fileNameOfUrl(u); // a malformed % escape is shown as written, not as "URI malformed"
-  return { kind: 'url', name, url: u.href };
+  return { kind: 'url', name, url: u.href, origin: urlOrigin(u.href) };
+}
+
+/** A project records an https address itself; a plain-http file is kept in browser storage like a local file. */
+export function urlOrigin(href: string): DemOrigin {
+  return { source: href.startsWith('https:') ? href : 'file', url: href };
+}
+
+/** Bytes opened as a file of that name (window.berann.loadDemBytes): recorded as a local file, with its .prj. */
+export function bytesRequest(bytes: ArrayBuffer | Uint8Array, name: string, prj?: string): ReadRequest {
+  const buf = bytes instanceof Uint8Array ? bytes.slice().buffer : bytes.slice(0);
+  return { kind: 'bytes', name, bytes: buf, prj, origin: { source: 'file', bytes: buf, prj } };
 }
 
 export async function loadSample(store: Store): Promise<void> {
@@ -156,7 +173,8 @@ export async function loadSample(store: Store): Promise<void> {
       const res = await fetch(SAMPLE_URL);
       if (!res.ok) throw new DemError(`The built-in sample ${SAMPLE_NAME} could not be fetched (HTTP ${res.status}).`);
       const bytes = await res.arrayBuffer();
-      await loadDem(store, { kind: 'bytes', name: SAMPLE_NAME, bytes });
+      // The bytes go with the origin, so the project on the sample is hashed from them, not from a second fetch.
+      await loadDem(store, { kind: 'bytes', name: SAMPLE_NAME, bytes, origin: { source: SAMPLE_SOURCE, bytes } });
     } catch (e) {
       store.dispatch({ type: 'progress', progress: null });
       if (e instanceof ReadCancelled) return; // the status line says so

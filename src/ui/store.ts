@@ -9,6 +9,7 @@ import { DEFAULT_PARAMS, type DeformationParams } from '../core/deformation/para
 import type { Overlays, SecondPane, ViewMode } from '../render/contract';
 import { DEFAULT_BENDING, type Bending } from '../core/bending';
 import type { SavedView } from '../core/project';
+import type { DemOrigin } from './workers/protocol';
 
 export type Tool = 'navigate' | 'select' | HandleKind;
 
@@ -74,7 +75,9 @@ export interface AppState {
 }
 
 export type Action =
-  | { type: 'demLoaded'; fullDem: Dem; dem: Dem; level: number; levelCount: number }
+  /** `origin`: where the DEM came from, as the read was asked for (loading.ts); the project session records it.
+   *  Absent for a DEM of unknown origin, which cannot be reopened and is not saved. Not kept in the state. */
+  | { type: 'demLoaded'; fullDem: Dem; dem: Dem; level: number; levelCount: number; origin?: DemOrigin }
   | { type: 'levelChanged'; dem: Dem; level: number }
   | { type: 'setFillVoids'; value: boolean; dem: Dem }
   | { type: 'addHandle'; handle: Handle }

@@ -1,14 +1,16 @@
 /**
  * Undo/redo for the cartographer's edits (handles and deformation parameters), on top of core's History. The store
  * stays the one source of truth: this module watches its actions, records a snapshot after each edit, and on undo
- * dispatches the snapshot back. A pointer gesture on the terrain (a drag, a box move) is one step: it begins at
- * pointerdown and is committed at pointerup; a burst of parameter changes (a slider) is one step too.
+ * dispatches the snapshot back. A gesture is one step: a handle drag from the store's `dragging: true` to its
+ * `dragging: false` (dispatched after the drag's last move), and whatever a camera gesture does (a click that adds a
+ * handle) from the view's gesturestart to its gestureend. A burst of parameter changes (a slider) is one step too.
  */
 import { History, HistoryError, type HistoryJSON } from '../../core/history';
 import { handleSchema, viewsSchema, type SavedView } from '../../core/project';
 import type { Handle } from '../../core/handle';
 import type { DeformationParams } from '../../core/deformation/params';
 import type { Action, AppState, Store } from '../store';
+import type { TerrainView } from '../../render/contract';
 import { bendingSchema, DEFAULT_BENDING, type Bending } from '../../core/bending';
 
 export interface EditState {
@@ -74,9 +76,10 @@ export interface EditHistory {
   onChange(listener: () => void): void;
 }
 
-export function connectEditHistory(store: Store, viewport: HTMLElement): EditHistory {
+export function connectEditHistory(store: Store, view: Pick<TerrainView, 'on'>): EditHistory {
   let history = new History<EditState>(editStateOf(store.getState()));
   let quiet = 0;
+  /** A handle drag or a camera gesture is under way: its edits become one step, committed when it ends. */
   let pointerGesture = false;
   let paramTimer: ReturnType<typeof setTimeout> | null = null;
   const listeners: Array<() => void> = [];
@@ -104,8 +107,19 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
     history.commit();
   };
 
+  const startGesture = () => { endParamBurst(); pointerGesture = true; };
+  const endGesture = () => {
+    if (!pointerGesture) return;
+    pointerGesture = false;
+    history.commit();
+    changed();
+  };
+
   store.subscribe((s, prev, a) => {
-    if (a.type === 'demLoaded') { endParamBurst(); history.reset(editStateOf(s)); changed(); return; }
+    if (a.type === 'demLoaded') { endParamBurst(); pointerGesture = false; history.reset(editStateOf(s)); changed(); return; }
+    // The interaction dispatches dragging: false after the drag's last move (or Esc's move back), so the step is
+    // complete when it is committed here.
+    if (a.type === 'dragging') { if (a.value) startGesture(); else endGesture(); return; }
     if (quiet > 0 || (s.handles === prev.handles && s.params === prev.params && s.bending === prev.bending && s.views === prev.views)) return;
     const label = LABELS[a.type] ?? 'Edit';
     if (pointerGesture) {
@@ -123,19 +137,10 @@ export function connectEditHistory(store: Store, viewport: HTMLElement): EditHis
     changed();
   });
 
-  // Capture phase: the interaction module sees the same events; the gesture must be open before its first move.
-  viewport.addEventListener('pointerdown', () => { endParamBurst(); pointerGesture = true; }, { capture: true });
-  const endGesture = () => {
-    if (!pointerGesture) return;
-    pointerGesture = false;
-    history.commit();
-    changed();
-  };
-  // The interaction module stops pointerup at the viewport after dispatching the drag's last move, so listen in the
-  // capture phase on window (before it) and commit once the event's dispatch is over.
-  const endSoon = () => { setTimeout(endGesture, 0); };
-  window.addEventListener('pointerup', endSoon, { capture: true });
-  window.addEventListener('pointercancel', endSoon, { capture: true });
+  // The view's controls end their gesture after the interaction has handled the same pointerup (a click that adds a
+  // handle), so the step holds it.
+  view.on('gesturestart', startGesture);
+  view.on('gestureend', endGesture);
 
   return {
     get history() { return history; },

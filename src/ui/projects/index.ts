@@ -57,7 +57,7 @@ declare global {
 /** Adds projects, undo/redo and links to the app; also sets window.berannProjects (for tests). */
 export function startProjects(api: BerannApi): ProjectsApi {
   const banner = alertBanner();
-  const edits = connectEditHistory(api.store, document.getElementById('viewport')!);
+  const edits = connectEditHistory(api.store, api.view);
 
   const undoBtn = button('Undo', 'Undo the last edit (Ctrl+Z)');
   const redoBtn = button('Redo', 'Redo the edit undone last (Ctrl+Shift+Z or Ctrl+Y)');

@@ -1,17 +1,17 @@
 /**
  * The open project: which DEM it is on, where that DEM came from, its id in browser storage. Every edit, parameter,
  * camera move or drape is autosaved (within a second, docs/storage.md); at start the linked or last project is
- * reopened exactly (handles, parameters, view, texture, undo history).
+ * reopened exactly (handles, parameters, view, texture, undo history). It learns what happened from events that carry
+ * their cause: the store's demLoaded action brings the DEM's origin (loading.ts), the view's camerachange the moves.
  */
 import { newProject, withHandles, paramsOf, handlesOf, type DemReference, type Project, type SavedView, type ViewSection } from '../../core/project';
 import { bendingOf, fillVoidsOf, withBending, withFillVoids } from '../../core/project';
 import { isFlatBending } from '../../core/bending';
 import { sha256Hex } from '../../core/sha256';
-import { fileNameOfUrl, hasCredentials } from '../../core/project/remote-dem';
-import { fingerprintRemoteDem, type RemoteFingerprint } from './remote-dem';
-import type { CameraState, ViewMode } from '../../render/contract';
+import { fingerprintRemoteDem } from './remote-dem';
 import type { BerannApi } from '../app';
-import { changeLevel, loadDem, setFillVoids, SAMPLE_NAME, SAMPLE_URL } from '../loading';
+import { changeLevel, loadDem, setFillVoids, SAMPLE_NAME, SAMPLE_SOURCE, SAMPLE_URL } from '../loading';
+import type { DemOrigin } from '../workers/protocol';
 import { encodedDrape } from '../drape';
 import type { AppState } from '../store';
 import { Autosaver, flushOnHide } from '../persistence/autosave';
@@ -19,9 +19,10 @@ import { storedBytes, type ProjectStorage } from '../persistence/storage';
 import type { EditHistory } from './edit-history';
 import { ProjectLock } from './lock';
 
-export const SAMPLE_SOURCE = 'sample:fuji';
+export { SAMPLE_SOURCE } from '../loading';
 const THUMB_EVERY_MS = 4000;
-const CAMERA_POLL_MS = 500;
+/** At most this often is a moving camera saved (an orbit emits a camerachange per pointer move). */
+const CAMERA_SAVE_MS = 250;
 
 export interface TextureRef { name: string; sha256: string; mimeType: 'image/png' | 'image/jpeg' }
 
@@ -37,37 +38,28 @@ export interface ProjectMeta {
 }
 
 
-/** Where the next DEM to arrive comes from (recorded where the page asks for it: file input, drop, URL, API).
- *  A typed address has `remote` instead of `bytes`: it is read whole only when small (remote-dem.ts). */
-interface DemOrigin { name: string; source: string; bytes?: Promise<ArrayBuffer>; prj?: Promise<string | undefined>; remote?: Promise<RemoteFingerprint> }
-
 export class ProjectSession {
   meta: ProjectMeta | null = null;
   /** Set while a project is being put on screen: its own actions are not edits and not a new DEM. */
   restoring = false;
   readonly saver: Autosaver<{ meta: ProjectMeta; project: Project }>;
-  private origin: DemOrigin | null = null;
-  private sampleSha: Promise<string> | null = null;
-  private lastCamera = '';
+  /** The DEM shown and where it came from (its demLoaded action), until a project is made on it or opened. Kept
+   *  while restoring too: start-up shows the sample that way and adopts it afterwards. */
+  private shownOrigin: { dem: NonNullable<AppState['fullDem']>; origin?: DemOrigin } | null = null;
+  /** A camera move not yet scheduled for saving (CAMERA_SAVE_MS). */
+  private cameraTimer: ReturnType<typeof setTimeout> | null = null;
   private thumbAt = 0;
   private readonly savedListeners: Array<() => void> = [];
-  private readonly rawLoadBytes: BerannApi['loadDemBytes'];
 
   constructor(readonly api: BerannApi, readonly storage: ProjectStorage, readonly edits: EditHistory) {
-    this.rawLoadBytes = api.loadDemBytes;
-    api.loadDemBytes = (bytes, name, prj) => {
-      const copy = bytes instanceof Uint8Array ? bytes.slice().buffer : bytes.slice(0);
-      this.origin = { name, source: 'file', bytes: Promise.resolve(copy), prj: Promise.resolve(prj) };
-      return this.rawLoadBytes(bytes, name, prj);
-    };
     this.saver = new Autosaver((snap) => this.write(snap.meta, snap.project), {
       onError: (e) => storage.warn(`Saving the project failed (${e instanceof Error ? e.message : String(e)}).`, false),
     });
     flushOnHide(this.saver);
-    this.watchOrigins();
     api.store.subscribe((s, prev, a) => {
       if (a.type === 'demLoaded') {
         this.shownSha = null;
+        this.shownOrigin = { dem: a.fullDem, origin: a.origin };
         if (this.restoring) return;
         // From here on the state on screen is the new DEM's, so no project is open until adoptShownDem makes one
         // (schedule() refuses saves meanwhile: listeners called before this one may already have asked). A save
@@ -82,13 +74,21 @@ export class ProjectSession {
         || s.viewMode !== prev.viewMode || s.level !== prev.level || s.bending !== prev.bending || s.fillVoids !== prev.fillVoids
         || s.views !== prev.views || s.overlays !== prev.overlays) this.schedule();
     });
-    // The view reports no camera events; a cheap poll notices orbit, pan and zoom.
-    setInterval(() => {
-      if (this.restoring || !this.meta) return;
-      const c = JSON.stringify(api.view.getCamera());
-      if (c !== this.lastCamera) { this.lastCamera = c; this.schedule(); }
-    }, CAMERA_POLL_MS);
+    // Orbit, pan and zoom, saved views, Go to fold: the view says when its camera moves. A project being put on
+    // screen sets its own camera, which is not a change to save.
+    api.view.on('camerachange', () => {
+      if (this.restoring || !this.meta || this.cameraTimer !== null) return;
+      this.cameraTimer = setTimeout(() => this.saveCamera(), CAMERA_SAVE_MS);
+    });
+    // The gesture's last position at once, rather than at the next tick of the throttle.
+    api.view.on('gestureend', () => { if (this.cameraTimer !== null) this.saveCamera(); });
     edits.onChange(() => { if (!this.restoring && this.meta) this.schedule(); });
+  }
+
+  private saveCamera(): void {
+    if (this.cameraTimer !== null) clearTimeout(this.cameraTimer);
+    this.cameraTimer = null;
+    if (!this.restoring && this.meta) this.schedule();
   }
 
   onSaved(l: () => void): void { this.savedListeners.push(l); }
@@ -98,6 +98,7 @@ export class ProjectSession {
 
   /** Resolves once every change so far is stored, including a project for a DEM just opened. */
   async flush(): Promise<void> {
+    if (this.cameraTimer !== null) this.saveCamera();
     await this.adopting;
     await this.saver.flush();
   }
@@ -167,36 +168,6 @@ export class ProjectSession {
     }
   }
 
-  private watchOrigins(): void {
-    const fromFiles = (files: readonly File[]) => {
-      const dem = files.find((f) => !/\.prj$/i.test(f.name));
-      const prj = files.find((f) => /\.prj$/i.test(f.name));
-      if (dem) this.origin = { name: dem.name, source: 'file', bytes: dem.arrayBuffer(), prj: prj ? prj.text() : undefined };
-    };
-    // Capture phase: the app empties the file input in its own listener.
-    document.addEventListener('change', (e) => {
-      const t = e.target as HTMLInputElement;
-      if (t.id === 'open-dem-input' && t.files) fromFiles([...t.files]);
-    }, { capture: true });
-    window.addEventListener('drop', (e) => { if (e.dataTransfer?.files.length) fromFiles([...e.dataTransfer.files]); }, { capture: true });
-    document.addEventListener('submit', (e) => {
-      const t = e.target as HTMLFormElement;
-      if (t.id !== 'url-form') return;
-      const input = document.getElementById('url-input') as HTMLInputElement | null;
-      let u: URL;
-      try {
-        u = new URL(input?.value.trim() ?? '', location.href);
-      } catch { return; /* the app reports a bad address */ }
-      if ((u.protocol !== 'https:' && u.protocol !== 'http:') || hasCredentials(u)) return; // refused by the app
-      // The project records an https address itself; a plain-http file is kept in storage like a local file.
-      const source = u.protocol === 'https:' ? u.href : 'file';
-      // Started now, beside the reader's range requests; a big COG is identified, not downloaded (remote-dem.ts).
-      const remote = fingerprintRemoteDem(u.href);
-      remote.catch(() => undefined);
-      this.origin = { name: fileNameOfUrl(u), source, remote };
-    }, { capture: true });
-  }
-
   /** A copy of the open project's DEM file, when the page can get it (the sample, a stored local file), else null. */
   async demFileBytes(): Promise<ArrayBuffer | null> {
     const dem = this.meta?.dem;
@@ -211,25 +182,22 @@ export class ProjectSession {
     }
   }
 
-  sampleSha256(): Promise<string> {
-    this.sampleSha ??= fetch(SAMPLE_URL).then((r) => r.arrayBuffer()).then((b) => sha256Hex(b));
-    return this.sampleSha;
-  }
-
-  /** A DEM the user opened: a new project on it. Local files are stored (once, by SHA-256) so it can reopen. */
+  /** A DEM the user opened: a new project on it, recorded by the origin its demLoaded action brought. Local files
+   *  are stored (once, by SHA-256) so it can reopen. */
   async adoptShownDem(s: AppState = this.api.store.getState()): Promise<void> {
     if (!s.fullDem) return;
+    if (this.cameraTimer !== null) this.saveCamera();
     await this.saver.flush();
     const name = s.fullDem!.name;
-    const origin = this.origin && this.origin.name === name ? this.origin : null;
-    this.origin = null;
+    const origin = this.shownOrigin?.dem === s.fullDem ? this.shownOrigin.origin : undefined;
+    if (this.shownOrigin?.dem === s.fullDem) this.shownOrigin = null; // its bytes are not held longer than needed
     this.meta = null;
     let dem: DemReference;
     let prjSha256: string | undefined;
-    if (!origin && name === SAMPLE_NAME) {
-      dem = { name, sha256: await this.sampleSha256(), source: SAMPLE_SOURCE };
-    } else if (origin?.remote) {
-      const print = await origin.remote;
+    if (origin?.url && !origin.bytes) {
+      // Read by range requests, so the page does not hold the file: a small one is fetched whole to be hashed (and,
+      // for plain http, stored), a big COG is identified, not downloaded (remote-dem.ts).
+      const print = await fingerprintRemoteDem(origin.url);
       // A plain-http file can only reopen from storage, which needs its bytes; a big one is named but not stored.
       const sha256 = print.kind === 'whole' && origin.source === 'file' ? await this.storage.putDem(name, print.bytes) : print.sha256;
       dem = { name, sha256, source: origin.source };
@@ -238,11 +206,12 @@ export class ProjectSession {
         dem.remote = { ...(print.size !== undefined ? { size: print.size } : {}), ...(print.version !== undefined ? { version: print.version } : {}) };
       }
     } else if (origin?.bytes) {
-      const bytes = await origin.bytes;
+      // The bytes the read was given (a local file, the sample), not read again.
+      const bytes = origin.bytes;
       const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
       dem = { name, sha256, source: origin.source };
       // An ESRI grid's projection comes in its own .prj file: store it too, so the grid reopens with its CRS.
-      const prj = await origin.prj;
+      const prj = origin.prj;
       if (prj) prjSha256 = await this.storage.putDem(`${name}.prj`, new TextEncoder().encode(prj).buffer as ArrayBuffer);
     } else {
       return; // A DEM of unknown origin cannot be reopened; leave it unsaved.
@@ -288,6 +257,7 @@ export class ProjectSession {
    * handles, view, texture and history. Returns a sentence about anything that could not be restored, or null.
    */
   async open(project: Project, opts: { id: string | null; demBytes?: ArrayBuffer; history?: unknown }): Promise<string | null> {
+    if (this.cameraTimer !== null) this.saveCamera();
     await this.saver.flush();
     const notes: string[] = [];
     const before = { meta: this.meta, dem: this.metaDem };
@@ -301,14 +271,14 @@ export class ProjectSession {
       demBefore = st.fullDem;
       const src = project.dem.source;
       if (this.shownSha !== project.dem.sha256 || !st.fullDem) {
-        if (opts.demBytes) await this.rawLoadBytes(opts.demBytes, project.dem.name, await this.storedPrj(project));
+        if (opts.demBytes) await this.api.loadDemBytes(opts.demBytes, project.dem.name, await this.storedPrj(project));
         else if (src.startsWith('sample:')) {
           const bytes = await fetch(SAMPLE_URL).then((r) => r.arrayBuffer());
           if ((await sha256Hex(bytes)) !== project.dem.sha256) notes.push(`The built-in sample differs from the one this project was made on; handles may be misplaced.`);
-          await this.rawLoadBytes(bytes, SAMPLE_NAME);
+          await loadDem(this.api.store, { kind: 'bytes', name: SAMPLE_NAME, bytes, origin: { source: SAMPLE_SOURCE, bytes } });
         } else if (src.startsWith('https://')) {
           // By range requests; the project's own name for the file, so an odd escape in the address cannot fail here.
-          await loadDem(this.api.store, { kind: 'url', name: project.dem.name, url: src });
+          await loadDem(this.api.store, { kind: 'url', name: project.dem.name, url: src, origin: { source: src, url: src } });
         } else {
           throw new Error(`${project.dem.name} is not stored in this browser; open it with "Open DEM" first.`);
         }
@@ -341,7 +311,8 @@ export class ProjectSession {
       const reason = this.edits.restore(opts.history ?? project.history ?? null);
       if (reason && (opts.history ?? project.history)) notes.push(reason);
       await this.settled();
-      this.lastCamera = JSON.stringify(this.api.view.getCamera());
+      // The project's own DEM: its origin is the project's dem reference, not needed any more.
+      this.shownOrigin = null;
       const tex = project.texture as TextureRef | undefined;
       const prjSha = project.view?.demPrjSha256;
       let id = opts.id, name = project.name;
@@ -369,7 +340,6 @@ export class ProjectSession {
         this.meta = { id: null, name: project.name, dem: { ...project.dem } };
         this.metaDem = fullDem;
         this.lock.release();
-        this.lastCamera = JSON.stringify(this.api.view.getCamera());
       }
       throw e;
     } finally {

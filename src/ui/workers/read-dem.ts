@@ -2,10 +2,10 @@
 /** Reads a DEM off the main thread, so the page stays responsive while a big GeoTIFF is decoded. */
 import type { Dem } from '../../core/dem';
 import { readDem, readGeoTiffUrl } from '../../core/readers/index';
-import type { ReadRequest } from './protocol';
+import type { WorkerReadRequest } from './protocol';
 import { serveWorker } from './reply';
 
-serveWorker<ReadRequest, Dem>({
+serveWorker<WorkerReadRequest, Dem>({
   run: (req, progress) => req.kind === 'bytes'
     ? readDem(new Uint8Array(req.bytes), { name: req.name, prj: req.prj, onProgress: progress })
     : readGeoTiffUrl(req.url, { name: req.name, onProgress: progress }),
