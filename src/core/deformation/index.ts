@@ -6,8 +6,8 @@ import type { ControlPoint } from '../handle';
 import { deformGridReference, radialField, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
-import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, nextStepCount, type FoldFreePlan } from './fold-free';
-import { detectFoldOver } from '../foldover';
+import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, type FoldFreePlan } from './fold-free';
+import { stepSearch } from './step-search';
 
 export type { Displacement, GridPoints } from './reference';
 export { displacementAt, deformGridReference } from './reference';
@@ -140,24 +140,9 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
  */
 export async function foldFreeGrid(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
   evaluate: (steps: number) => Displacement | Promise<Displacement>): Promise<Displacement> {
-  const search = stepSearch(grid, cps, params);
+  const search = stepSearch(grid, cps, params, foldFreeStepCount(cps, params));
   for (let K = search.first; K > 0; K = search.next(K, await evaluate(K)));
   return search.best();
-}
-
-function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) {
-  let best: Displacement | null = null, bestFolds = Infinity;
-  return {
-    first: foldFreeStepCount(cps, params),
-    /** Records the result of K steps; the next K to try, or 0 to stop. */
-    next(K: number, d: Displacement): number {
-      const folds = detectFoldOver(grid, d).foldedCells;
-      const next = nextStepCount(K, folds, bestFolds);
-      if (folds < bestFolds) { best = { ...d, steps: K }; bestFolds = folds; }
-      return next;
-    },
-    best: (): Displacement => best!,
-  };
 }
 
 /** The displacement of every grid point, single thread. Matches deformGridReference to float32 accuracy. With
@@ -169,7 +154,7 @@ export function deformGrid(grid: GridPoints, cps: readonly ControlPoint[], param
     return out;
   };
   if (!params.preventFolds || cps.length === 0) return once();
-  const search = stepSearch(grid, cps, params); // foldFreeGrid, synchronously
+  const search = stepSearch(grid, cps, params, foldFreeStepCount(cps, params)); // foldFreeGrid, synchronously
   for (let K = search.first; K > 0; K = search.next(K, once(K)));
   return search.best();
 }

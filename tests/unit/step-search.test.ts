@@ -1,0 +1,72 @@
+/** The fold-free step search (src/core/deformation/step-search.ts): the local check before doubling K. */
+import { describe, it, expect } from 'vitest';
+import { deformRowsInto, emptyDisplacement, foldFreeGrid, type Displacement, type GridPoints } from '../../src/core/deformation';
+import { foldFreeStepCount, nextStepCount } from '../../src/core/deformation/fold-free';
+import { FOLD_BLOCK, foldedBlocks, foldedCellsInBlocks } from '../../src/core/deformation/step-search';
+import { detectFoldOver } from '../../src/core/foldover';
+import type { DeformationParams } from '../../src/core/deformation/params';
+import type { ControlPoint } from '../../src/core/handle';
+import { grid, rotation } from './fold-fixtures';
+
+const IDW3: DeformationParams = { method: 'idw', exponent: 3, alpha: 1, influenceRadius: null, preventFolds: true };
+const MLS: DeformationParams = { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null, preventFolds: true };
+
+const withSteps = (g: GridPoints, cps: readonly ControlPoint[], prm: DeformationParams, K: number): Displacement => {
+  const out = emptyDisplacement(g.width, g.height);
+  deformRowsInto(g, cps, prm, out, 0, g.height, K);
+  return out;
+};
+
+/** The search as it was before the local check: every doubling evaluated on the whole grid. */
+function unchecked(g: GridPoints, cps: readonly ControlPoint[], prm: DeformationParams) {
+  let best = 0, bestFolds = Infinity, evaluations = 0;
+  for (let K = foldFreeStepCount(cps, prm); K > 0;) {
+    const folds = detectFoldOver(g, withSteps(g, cps, prm, K)).foldedCells;
+    evaluations++;
+    const next = nextStepCount(K, folds, bestFolds);
+    if (folds < bestFolds) { best = K; bestFolds = folds; }
+    K = next;
+  }
+  return { steps: best, folds: bestFolds, evaluations };
+}
+
+describe('fold-free step search', () => {
+  const g = grid(97, 97, 40);
+
+  it('counts the folded cells of chosen blocks as the whole grid does', () => {
+    const cps = rotation(120), K = foldFreeStepCount(cps, IDW3);
+    const fold = detectFoldOver(g, withSteps(g, cps, IDW3, K));
+    expect(fold.foldedCells).toBeGreaterThan(0);
+    const blocks = foldedBlocks(fold.flags, g.width, g.height);
+    const cw = g.width - 1, bw = Math.ceil(cw / FOLD_BLOCK);
+    // Every folded cell lies in a listed block, and nothing else is listed.
+    let inBlocks = 0;
+    fold.flags.forEach((f, i) => {
+      const c = i % cw, r = (i - c) / cw;
+      if (f) { expect(blocks).toContain(Math.floor(r / FOLD_BLOCK) * bw + Math.floor(c / FOLD_BLOCK)); inBlocks++; }
+    });
+    expect(inBlocks).toBe(fold.foldedCells);
+    // The blocks alone, evaluated point by point, fold the same cells (float64 here, the kernel there: a sliver may
+    // tip either way, so allow one cell in a hundred).
+    const local = foldedCellsInBlocks(g, blocks, cps, IDW3, K);
+    expect(Math.abs(local - fold.foldedCells)).toBeLessThanOrEqual(Math.max(1, fold.foldedCells / 100));
+    // One block more, with no fold in it, adds nothing.
+    const empty = [...Array(bw * bw).keys()].find((b) => !blocks.includes(b))!;
+    expect(foldedCellsInBlocks(g, [...blocks, empty], cps, IDW3, K)).toBe(local);
+  });
+
+  // [turn, ring radius, params, whether doubling K removes no fold there, so that the check saves its evaluation]
+  const cases = [[55, 900, IDW3, false], [90, 900, IDW3, false], [120, 900, IDW3, false], [90, 900, MLS, false],
+    [120, 900, MLS, false], [100, 700, MLS, true], [150, 500, MLS, true]] as const;
+  for (const [deg, r, prm, saves] of cases) {
+    it(`${deg}° ${prm.method}, ring of ${r} m: the same step count and folds as evaluating every doubling, ${saves ? 'in fewer evaluations' : 'in no more'}`, async () => {
+      const cps = rotation(deg, r), before = unchecked(g, cps, prm);
+      let evaluations = 0;
+      const d = await foldFreeGrid(g, cps, prm, (K) => { evaluations++; return withSteps(g, cps, prm, K); });
+      expect(d.steps).toBe(before.steps);
+      expect(detectFoldOver(g, d).foldedCells).toBe(before.folds);
+      if (saves) expect(evaluations).toBeLessThan(before.evaluations);
+      else expect(evaluations).toBe(before.evaluations);
+    });
+  }
+});
