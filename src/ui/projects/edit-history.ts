@@ -111,8 +111,10 @@ export function connectEditHistory(store: Store, view: Pick<TerrainView, 'on'>):
   const endGesture = () => {
     if (!pointerGesture) return;
     pointerGesture = false;
+    // An orbit that edited nothing has no step open: nothing to report (or save).
+    const open = history.inGesture;
     history.commit();
-    changed();
+    if (open) changed();
   };
 
   store.subscribe((s, prev, a) => {
