@@ -4,54 +4,71 @@
  * session keeps every record readable and never loses the write that failed.
  */
 import { wrap, type IDBPDatabase } from 'idb';
+import type { BerannSchema, StoreName, StoreRecord } from './schema';
 
-export const STORE_NAMES = ['dems', 'projects', 'trash', 'meta'] as const;
-export type StoreName = (typeof STORE_NAMES)[number];
+export type { StoreName } from './schema';
+export const STORE_NAMES: readonly StoreName[] = ['dems', 'projects', 'trash', 'meta'];
 
 /** Key path of each store: records carry their own key. */
-export const KEY_PATHS: Record<StoreName, string> = { dems: 'sha256', projects: 'id', trash: 'id', meta: 'key' };
+export const KEY_PATHS: { [S in StoreName]: keyof StoreRecord<S> & string } = { dems: 'sha256', projects: 'id', trash: 'id', meta: 'key' };
 
-export type WriteOp = { store: StoreName; put: Record<string, unknown> } | { store: StoreName; del: string };
+/** A put or a delete in one store; the record's type is the store's. */
+export type StoreOp<S extends StoreName> = { store: S; put: StoreRecord<S> } | { store: S; del: string };
+export type WriteOp = { [S in StoreName]: StoreOp<S> }[StoreName];
 
 export interface Backend {
-  get(store: StoreName, key: string): Promise<unknown>;
-  getAll(store: StoreName): Promise<unknown[]>;
+  get<S extends StoreName>(store: S, key: string): Promise<StoreRecord<S> | undefined>;
+  getAll<S extends StoreName>(store: S): Promise<StoreRecord<S>[]>;
   /** Applies the operations atomically (IndexedDB: one transaction). */
   write(ops: readonly WriteOp[]): Promise<void>;
   close(): void;
 }
 
-const keyOf = (store: StoreName, record: Record<string, unknown>) => String(record[KEY_PATHS[store]]);
+/** The key a record is stored under (KEY_PATHS, which IndexedDB reads itself). */
+function keyOf<S extends StoreName>(store: S, record: StoreRecord<S>): string {
+  return String(record[KEY_PATHS[store]]);
+}
+
+/** The key an operation writes or deletes. */
+function opKey<S extends StoreName>(op: StoreOp<S>): string {
+  return 'put' in op ? keyOf(op.store, op.put) : op.del;
+}
+
+type Tables = { [S in StoreName]: Map<string, StoreRecord<S>> };
 
 export class MemoryBackend implements Backend {
-  private readonly stores = new Map<StoreName, Map<string, unknown>>(STORE_NAMES.map((s) => [s, new Map()]));
+  private readonly stores: Tables = { dems: new Map(), projects: new Map(), trash: new Map(), meta: new Map() };
 
-  async get(store: StoreName, key: string): Promise<unknown> {
-    return this.stores.get(store)!.get(key);
+  async get<S extends StoreName>(store: S, key: string): Promise<StoreRecord<S> | undefined> {
+    return this.table(store).get(key);
   }
-  async getAll(store: StoreName): Promise<unknown[]> {
-    return [...this.stores.get(store)!.values()];
+  async getAll<S extends StoreName>(store: S): Promise<StoreRecord<S>[]> {
+    return [...this.table(store).values()];
   }
   async write(ops: readonly WriteOp[]): Promise<void> {
-    for (const op of ops) {
-      const m = this.stores.get(op.store)!;
-      if ('put' in op) m.set(keyOf(op.store, op.put), op.put);
-      else m.delete(op.del);
-    }
+    for (const op of ops) this.apply(op);
   }
   has(store: StoreName, key: string): boolean {
-    return this.stores.get(store)!.has(key);
+    return this.table(store).has(key);
+  }
+  private table<S extends StoreName>(store: S): Map<string, StoreRecord<S>> {
+    return this.stores[store];
+  }
+  private apply<S extends StoreName>(op: StoreOp<S>): void {
+    const m = this.table(op.store);
+    if ('put' in op) m.set(keyOf(op.store, op.put), op.put);
+    else m.delete(op.del);
   }
   close(): void {}
 }
 
 export class IdbBackend implements Backend {
-  constructor(readonly db: IDBPDatabase) {}
+  constructor(readonly db: IDBPDatabase<BerannSchema>) {}
 
-  get(store: StoreName, key: string): Promise<unknown> {
+  get<S extends StoreName>(store: S, key: string): Promise<StoreRecord<S> | undefined> {
     return this.db.get(store, key);
   }
-  getAll(store: StoreName): Promise<unknown[]> {
+  getAll<S extends StoreName>(store: S): Promise<StoreRecord<S>[]> {
     return this.db.getAll(store);
   }
   async write(ops: readonly WriteOp[]): Promise<void> {
@@ -90,7 +107,7 @@ export class OverlayBackend implements Backend {
   private readonly deleted = new Set<string>();
   constructor(private readonly memory: MemoryBackend, private readonly below: Backend) {}
 
-  async get(store: StoreName, key: string): Promise<unknown> {
+  async get<S extends StoreName>(store: S, key: string): Promise<StoreRecord<S> | undefined> {
     if (this.deleted.has(`${store}\u0000${key}`)) return undefined;
     if (this.memory.has(store, key)) return this.memory.get(store, key);
     try {
@@ -99,20 +116,20 @@ export class OverlayBackend implements Backend {
       return undefined;
     }
   }
-  async getAll(store: StoreName): Promise<unknown[]> {
-    let below: unknown[] = [];
+  async getAll<S extends StoreName>(store: S): Promise<StoreRecord<S>[]> {
+    let below: StoreRecord<S>[] = [];
     try {
       below = await this.below.getAll(store);
     } catch { /* unreadable now: memory is all there is */ }
     const kept = below.filter((r) => {
-      const key = keyOf(store, r as Record<string, unknown>);
+      const key = keyOf(store, r);
       return !this.deleted.has(`${store}\u0000${key}`) && !this.memory.has(store, key);
     });
     return [...kept, ...(await this.memory.getAll(store))];
   }
   async write(ops: readonly WriteOp[]): Promise<void> {
     for (const op of ops) {
-      const key = 'put' in op ? keyOf(op.store, op.put) : op.del;
+      const key = opKey(op);
       if ('put' in op) this.deleted.delete(`${op.store}\u0000${key}`);
       else this.deleted.add(`${op.store}\u0000${key}`);
     }
@@ -127,7 +144,7 @@ export interface OpenIdbOptions {
   factory: IDBFactory;
   name: string;
   version: number;
-  upgrade: (db: IDBPDatabase, oldVersion: number) => void;
+  upgrade: (db: IDBPDatabase<BerannSchema>, oldVersion: number) => void;
   /** Another tab holds an older version open and does not let go. */
   onBlocked: () => void;
   /** A newer version wants the database (another tab was updated): we must close it. */
@@ -136,14 +153,19 @@ export interface OpenIdbOptions {
   onTerminated: () => void;
 }
 
+/** The database as its schema types it: idb's wrap, unlike openDB (which opens on the global indexedDB only), takes
+ *  no schema, so this is the one place the schema is asserted. */
+const withSchema = (db: IDBPDatabase): IDBPDatabase<BerannSchema> => db as unknown as IDBPDatabase<BerannSchema>;
+
 /** idb's openDB, but on a given IDBFactory (so tests and a missing `indexedDB` global are handled alike). */
-export function openIdb(o: OpenIdbOptions): Promise<IDBPDatabase> {
+export function openIdb(o: OpenIdbOptions): Promise<IDBPDatabase<BerannSchema>> {
   const request = o.factory.open(o.name, o.version);
   request.addEventListener('upgradeneeded', (event) => {
-    o.upgrade(wrap(request.result), event.oldVersion);
+    o.upgrade(withSchema(wrap(request.result)), event.oldVersion);
   });
   request.addEventListener('blocked', () => o.onBlocked());
-  const opened = wrap(request) as Promise<IDBPDatabase>;
+  // The request succeeds with the database (undefined is only for a request that has no result yet).
+  const opened = wrap(request).then((db) => withSchema(db!));
   opened.then((db) => {
     db.addEventListener('close', () => o.onTerminated());
     db.addEventListener('versionchange', () => o.onVersionChange());

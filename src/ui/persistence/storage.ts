@@ -12,6 +12,7 @@ import { sha256Hex } from '../../core/sha256';
 import {
   IdbBackend, KEY_PATHS, MemoryBackend, OverlayBackend, STORE_NAMES, openIdb, type Backend, type WriteOp,
 } from './backends';
+import type { BerannSchema, ProjectRecord, TrashRecord } from './schema';
 
 export const DB_NAME = 'berann';
 /** Bump with a migration step in upgrade() whenever the stores or record shapes change. */
@@ -91,19 +92,6 @@ export interface OpenStorageOptions {
 
 /** What a DEM record holds: usable, absent, or present but unusable (why). */
 export type DemLookup = { kind: 'stored'; dem: StoredDem } | { kind: 'missing' } | { kind: 'damaged'; reason: string };
-
-/** Records as stored: the project as its JSON text (serializeProject), so what is read back is re-validated. */
-interface ProjectRecord extends ProjectSummary {
-  project: string;
-  history: unknown;
-  [k: string]: unknown;
-}
-interface TrashRecord {
-  id: string;
-  deletedAt: number;
-  record: ProjectRecord;
-  [k: string]: unknown;
-}
 
 /** The reason part of a warning, from what the browser threw. */
 export function describeStorageFailure(e: unknown): string {
@@ -230,7 +218,7 @@ export function demUnavailableMessage(projectName: string, demName: string, look
   return `Saved project "${projectName}" cannot open: ${what}. Open ${demName} with "Open DEM", then open the project from the Projects dialog.`;
 }
 
-function upgrade(db: IDBPDatabase, oldVersion: number): void {
+function upgrade(db: IDBPDatabase<BerannSchema>, oldVersion: number): void {
   // One step per version, applied in order, so a database of any older version reaches this one.
   if (oldVersion < 1) {
     for (const s of STORE_NAMES) db.createObjectStore(s, { keyPath: KEY_PATHS[s] });
@@ -305,7 +293,7 @@ export class ProjectStorage {
     // A damaged copy is replaced: storing the file again is how the user repairs it.
     if (existing.kind === 'stored') return sha256;
     const size = bytes instanceof ArrayBuffer ? bytes.byteLength : bytes.size;
-    const record: StoredDem & Record<string, unknown> = { sha256, name, bytes, size, added: this.now() };
+    const record: StoredDem = { sha256, name, bytes, size, added: this.now() };
     await this.write([{ store: 'dems', put: record }]);
     return sha256;
   }
@@ -328,7 +316,7 @@ export class ProjectStorage {
   async saveProject(input: SaveProjectInput): Promise<ProjectSummary> {
     const text = serializeProject(input.project);
     const id = input.id ?? newId();
-    const previous = input.id ? ((await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined) : undefined;
+    const previous = input.id ? await this.read((b) => b.get('projects', id)) : undefined;
     const p = input.project;
     const record: ProjectRecord = {
       id,
@@ -351,7 +339,7 @@ export class ProjectStorage {
     if (r === undefined) return undefined;
     const { summary: s, project } = checkProjectRecord(r, id);
     if (!project) throw new ProjectError(s.damaged!);
-    return { ...s, project, history: (r as ProjectRecord).history ?? null };
+    return { ...s, project, history: r.history ?? null };
   }
 
   /** Saved projects, newest first. Each record is checked: a damaged one is listed with `damaged` set (it can
@@ -368,7 +356,7 @@ export class ProjectStorage {
     if (r === undefined) return undefined;
     const { summary: s, project } = checkProjectRecord(r, id);
     if (!project) throw new ProjectError(s.damaged!);
-    return { record: { ...(r as ProjectRecord), ...s }, project };
+    return { record: { ...r, ...s }, project };
   }
 
   /** Renames a project (its record and the project's own name). Returns false when there is no such project.
@@ -401,7 +389,7 @@ export class ProjectStorage {
    *  it is purged (then, or at the next start). Returns false when there is no such project. */
   async deleteProject(id: string): Promise<boolean> {
     // Not checked: a damaged record can be deleted (and undeleted) as it is.
-    const r = (await this.read((b) => b.get('projects', id))) as ProjectRecord | undefined;
+    const r = await this.read((b) => b.get('projects', id));
     if (r === undefined) return false;
     const t: TrashRecord = { id, deletedAt: this.now(), record: r };
     await this.write([{ store: 'trash', put: t }, { store: 'projects', del: id }]);
@@ -421,7 +409,7 @@ export class ProjectStorage {
    *  schedules the next purge for what is left in the trash. Runs by itself after a delete and at open. */
   async purgeTrash(): Promise<number> {
     const now = this.now();
-    const trash = ((await this.read((b) => b.getAll('trash'))) as unknown[]).filter(isRecord) as TrashRecord[];
+    const trash: TrashRecord[] = (await this.read((b) => b.getAll('trash'))).filter(isRecord);
     // An entry without a valid date cannot be restored on time either: it goes now.
     const expired = trash.filter((t) => !(typeof t.deletedAt === 'number' && now - t.deletedAt < this.trashMs));
     const left = trash.filter((t) => !expired.includes(t));
@@ -456,10 +444,11 @@ export class ProjectStorage {
 
   /** The project open last, if it still exists. */
   async getLastProjectId(): Promise<string | null> {
-    const m = (await this.read((b) => b.get('meta', LAST_PROJECT_KEY))) as { value?: unknown } | undefined;
+    const m = await this.read((b) => b.get('meta', LAST_PROJECT_KEY));
     if (!m || typeof m.value !== 'string') return null;
-    const exists = await this.read((b) => b.get('projects', m.value as string));
-    return exists ? m.value : null;
+    const id = m.value;
+    const exists = await this.read((b) => b.get('projects', id));
+    return exists ? id : null;
   }
 
   // ---- space
@@ -525,7 +514,7 @@ export async function openStorage(options: OpenStorageOptions = {}): Promise<Pro
   if (!factory) return memory('IndexedDB is not available');
 
   let storage: ProjectStorage | null = null;
-  let db: IDBPDatabase;
+  let db: IDBPDatabase<BerannSchema>;
   try {
     let blocked = false;
     const opening = openIdb({
