@@ -1,4 +1,9 @@
-/** Command-line parsing: `--name value`, `--name=value`, boolean flags, positionals; `--` ends the options. */
+/**
+ * Command-line parsing with node:util's parseArgs: `--name value`, `--name=value`, boolean flags, positionals; `--`
+ * ends the options. parseArgs does the splitting (its tokens); what it would report in Node's words (an unknown
+ * option, a flag given a value, a missing value, an option given twice) is checked here and said in ours.
+ */
+import { parseArgs as parseTokens } from 'node:util';
 
 export class UsageError extends Error {
   constructor(message: string) {
@@ -19,26 +24,31 @@ export interface ParsedArgs {
 }
 
 export function parseArgs(argv: readonly string[], spec: Record<string, OptionSpec>, command: string): ParsedArgs {
+  const options = Object.fromEntries(Object.entries(spec).map(([name, s]) => [name, { type: s.value ? 'string' as const : 'boolean' as const }]));
+  // Not strict: its errors are Node's sentences; the tokens let us say what is wrong in the user's words.
+  const { tokens } = parseTokens({ args: [...argv], options, strict: false, allowPositionals: true, tokens: true });
   const out: ParsedArgs = { positionals: [], values: new Map(), flags: new Set() };
-  for (let i = 0; i < argv.length; i++) {
-    const a = argv[i];
-    if (a === '--') { out.positionals.push(...argv.slice(i + 1)); break; }
-    if (!a.startsWith('-') || a === '-') { out.positionals.push(a); continue; }
-    const eq = a.indexOf('=');
-    const name = a.startsWith('--') ? a.slice(2, eq > 0 ? eq : undefined) : '';
-    const s = name ? spec[name] : undefined;
-    if (!s) throw new UsageError(`${command}: unknown option ${eq > 0 ? a.slice(0, eq) : a} (see berann ${command} --help)`);
+  for (const t of tokens) {
+    if (t.kind === 'positional') { out.positionals.push(t.value); continue; }
+    if (t.kind === 'option-terminator') continue;
+    // Own names only: `--constructor` is not an option because every object has one.
+    const s = t.rawName.startsWith('--') && Object.hasOwn(spec, t.name) ? spec[t.name] : undefined;
+    if (!s) {
+      // As typed (a group of short options such as -xy is one unknown option, not its first letter).
+      const a = argv[t.index], eq = a.indexOf('=');
+      throw new UsageError(`${command}: unknown option ${eq > 0 ? a.slice(0, eq) : a} (see berann ${command} --help)`);
+    }
     if (!s.value) {
-      if (eq > 0) throw new UsageError(`${command}: --${name} takes no value`);
-      out.flags.add(name);
+      if (t.inlineValue) throw new UsageError(`${command}: --${t.name} takes no value`);
+      out.flags.add(t.name);
       continue;
     }
-    let v: string | undefined;
-    if (eq > 0) v = a.slice(eq + 1);
-    else if (i + 1 < argv.length && !(argv[i + 1].startsWith('--') && argv[i + 1].length > 2)) v = argv[++i];
-    if (v === undefined || v === '') throw new UsageError(`${command}: --${name} needs a value`);
-    if (out.values.has(name)) throw new UsageError(`${command}: --${name} given twice`);
-    out.values.set(name, v);
+    // parseArgs takes the next argument whatever it is; another long option there means this one's value is missing
+    // (`--out --quiet`), while "-" (stdout) and a negative number are values.
+    const v = t.inlineValue === false && t.value !== undefined && t.value.startsWith('--') && t.value.length > 2 ? undefined : t.value;
+    if (v === undefined || v === '') throw new UsageError(`${command}: --${t.name} needs a value`);
+    if (out.values.has(t.name)) throw new UsageError(`${command}: --${t.name} given twice`);
+    out.values.set(t.name, v);
   }
   return out;
 }
