@@ -1,12 +1,16 @@
 /**
  * Pointer work on the terrain: placing handles with the add tools, selecting (click, Shift-click, box) and dragging
- * one handle or a group, horizontally in the plane through the grabbed handle or vertically with Shift (a vertical
- * handle always moves vertically). While a handle or box is dragged the view's navigation is off.
+ * one handle or a group, horizontally in the plane through the grabbed handle, vertically with Shift (a vertical
+ * handle always moves vertically), or, with Alt, turning the selection about its centre. While a handle or box is
+ * dragged the view's navigation is off.
+ *
+ * What a gesture means is gesture.ts's (a pure reducer); this is the binder that feeds it the DOM's pointer events
+ * and applies its effects with the view (picking, raycasting, projecting) and the store.
  */
 import type { Handle, HandleKind, Vec3 } from '../core/handle';
 import { toControlPoint, toControlPoints, modelToHandleCoords } from '../core/handle';
 import { placeControlPoint } from '../core/handle-placement';
-import { dragReadout } from '../core/handle-transform';
+import { dragReadout, pivotPoint, rotateTargets } from '../core/handle-transform';
 import { modelExtent } from '../core/extent';
 import { gridToModelTransform, modelSpaceFor, type ModelSpace } from '../core/model-space';
 import type { TerrainView, ViewportId } from '../render/contract';
@@ -14,10 +18,12 @@ import type { Store } from './store';
 import { nextHandleId } from './store';
 import { handlePositions } from './view-sync';
 import { setHoveredHandle } from './hover';
+import { idsInBox, isAddTool, reduceGesture, type BoxGesture, type DragMode, type Gesture, type GestureContext, type GestureEffect, type GestureEvent } from './gesture';
+import { createReadout, readoutText } from './gesture-readout';
+import { turnDegrees } from './gesture-rotate';
 
 /** A radial handle starts with a tenth of the DEM's extent as its radius and a gentle push. */
 export const RADIAL_DEFAULT_STRENGTH = 0.3;
-const CLICK_SLOP_PX = 5;
 
 export function demExtentMetres(store: Store): number {
   const dem = store.getState().dem;
@@ -54,35 +60,40 @@ export function handleAtPick(store: Store, kind: HandleKind, preimage: Vec3, poi
   return { handle: h, fallback: placed.fallback };
 }
 
-interface HandleDrag {
-  kind: 'handles';
-  pointerId: number;
-  ids: string[];
+
+/** What the binder measured when a handle drag began, to follow the pointer from there. */
+interface DragStart {
+  ids: readonly string[];
   grabbed: string;
-  vertical: boolean;
+  mode: DragMode;
   startX: number;
   startY: number;
+  lastX: number;
+  lastY: number;
+  /** The handles as they were at the press (what a turn turns from). */
+  handles: readonly Handle[];
   /** Model-space q of every dragged handle at the start. */
   startQ: Map<string, Vec3>;
   /** The handles' stored targets at the start, to put them back exactly if the drag is cancelled. */
   startTo: Map<string, Vec3>;
+  /** Height of the plane the pointer is followed in: the grabbed glyph's. */
   height: number;
   anchor: Vec3 | null;
   /** Screen direction of +z at the grabbed handle and metres per pixel along it (vertical drags). */
   upDir: [number, number];
   metresPerPx: number;
-  moved: boolean;
-  deselectOnClick: boolean;
-  lastX: number;
-  lastY: number;
+  /** What a turn turns about (model space, horizontal): the centre of the selection's targets. */
+  pivot: [number, number] | null;
+  /** The turn so far, followed frame by frame past ±180°. */
+  degrees: number;
 }
-interface BoxDrag { kind: 'box'; pointerId: number; x0: number; y0: number; x1: number; y1: number; additive: boolean }
-interface Click { kind: 'click'; pointerId: number; x0: number; y0: number; shift: boolean }
-type Gesture = HandleDrag | BoxDrag | Click | null;
 
-export function connectInteraction(store: Store, view: TerrainView, el: HTMLElement, boxEl: HTMLElement): void {
+/** Wires the pointer on the terrain view `el` (and Escape) to handle placement, selection and dragging. */
+export function connectInteraction(store: Store, view: TerrainView, el: HTMLElement, boxEl: HTMLElement): { dispose(): void } {
   let g: Gesture = null;
+  let drag: DragStart | null = null;
   let frame = 0;
+  const readout = createReadout(el);
 
   const modelSpace = (): ModelSpace | null => { const d = store.getState().dem; return d ? modelSpaceFor(d) : null; };
   const byId = (id: string) => store.getState().handles.find((h) => h.id === id);
@@ -107,62 +118,81 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     return { dir: [0, -1], mpp: view.getCamera().mapHeight / Math.max(1, el.clientHeight) };
   };
 
-  const applyDrag = (d: HandleDrag) => {
+  const measureDrag = (d: Extract<Gesture, { kind: 'handles' }>): DragStart | null => {
     const ms = modelSpace();
-    if (!ms) return;
-    const moves: Array<{ id: string; to: Vec3 }> = [];
-    let dx = 0, dy = 0, dz = 0;
-    if (d.vertical) {
-      dz = ((d.lastX - d.startX) * d.upDir[0] + (d.lastY - d.startY) * d.upDir[1]) * d.metresPerPx;
-    } else {
-      const hit = view.rayToHorizontalPlane(d.lastX, d.lastY, d.height);
-      if (!hit || !d.anchor) return;
-      dx = hit[0] - d.anchor[0];
-      dy = hit[1] - d.anchor[1];
-    }
-    for (const id of d.ids) {
-      const h = byId(id);
-      const q0 = d.startQ.get(id);
-      if (!h || !q0) continue;
-      const horizontal = h.kind !== 'vertical';
-      const q: Vec3 = [q0[0] + (horizontal ? dx : 0), q0[1] + (horizontal ? dy : 0), q0[2] + dz];
-      const to = modelToHandleCoords(ms, q);
-      moves.push({ id, to: h.kind === 'vertical' ? [h.from[0], h.from[1], to[2]] : to });
-    }
-    if (moves.length) store.dispatch({ type: 'moveHandles', moves });
-    showReadout(d, dx, dy, dz);
+    const h = byId(d.grabbed);
+    if (!ms || !h) return null;
+    const handles = store.getState().handles;
+    // Where the grabbed glyph is drawn: the drag moves q, and the glyph on the terrain moves with it.
+    const q = glyphAt(d.grabbed) ?? toControlPoint(h, ms).q;
+    const vs = verticalScale(q, d.startX, d.startY);
+    return {
+      ids: d.ids, grabbed: d.grabbed, mode: d.mode, startX: d.startX, startY: d.startY, lastX: d.startX, lastY: d.startY,
+      handles,
+      startQ: new Map(d.ids.map((i) => [i, toControlPoint(byId(i)!, ms).q])),
+      startTo: new Map(d.ids.map((i) => [i, [...byId(i)!.to] as Vec3])),
+      height: q[2], anchor: view.rayToHorizontalPlane(d.startX, d.startY, q[2]),
+      upDir: vs.dir, metresPerPx: vs.mpp,
+      pivot: d.mode === 'rotate' ? pivotPoint(handles, new Set(d.ids), { kind: 'centre' }, ms) : null,
+      degrees: 0,
+    };
   };
 
-  // The live readout beside the pointer while a handle is dragged: how far this drag has taken the grabbed handle.
-  const readout = document.createElement('div');
-  readout.className = 'drag-readout';
-  readout.setAttribute('role', 'status');
-  readout.hidden = true;
-  el.append(readout);
-  const fmtM = (m: number) => (Math.abs(m) >= 10_000 ? `${(m / 1000).toFixed(1)} km` : `${Math.round(m).toLocaleString('en')} m`);
-  const showReadout = (d: HandleDrag, dx: number, dy: number, dz: number) => {
+  /** Turns the selection by the pointer's angle about its centre; false where there is nothing to measure yet. */
+  const applyTurn = (d: DragStart, ms: ModelSpace): boolean => {
+    const hit = view.rayToHorizontalPlane(d.lastX, d.lastY, d.height);
+    if (!hit || !d.anchor || !d.pivot) return false;
+    const deg = turnDegrees(d.pivot, [d.anchor[0], d.anchor[1]], [hit[0], hit[1]], d.degrees);
+    if (deg === null) return false;
+    d.degrees = deg;
+    const moves = rotateTargets(d.handles, new Set(d.ids), deg, { kind: 'centre' }, ms);
+    if (moves.length) store.dispatch({ type: 'moveHandles', moves });
+    return true;
+  };
+
+  const applyDrag = (d: DragStart) => {
+    const ms = modelSpace();
+    if (!ms) return;
+    let dx = 0, dy = 0, dz = 0;
+    if (d.mode === 'rotate') {
+      if (!applyTurn(d, ms)) return;
+    } else {
+      if (d.mode === 'vertical') {
+        dz = ((d.lastX - d.startX) * d.upDir[0] + (d.lastY - d.startY) * d.upDir[1]) * d.metresPerPx;
+      } else {
+        const hit = view.rayToHorizontalPlane(d.lastX, d.lastY, d.height);
+        if (!hit || !d.anchor) return;
+        dx = hit[0] - d.anchor[0];
+        dy = hit[1] - d.anchor[1];
+      }
+      const moves: Array<{ id: string; to: Vec3 }> = [];
+      for (const id of d.ids) {
+        const h = byId(id);
+        const q0 = d.startQ.get(id);
+        if (!h || !q0) continue;
+        const horizontal = h.kind !== 'vertical';
+        const q: Vec3 = [q0[0] + (horizontal ? dx : 0), q0[1] + (horizontal ? dy : 0), q0[2] + dz];
+        const to = modelToHandleCoords(ms, q);
+        moves.push({ id, to: h.kind === 'vertical' ? [h.from[0], h.from[1], to[2]] : to });
+      }
+      if (moves.length) store.dispatch({ type: 'moveHandles', moves });
+    }
     const q0 = d.startQ.get(d.grabbed);
     if (!q0) return;
     const { distance, dz: up } = dragReadout(q0, [q0[0] + dx, q0[1] + dy, q0[2] + dz]);
-    const group = d.ids.length > 1 ? ` (${d.ids.length} handles)` : '';
-    readout.textContent = d.vertical
-      ? `${d.grabbed}${group}: Δz ${up >= 0 ? '+' : '−'}${fmtM(Math.abs(up))}`
-      : `${d.grabbed}${group}: ${fmtM(distance)}`;
-    const r = el.getBoundingClientRect();
-    readout.style.left = `${d.lastX - r.left + 16}px`;
-    readout.style.top = `${d.lastY - r.top + 16}px`;
-    readout.hidden = false;
+    readout.show(readoutText({ grabbed: d.grabbed, count: d.ids.length, mode: d.mode, distance, dz: up, degrees: d.degrees }), d.lastX, d.lastY);
   };
 
+  const cancelFrame = () => { if (frame) { cancelAnimationFrame(frame); frame = 0; } };
   const scheduleDrag = () => {
     if (frame) return;
     frame = requestAnimationFrame(() => {
       frame = 0;
-      if (g && g.kind === 'handles') applyDrag(g);
+      if (drag) applyDrag(drag);
     });
   };
 
-  const showBox = (b: BoxDrag | null) => {
+  const showBox = (b: BoxGesture | null) => {
     if (!b) { boxEl.hidden = true; return; }
     const r = el.getBoundingClientRect();
     boxEl.hidden = false;
@@ -172,23 +202,19 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     boxEl.style.height = `${Math.abs(b.y1 - b.y0)}px`;
   };
 
-  const handlesInBox = (b: BoxDrag): string[] => {
+  const handlesInBox = (b: BoxGesture): string[] => {
     const ms = modelSpace();
     if (!ms) return [];
-    const [xa, xb] = [Math.min(b.x0, b.x1), Math.max(b.x0, b.x1)];
-    const [ya, yb] = [Math.min(b.y0, b.y1), Math.max(b.y0, b.y1)];
-    return store.getState().handles.filter((h) => {
+    const vps = viewports();
+    return idsInBox(b, store.getState().handles.map((h) => {
       const q = glyphAt(h.id) ?? toControlPoint(h, ms).q;
-      return viewports().some((vp) => {
-        const p = view.project(q, vp);
-        return !!p && p[0] >= xa && p[0] <= xb && p[1] >= ya && p[1] <= yb;
-      });
-    }).map((h) => h.id);
+      return { id: h.id, screen: vps.map((vp) => view.project(q, vp)) };
+    }));
   };
 
   const addAt = (x: number, y: number) => {
     const tool = store.getState().tool;
-    if (tool !== 'point' && tool !== 'vertical' && tool !== 'radial') return;
+    if (!isAddTool(tool)) return;
     const hit = view.pick(x, y);
     if (!hit) { store.dispatch({ type: 'status', text: 'Click on the terrain to place a handle.' }); return; }
     const placed = handleAtPick(store, tool, hit.preimage, hit.point);
@@ -203,135 +229,101 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
     });
   };
 
-  el.addEventListener('pointerdown', (e) => {
-    if (e.button !== 0 || !store.getState().dem) return;
-    const s = store.getState();
-    if (s.showOriginal) {
-      // The original is for looking: the handles drawn at their origins are not where dragging would take them.
-      if (s.tool !== 'navigate' || view.pickHandle(e.clientX, e.clientY)) {
-        store.dispatch({ type: 'status', text: 'Showing the original terrain: turn off Show original (O) to place or move handles.' });
+  const apply = (fx: GestureEffect, e: Event) => {
+    switch (fx.type) {
+      case 'select': store.dispatch({ type: 'select', ids: fx.ids }); break;
+      case 'status': store.dispatch({ type: 'status', text: fx.text }); break;
+      // Hovering (no button down): the glyph under the pointer and its row in the Handles panel light up.
+      case 'hover': setHoveredHandle(store.getState().dem ? view.pickHandle(fx.x, fx.y) : null); break;
+      case 'grab':
+        if (!g) break;
+        if (g.kind === 'handles') drag = measureDrag(g);
+        view.setNavigationEnabled(false);
+        el.setPointerCapture(g.pointerId);
+        el.classList.toggle('dragging', g.kind === 'handles');
+        e.preventDefault();
+        break;
+      case 'dragStarted': store.dispatch({ type: 'dragging', value: true }); break;
+      case 'follow':
+        if (drag) { drag.lastX = fx.x; drag.lastY = fx.y; scheduleDrag(); }
+        break;
+      case 'applyDrag':
+        cancelFrame();
+        if (drag) { drag.lastX = fx.x; drag.lastY = fx.y; applyDrag(drag); }
+        break;
+      case 'restore':
+        cancelFrame();
+        if (drag) store.dispatch({ type: 'moveHandles', moves: [...drag.startTo].map(([id, to]) => ({ id, to })) });
+        break;
+      case 'dragEnded': store.dispatch({ type: 'dragging', value: false }); break;
+      case 'showBox': showBox(fx.box); break;
+      case 'selectInBox': {
+        const inside = handlesInBox(fx.box);
+        store.dispatch({ type: 'select', ids: fx.additive ? [...store.getState().selection, ...inside] : inside });
+        break;
       }
-      return;
+      case 'addHandle': addAt(fx.x, fx.y); break;
+      case 'release':
+        cancelFrame();
+        drag = null;
+        el.classList.remove('dragging');
+        readout.hide();
+        if (el.hasPointerCapture(fx.pointerId)) el.releasePointerCapture(fx.pointerId);
+        view.setNavigationEnabled(true);
+        break;
+      case 'consume': e.stopPropagation(); break;
     }
-    const id = view.pickHandle(e.clientX, e.clientY);
-    if (id) {
-      const ms = modelSpace()!;
-      const selected = new Set(s.selection);
-      let deselectOnClick = false;
-      if (e.shiftKey) {
-        if (selected.has(id)) deselectOnClick = true; else selected.add(id);
-      } else if (!selected.has(id)) {
-        selected.clear();
-        selected.add(id);
-      }
-      store.dispatch({ type: 'select', ids: [...selected] });
-      const h = byId(id)!;
-      // Where the grabbed glyph is drawn: the drag moves q, and the glyph on the terrain moves with it.
-      const q = glyphAt(id) ?? toControlPoint(h, ms).q;
-      const vertical = e.shiftKey || h.kind === 'vertical';
-      const vs = verticalScale(q, e.clientX, e.clientY);
-      const ids = [...selected];
-      g = {
-        kind: 'handles', pointerId: e.pointerId, ids, grabbed: id, vertical,
-        startX: e.clientX, startY: e.clientY, lastX: e.clientX, lastY: e.clientY,
-        startQ: new Map(ids.map((i) => [i, toControlPoint(byId(i)!, ms).q])),
-        startTo: new Map(ids.map((i) => [i, [...byId(i)!.to] as Vec3])),
-        height: q[2], anchor: view.rayToHorizontalPlane(e.clientX, e.clientY, q[2]),
-        upDir: vs.dir, metresPerPx: vs.mpp, moved: false, deselectOnClick,
-      };
-    } else if (s.tool === 'select' || e.altKey) {
-      g = { kind: 'box', pointerId: e.pointerId, x0: e.clientX, y0: e.clientY, x1: e.clientX, y1: e.clientY, additive: e.shiftKey };
-    } else {
-      g = { kind: 'click', pointerId: e.pointerId, x0: e.clientX, y0: e.clientY, shift: e.shiftKey };
-      return; // the view's navigation gets this pointer too
-    }
-    view.setNavigationEnabled(false);
-    el.setPointerCapture(e.pointerId);
-    el.classList.toggle('dragging', g.kind === 'handles');
-    e.preventDefault();
-    e.stopPropagation();
-  }, { capture: true });
-
-  el.addEventListener('pointermove', (e) => {
-    // Hovering (no button down): the glyph under the pointer and its row in the Handles panel light up.
-    if (!g && e.buttons === 0) setHoveredHandle(store.getState().dem ? view.pickHandle(e.clientX, e.clientY) : null);
-    if (!g || e.pointerId !== g.pointerId) return;
-    if (g.kind === 'handles') {
-      g.lastX = e.clientX; g.lastY = e.clientY;
-      if (!g.moved && Math.hypot(e.clientX - g.startX, e.clientY - g.startY) > 1) {
-        g.moved = true;
-        store.dispatch({ type: 'dragging', value: true });
-      }
-      scheduleDrag();
-      e.stopPropagation();
-    } else if (g.kind === 'box') {
-      g.x1 = e.clientX; g.y1 = e.clientY;
-      showBox(g);
-      e.stopPropagation();
-    } else if (Math.hypot(e.clientX - g.x0, e.clientY - g.y0) > CLICK_SLOP_PX) {
-      g = null; // it became an orbit or pan
-    }
-  }, { capture: true });
-
-  const end = (e: PointerEvent, cancelled: boolean) => {
-    if (!g || e.pointerId !== g.pointerId) return;
-    const done = g;
-    g = null;
-    if (done.kind === 'handles') {
-      if (frame) { cancelAnimationFrame(frame); frame = 0; }
-      if (!cancelled && done.moved) {
-        done.lastX = e.clientX; done.lastY = e.clientY;
-        applyDrag(done);
-      }
-      if (done.moved) store.dispatch({ type: 'dragging', value: false });
-      else if (!done.moved && done.deselectOnClick) {
-        store.dispatch({ type: 'select', ids: store.getState().selection.filter((i) => i !== done.grabbed) });
-      }
-    } else if (done.kind === 'box') {
-      showBox(null);
-      if (!cancelled) {
-        const inside = handlesInBox(done);
-        const ids = done.additive ? [...store.getState().selection, ...inside] : inside;
-        store.dispatch({ type: 'select', ids });
-      }
-    } else {
-      if (!cancelled) {
-        const tool = store.getState().tool;
-        if (tool === 'point' || tool === 'vertical' || tool === 'radial') addAt(e.clientX, e.clientY);
-        else if (!done.shift) store.dispatch({ type: 'select', ids: [] });
-      }
-      return;
-    }
-    el.classList.remove('dragging');
-    readout.hidden = true;
-    if (el.hasPointerCapture(e.pointerId)) el.releasePointerCapture(e.pointerId);
-    view.setNavigationEnabled(true);
-    e.stopPropagation();
   };
-  el.addEventListener('pointerup', (e) => end(e, false), { capture: true });
-  el.addEventListener('pointercancel', (e) => end(e, true), { capture: true });
 
-  // Esc during a drag puts the dragged handles back where the drag began (the app's Esc handler then also clears
-  // the selection and the tool, as Esc does at any time).
-  document.addEventListener('keydown', (e) => {
-    if (e.key !== 'Escape' || !g) return;
-    const done = g;
-    g = null;
-    if (frame) { cancelAnimationFrame(frame); frame = 0; }
-    if (done.kind === 'handles' && done.moved) {
-      store.dispatch({ type: 'moveHandles', moves: [...done.startTo].map(([id, to]) => ({ id, to })) });
-      store.dispatch({ type: 'dragging', value: false });
-    }
-    showBox(null);
-    el.classList.remove('dragging');
-    readout.hidden = true;
-    if (el.hasPointerCapture(done.pointerId)) el.releasePointerCapture(done.pointerId);
-    view.setNavigationEnabled(true);
-  }, { capture: true });
+  const context = (): GestureContext => {
+    const s = store.getState();
+    return { hasDem: !!s.dem, tool: s.tool, selection: s.selection, showOriginal: s.showOriginal, handles: s.handles };
+  };
+  const run = (ev: GestureEvent, e: Event) => {
+    const step = reduceGesture(g, ev, context());
+    g = step.gesture;
+    for (const fx of step.effects) apply(fx, e);
+  };
 
-  el.addEventListener('pointerleave', () => setHoveredHandle(null));
-
-  store.subscribe((s, prev) => {
-    if (s.tool !== prev.tool) el.classList.toggle('tool-add', s.tool === 'point' || s.tool === 'vertical' || s.tool === 'radial');
+  // Capture phase: the gesture sees the pointer before the view's navigation does, and can keep it.
+  const onDown = (e: PointerEvent) => {
+    const s = store.getState();
+    const handle = e.button === 0 && s.dem ? view.pickHandle(e.clientX, e.clientY) : null;
+    run({ type: 'down', pointerId: e.pointerId, x: e.clientX, y: e.clientY, button: e.button, shift: e.shiftKey, alt: e.altKey, handle }, e);
+  };
+  const onMove = (e: PointerEvent) => run({ type: 'move', pointerId: e.pointerId, x: e.clientX, y: e.clientY, buttons: e.buttons }, e);
+  const onUp = (e: PointerEvent) => run({ type: 'up', pointerId: e.pointerId, x: e.clientX, y: e.clientY }, e);
+  const onCancel = (e: PointerEvent) => run({ type: 'cancel', pointerId: e.pointerId }, e);
+  const onKey = (e: KeyboardEvent) => { if (e.key === 'Escape') run({ type: 'escape' }, e); };
+  const onLeave = () => setHoveredHandle(null);
+  const capture = { capture: true };
+  el.addEventListener('pointerdown', onDown, capture);
+  el.addEventListener('pointermove', onMove, capture);
+  el.addEventListener('pointerup', onUp, capture);
+  el.addEventListener('pointercancel', onCancel, capture);
+  document.addEventListener('keydown', onKey, capture);
+  el.addEventListener('pointerleave', onLeave);
+  const unsubscribe = store.subscribe((s, prev) => {
+    if (s.tool !== prev.tool) el.classList.toggle('tool-add', isAddTool(s.tool));
   });
+
+  return {
+    dispose() {
+      el.removeEventListener('pointerdown', onDown, capture);
+      el.removeEventListener('pointermove', onMove, capture);
+      el.removeEventListener('pointerup', onUp, capture);
+      el.removeEventListener('pointercancel', onCancel, capture);
+      document.removeEventListener('keydown', onKey, capture);
+      el.removeEventListener('pointerleave', onLeave);
+      unsubscribe();
+      cancelFrame();
+      // A gesture in progress lets go of the view, without moving anything further.
+      if (g && g.kind !== 'click') view.setNavigationEnabled(true);
+      g = null;
+      drag = null;
+      showBox(null);
+      el.classList.remove('dragging');
+      readout.dispose();
+    },
+  };
 }

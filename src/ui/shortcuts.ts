@@ -24,7 +24,7 @@ export const SHORTCUTS: Shortcut[] = [
   { keys: ['Right', 'drag'], label: 'Pan' },
   { keys: ['wheel'], label: 'Zoom' },
   { keys: ['Shift', 'drag'], label: 'Move a handle vertically; Shift-click adds to the selection' },
-  { keys: ['Alt', 'drag'], label: 'Box select handles' },
+  { keys: ['Alt', 'drag'], label: 'Box select handles; on a selected handle: turn the selection about its centre' },
   { keys: ['?'], label: 'Show this help' },
 ];
 
