@@ -322,14 +322,9 @@ const CONDITION_LIMIT: f32 = 8000;
     let ey2 = v128.load32_splat(p, 8);
     if (shifted) { const ey = f32x4.sub(v128.load32_splat(p, 36), shy); ey2 = f32x4.mul(ey, ey); }
     const d2h = f32x4.add(f32x4.mul(ex, ex), ey2);
-    const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
-    let m: v128, wz: v128;
-    if (hm == 0 && zm == 0) {
-      m = f32x4.div(one, d2h); wz = f32x4.div(one, d23);
-    } else {
-      m = weight(hm, d2h, hinvR, he, hlogL2, hl, hLinvR);
-      wz = weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
-    }
+    let m: v128;
+    if (hm == 0) m = f32x4.div(one, d2h);
+    else m = weight(hm, d2h, hinvR, he, hlogL2, hl, hLinvR);
     W = f32x4.add(W, m);
     rest = f32x4.add(rest, f32x4.min(m, mMax));
     mMax = f32x4.max(mMax, m);
@@ -339,10 +334,15 @@ const CONDITION_LIMIT: f32 = 8000;
     Sdy = f32x4.add(Sdy, f32x4.mul(m, v128.load32_splat(p, 24)));
     Sa = f32x4.add(Sa, f32x4.mul(m, v128.load32_splat(t, 8)));
     Sb = f32x4.add(Sb, f32x4.mul(m, v128.load32_splat(t, 12)));
-    swz = f32x4.add(swz, wz);
-    sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
+    // The shifted (fold-free) steps are horizontal only: their vertical sum would be thrown away.
+    if (!shifted) {
+      const d23 = f32x4.add(d2h, f32x4.mul(ez, ez));
+      const wz = zm == 0 ? f32x4.div(one, d23) : weight(zm, d23, zinvR, ze, zlogL2, zl, zLinvR);
+      swz = f32x4.add(swz, wz);
+      sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
+    }
   }
-  for (; p < eA; p += REC_SIZE) {
+  for (; !shifted && p < eA; p += REC_SIZE) {
     const wz = weight(zm, distance3x(shifted, p, offx, shy, vz), zinvR, ze, zlogL2, zl, zLinvR);
     swz = f32x4.add(swz, wz);
     sz = f32x4.add(sz, f32x4.mul(wz, v128.load32_splat(p, 28)));
@@ -391,7 +391,9 @@ const CONDITION_LIMIT: f32 = 8000;
   const kappa = f32x4.add(Ea, Eb);
   const illCond = v128.and(f32x4.gt(kappa, f32x4.mul(f32x4.splat(CONDITION_KAPPA), mu)),
     f32x4.gt(f32x4.mul(gn, kappa), f32x4.mul(f32x4.splat(CONDITION_LIMIT), mu)));
-  const cand = v128.or(candidate(W, f32x4.splat(hThr), vz), candidate(swz, f32x4.splat(zThr), vz));
+  // Shifted: a point within ~1 mm of a handle in 3D is so in the plane too, so W alone finds the candidates.
+  const cand = shifted ? candidate(W, f32x4.splat(hThr), vz)
+    : v128.or(candidate(W, f32x4.splat(hThr), vz), candidate(swz, f32x4.splat(zThr), vz));
   // Sums that overflowed float32 (weights near 2^126 times moments of km², with an α of 5 or more and a radius of
   // hundreds of km) leave a non-finite result on a lane whose weight sum is below the candidate threshold: x − x ≠ 0.
   const nonFinite = v128.not(v128.and(f32x4.eq(f32x4.sub(fx, fx), zero), f32x4.eq(f32x4.sub(fy, fy), zero)));
