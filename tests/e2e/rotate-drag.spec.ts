@@ -97,3 +97,12 @@ test('Escape during the turn puts the handles back', async () => {
   await expect(page.locator('.drag-readout')).toBeHidden();
   expect((await getHandles(page)).map((h) => h.to)).toEqual(before.map((h) => h.to));
 });
+
+test('Help lists the Alt-drag turn beside box select', async () => {
+  await page.locator('body').press('?');
+  const dialog = page.getByRole('dialog', { name: 'Keyboard shortcuts' });
+  await expect(dialog).toBeVisible();
+  await expect(dialog).toContainText('on a selected handle: turn the selection about its centre');
+  await page.keyboard.press('Escape');
+  await expect(dialog).toBeHidden();
+});
