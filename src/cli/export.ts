@@ -11,6 +11,7 @@ import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { cliDeform } from './backends';
+import { startDeformWorkers } from '../node/parallel-deform';
 import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
@@ -137,6 +138,9 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${printable(reportPath)} (report)\n`);
       return 0;
     }
+    // The deformation's kernel compiles (on V8's background threads: dist/cli/berann.mjs) and its worker threads start
+    // now, and get ready while this thread reads the DEM.
+    if (project.handles.length > 0) startDeformWorkers(threads);
     const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress);
     if (format === 'glb') checkGlbSize(basename(demPath), dem.width, dem.height, level);
     const demSha256 = sha256Hex(bytes);

@@ -17,11 +17,16 @@ const deflateOptions = (level: number): ZlibOptions => ({ level: clampLevel(leve
 /** zlib (RFC 1950) by node:zlib on this thread. */
 export const nodeDeflate: Deflate = (data, level) => deflateSync(data, deflateOptions(level));
 
+/** Room for any zlib stream of `n` bytes (zlib's deflateBound for stored blocks, with margin), so that node:zlib
+ *  hands the whole stream back in one buffer: with its default 16 KiB chunks, each strip costs this thread dozens of
+ *  callbacks and a concatenation. The chunking does not change the stream. */
+const wholeStream = (n: number) => n + (n >> 3) + (n >> 6) + 1024;
+
 /** zlib by node:zlib on libuv's threadpool: strips given at once compress in parallel (UV_THREADPOOL_SIZE, 4 by
  *  default). */
 export const nodeDeflateAsync: AsyncDeflate = (data, level) =>
   new Promise((resolve, reject) => {
-    deflate(data, deflateOptions(level), (err, out) => (err ? reject(err) : resolve(out)));
+    deflate(data, { ...deflateOptions(level), chunkSize: Math.max(16384, wholeStream(data.length)) }, (err, out) => (err ? reject(err) : resolve(out)));
   });
 
 interface DecoderParameters {
@@ -60,7 +65,8 @@ export function inflateBlock(data: Uint8Array, limit: number): Uint8Array {
 export function inflateBlockAsync(data: Uint8Array, limit: number): Promise<Uint8Array> {
   const bounded = Number.isFinite(limit) && limit > 0;
   return new Promise((resolve, reject) => {
-    inflate(data, bounded ? { maxOutputLength: limit } : {}, (err, out) => {
+    // One output chunk as big as the block (see wholeStream): one callback per block, no concatenation.
+    inflate(data, bounded ? { maxOutputLength: limit, chunkSize: Math.max(16384, limit) } : {}, (err, out) => {
       if (!err) resolve(out);
       else if (bounded && (err as { code?: string }).code === 'ERR_BUFFER_TOO_LARGE') {
         try { resolve(inflatePrefix(data, limit)); } catch (e) { reject(e); }

@@ -39,7 +39,8 @@ beforeAll(() => {
   writeFileSync(preload, PRELOAD);
 }, 120_000);
 
-/** Exports `dem` with one moved handle at its centre on 2 threads; the paths of the workers the CLI started. */
+/** Exports `dem` with one moved handle at its centre on 3 threads (this one and two workers for a whole grid); the
+ *  paths of the workers the CLI started. */
 async function workersOfExport(dem: string, extent: [number, number, number, number], extra: string[]): Promise<string[]> {
   const [west, south, east, north] = extent, x = (west + east) / 2, y = (south + north) / 2;
   const sha = createHash('sha256').update(readFileSync(dem)).digest('hex');
@@ -53,7 +54,7 @@ async function workersOfExport(dem: string, extent: [number, number, number, num
   writeFileSync(log, '');
   const r = await new Promise<{ code: number | null; stderr: string }>((resolve, reject) => {
     const p = spawn(process.execPath, ['--require', preload, bin, 'export', dem, '--project', project,
-      '--out', join(dir, `${basename(dem)}.out.tif`), '--format', 'displacement', '--threads', '2', '--quiet', ...extra],
+      '--out', join(dir, `${basename(dem)}.out.tif`), '--format', 'displacement', '--threads', '3', '--quiet', ...extra],
     { cwd: repo, env: { ...process.env, BERANN_WORKER_LOG: log } });
     let stderr = '';
     p.stderr.setEncoding('utf8').on('data', (d: string) => (stderr += d));
