@@ -102,7 +102,7 @@ function exportFuji(repo: string, tif: string, project: string): ExportResult {
 function runPhases(repo: string, cliBin?: string): Promise<PhaseResult> {
   console.log('export phases: berann export utm32n-1024.tif (1024², float32 Deflate) --format displacement, 64 MLS handles');
   return exportPhases(repo, cliBin !== undefined ? { cliBin } : {}).then((p) => {
-    console.log(`  median ${p.medianWallMs.toFixed(0)} ms whole, phases ${JSON.stringify(p.phasesMs)}, kernel alone ${p.kernelMs.toFixed(0)} ms, ratio ${p.ratio.toFixed(2)}×`);
+    console.log(`  median ${p.medianWallMs.toFixed(0)} ms whole (CPU ${p.medianCpuMs?.toFixed(0) ?? '?'} ms; node -e 0 ${p.nodeStartMs.toFixed(0)} ms), phases ${JSON.stringify(p.phasesMs)}, kernel alone ${p.kernelMs.toFixed(0)} ms, whole / kernel ${p.ratio.toFixed(2)}×, whole / native crate ${p.overNative[1].toFixed(2)}–${p.overNative[0].toFixed(2)}× (goal ≤ 0.6×)`);
     return p;
   });
 }

@@ -5,7 +5,12 @@
  * inflate as a real input does; it and its project are generated into a temporary folder, never committed.
  *
  * Each run is a fresh CLI process (start-up, module compile and worker start included, as a user sees it); the
- * phases come from its --report. The kernel alone is deformGrid on one thread, in this process, on the same grid.
+ * phases come from its --report, its CPU time from /usr/bin/time where there is one. The kernel alone is deformGrid
+ * on one thread, in this process, on the same grid. Node's own start-up (`node -e 0`, in the same environment) is
+ * timed beside it, since no change to Berann can go below it.
+ *
+ * The goal (issue #11): the whole export within 0.6× of what the native Rust crate `moving-least-squares` takes to
+ * compute the same deformation alone, on one thread, on the same machine: 0.5–0.9 s, so 0.30–0.54 s.
  */
 import { mkdtempSync, readFileSync, rmSync, writeFileSync, existsSync } from 'node:fs';
 import { dirname, join } from 'node:path';
@@ -22,6 +27,10 @@ import { deformGrid, preloadKernel } from '../src/core/deformation/index';
 
 const SIDE = 1024, HANDLES = 64;
 export const PHASE_RUNS = 7, KERNEL_RUNS = 7;
+/** The native crate's compute alone for this case, seconds (measured for issue #11), and the goal's factor. */
+export const NATIVE_CRATE_S: readonly [number, number] = [0.5, 0.9];
+export const NATIVE_GOAL = 0.6;
+const TIME = '/usr/bin/time';
 
 const median = (a: number[]) => { const s = [...a].sort((x, y) => x - y); const m = s.length >> 1; return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2; };
 
@@ -32,6 +41,13 @@ export interface PhaseResult {
   /** Wall time of each whole CLI process, ms. */
   wallMs: number[];
   medianWallMs: number;
+  /** CPU time (user + system, all threads) of each process, ms; empty without /usr/bin/time. */
+  cpuMs: number[];
+  medianCpuMs: number | null;
+  /** `node -e 0` in the same environment, median wall ms: the floor under any CLI run. */
+  nodeStartMs: number;
+  /** The median whole over the native crate's compute alone (NATIVE_CRATE_S), for its fast and slow end. */
+  overNative: [number, number];
   /** Median of each phase over the runs (the CLI's --report timingsMs), ms. */
   phasesMs: Record<string, number>;
   /** deformGrid alone, one thread, median of KERNEL_RUNS, ms. */
@@ -99,16 +115,27 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
     // timed run whenever anything under src/ changed meanwhile.
     spawnSync(process.execPath, [bin, '--version'], { encoding: 'utf8' });
     const args = cliArgs(bin, ['export', tif, '--project', project, '--out', out, '--format', 'displacement', '--report', report, '--quiet'], dir);
-    const wallMs: number[] = [], phases: Record<string, number[]> = {};
+    const timed = existsSync(TIME);
+    const spawnCli = (argv: string[]) => (timed
+      ? spawnSync(TIME, ['-f', 'cpu %U %S', process.execPath, ...argv], { encoding: 'utf8' })
+      : spawnSync(process.execPath, argv, { encoding: 'utf8' }));
+    // One untimed run first: the CLI writes its code cache on the first export after a build (scripts/build-cli.mjs).
+    spawnCli(args);
+    const wallMs: number[] = [], cpuMs: number[] = [], nodeMs: number[] = [], phases: Record<string, number[]> = {};
     for (let i = 0; i < runs; i++) {
       rmSync(out, { force: true });
       const t0 = performance.now();
-      const r = spawnSync(process.execPath, args, { encoding: 'utf8' });
+      const r = spawnCli(args);
       const ms = performance.now() - t0;
       if (r.status !== 0 || !existsSync(out)) throw new Error(`berann export exited with ${r.status}: ${(r.stderr || '').trim().split('\n').slice(-4).join(' ')}`);
       wallMs.push(ms);
+      const cpu = /cpu ([\d.]+) ([\d.]+)\s*$/.exec(r.stderr || '');
+      if (cpu) cpuMs.push((Number(cpu[1]) + Number(cpu[2])) * 1000);
       const t = JSON.parse(readFileSync(report, 'utf8')).timingsMs as Record<string, number>;
       for (const [k, v] of Object.entries(t)) (phases[k] ??= []).push(v);
+      const t1 = performance.now();
+      spawnSync(process.execPath, ['-e', '0']);
+      nodeMs.push(performance.now() - t1);
     }
     const phasesMs: Record<string, number> = {};
     for (const [k, v] of Object.entries(phases)) phasesMs[k] = median(v);
@@ -125,7 +152,9 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
     const kernelMs = median(k), medianWallMs = median(wallMs);
     return {
       dem: { file: 'srtm3_N00E010_utm32n.tif cropped to 1024², float32 Deflate + predictor 3', width: SIDE, height: SIDE, cells: SIDE * SIDE, bytes: readFileSync(tif).length },
-      handles: HANDLES, runs, wallMs, medianWallMs, phasesMs, kernelMs, ratio: medianWallMs / kernelMs, outputBytes: readFileSync(out).length,
+      handles: HANDLES, runs, wallMs, medianWallMs, cpuMs, medianCpuMs: cpuMs.length ? median(cpuMs) : null, nodeStartMs: median(nodeMs),
+      overNative: [medianWallMs / (1000 * NATIVE_CRATE_S[0]), medianWallMs / (1000 * NATIVE_CRATE_S[1])],
+      phasesMs, kernelMs, ratio: medianWallMs / kernelMs, outputBytes: readFileSync(out).length,
     };
   } finally {
     rmSync(dir, { recursive: true, force: true });
@@ -133,17 +162,19 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
 }
 
 export function phasesMarkdown(r: PhaseResult): string {
-  const ms = (v: number | undefined) => (v === undefined ? '—' : `${v.toFixed(0)} ms`);
+  const ms = (v: number | undefined | null) => (v === undefined || v === null ? '—' : `${v.toFixed(0)} ms`);
   const p = r.phasesMs;
   const inside = p.total ?? 0;
+  const [lo, hi] = NATIVE_CRATE_S;
   return `Export phases (\`berann export … --format displacement\`, ${r.dem.width} × ${r.dem.height} = ${r.dem.cells.toLocaleString('en')} cells of
 ${r.dem.file} (${(r.dem.bytes / 2 ** 20).toFixed(1)} MiB), ${r.handles} MLS point handles; median of ${r.runs} fresh CLI processes):
 
-| whole process | read | prepare | deform | analyse | write | start-up and exit (whole − phases) | kernel alone, 1 thread | whole / kernel |
-|---|---|---|---|---|---|---|---|---|
-| ${ms(r.medianWallMs)} | ${ms(p.read)} | ${ms(p.prepare)} | ${ms(p.deform)} | ${ms(p.analyse)} | ${ms(p.write)} | ${ms(r.medianWallMs - inside)} | ${ms(r.kernelMs)} | ${r.ratio.toFixed(2)}× |
+| whole process (CPU) | read | prepare | deform | analyse | write | start-up and exit (whole − phases) | of which \`node -e 0\` | kernel alone, 1 thread | whole / kernel | whole / native crate (${lo}–${hi} s) |
+|---|---|---|---|---|---|---|---|---|---|---|
+| ${ms(r.medianWallMs)} (${ms(r.medianCpuMs)}) | ${ms(p.read)} | ${ms(p.prepare)} | ${ms(p.deform)} | ${ms(p.analyse)} | ${ms(p.write)} | ${ms(r.medianWallMs - inside)} | ${ms(r.nodeStartMs)} | ${ms(r.kernelMs)} | ${r.ratio.toFixed(2)}× | ${r.overNative[1].toFixed(2)}–${r.overNative[0].toFixed(2)}× (goal ≤ ${NATIVE_GOAL}×) |
 
 "read" includes inflating the input, "write" the Deflate of the ${(r.outputBytes / 2 ** 20).toFixed(1)} MiB output and writing
-it; "deform" runs on all worker threads, so it can be below the one-thread kernel.
+it (its strips start compressing during "analyse"); "deform" runs on this thread and the workers, so it can be below the
+one-thread kernel.
 `;
 }

@@ -2,7 +2,9 @@
 import { basename, extname } from 'node:path';
 import { availableParallelism } from 'node:os';
 import { fillVoidsOf, parseProject } from '../core/project';
-import { demHashWarning, deformForProject, displacementFor, exportBytesAsync, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
+import { demHashWarning, type DeformedProject, displacementFor, exportBytesAsync, EXPORT_FORMATS, type ExportFormat, prepareDeformation, projectExtras } from '../core/pipeline';
+import { displacementTiffOptions } from '../core/export/displacement-tiff';
+import { writeGeoTiffAsync } from '../core/export/geotiff-writer';
 import { intOption, parseArgs, UsageError } from './args';
 import { AtomicOutput, checkOutputPath, checkReportPath, CliError, readInput, readProjectText, sha256Hex, siblingPrjNames } from './files';
 import { checkExportResult } from './result-check';
@@ -40,6 +42,10 @@ export function textureMime(path: string, b: Uint8Array): 'image/png' | 'image/j
 }
 
 const count = (n: number) => n.toLocaleString('en-US');
+
+/** Strips of the displacement GeoTIFF handed to the compressor at once (each about 256 KiB, so at most ~64 MiB in
+ *  flight): all of a 1M-cell grid's, so that they compress while this thread analyses the deformation. */
+const STRIPS_IN_FLIGHT = 256;
 
 function warn(text: string): void {
   process.stderr.write(`berann: warning: ${printable(text)}\n`);
@@ -161,8 +167,16 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
         `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}` +
         `${prepared.emptyVoids ? `, ${count(prepared.emptyVoids)} voids at the edge left empty` : ''}…`,
     );
-    const deformed = await deformForProject(dem, project, { ...opts, deform: (g, c, p) => cliDeform(g, c, p, threads) });
+    // deformForProject would prepare the same grid a second time.
+    const deformed: DeformedProject = { ...prepared, displacement: await cliDeform(prepared.grid, prepared.controlPoints, prepared.params, threads) };
     timer.lap('deform');
+    // The displacement GeoTIFF holds the deformation as it is, so its strips start compressing on node:zlib's
+    // threadpool now, while this thread analyses below; the file is written only once the checks pass.
+    const compressing = format === 'displacement'
+      ? writeGeoTiffAsync(displacementTiffOptions(deformed.dem, deformed.displacement), nodeDeflateAsync, STRIPS_IN_FLIGHT)
+      : null;
+    // Awaited below unless a check fails first; then only its result is dropped.
+    compressing?.catch(() => {});
     // Fold-over of the exported level's local deformation: a warning whenever it folds, and the --report numbers.
     // The residuals (a few evaluations per handle) for the report, and with Prevent folds, where a handle can miss its
     // target, for the warning too.
@@ -183,7 +197,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     checkExportResult(basename(projectPath), format, deformed.dem, deformed.grid, displacement, deformed.modelSpace);
     progress.stage(`writing ${basename(out)} (${format})…`);
     // GeoTIFF strips compress on node:zlib's threadpool, several at once (src/node/codecs.ts).
-    const result = await exportBytesAsync(format, {
+    const result = compressing ? await compressing : await exportBytesAsync(format, {
       dem: deformed.dem,
       displacement,
       modelSpace: deformed.modelSpace,
