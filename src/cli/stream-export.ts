@@ -23,7 +23,7 @@ import { bendingOf, handlesOf, paramsOf, type Project } from '../core/project';
 import { gridToModel, gridToModelTransform, modelSpaceFor, modelToCrs, type ModelSpace } from '../core/model-space';
 import { toControlPoints, type ControlPoint } from '../core/handle';
 import { applyBendingRowsInto, bendingFrame, compileBending, isFlatBending, type BendingTable } from '../core/bending';
-import { foldFreeStepCount, nextStepCount } from '../core/deformation/fold-free';
+import { FOLD_BLOCK, FoldFreeSearch, addFoldedBlocks, blocksToCheck, foldedCellsInBlocks } from '../core/deformation/step-search';
 import { detectFoldOver, type FoldOver } from '../core/foldover';
 import type { Displacement, GridPoints } from '../core/deformation';
 import type { DeformationParams } from '../core/deformation/params';
@@ -161,14 +161,16 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
     // Prevent folds: the step count is searched as foldFreeGrid does, one pass over the DEM for each count tried.
     let steps: number | undefined;
     if (params.preventFolds && cps.length > 0) {
-      let best = Infinity;
-      for (let K = foldFreeStepCount(cps, params); K > 0;) {
+      const search = new FoldFreeSearch(cps, params);
+      for (let K = search.first; K > 0;) {
         progress.stage(`trying Prevent folds with ${K} steps on ${count(W * H)} points…`);
-        const folds = (await pass(K, false, 0)).folds.foldedCells;
-        const next = nextStepCount(K, folds, best);
-        if (folds < best) { best = folds; steps = K; }
-        K = next;
+        const r = await pass(K, false, 0);
+        const proposal = search.record(K, r.folds.foldedCells);
+        if (!proposal) break;
+        const blocks = blocksToCheck([...r.foldedBlocks], W, H);
+        K = search.confirm(proposal, blocks && await foldedInBlocksOf(source, W, H, transform, blocks, cps, params, proposal.next));
       }
+      steps = search.best;
     }
     let restarts = 0;
     let halo = o.format === 'dem' ? (o.initialHalo ?? haloBound(cps, params, transform)) : 0;
@@ -220,6 +222,25 @@ interface PassInput {
   timings: StreamExportResult['timings'];
 }
 
+/** foldedCellsInBlocks for a DEM read by windows: each row of blocks (FOLD_BLOCK + 1 rows of vertices) read alone. */
+async function foldedInBlocksOf(source: WindowedGeoTiff, W: number, H: number, t: GridPoints['transform'], blocks: readonly number[],
+  cps: readonly ControlPoint[], params: DeformationParams, steps: number): Promise<number> {
+  const bw = Math.ceil((W - 1) / FOLD_BLOCK), rows = new Map<number, number[]>();
+  for (const b of blocks) {
+    const br = Math.floor(b / bw), cols = rows.get(br) ?? [];
+    cols.push(b % bw);
+    rows.set(br, cols);
+  }
+  let folded = 0;
+  for (const [br, cols] of rows) {
+    const r0 = br * FOLD_BLOCK, r1 = Math.min(H, r0 + FOLD_BLOCK + 1);
+    const band: GridPoints = { width: W, height: r1 - r0, elevations: await source.readRows(r0, r1),
+      transform: [t[0] + r0 * t[2], t[1], t[2], t[3] + r0 * t[5], t[4], t[5]] };
+    folded += foldedCellsInBlocks(band, cols, cps, params, steps);
+  }
+  return folded;
+}
+
 /** One pass over the DEM: read, deform, analyse, and (when `write`) write. */
 async function runPass(p: PassInput) {
   const { o, source, deformer, W, H, transform, tileSize, windowRows, timings } = p;
@@ -252,6 +273,7 @@ async function runPass(p: PassInput) {
     })
     : null;
   const folds = { folded: 0, area: 0, valid: 0 };
+  const foldedBlocks = new Set<number>();
   const best = { h2: 0, hi: -1, hv: [0, 0, 0] as [number, number, number], hz: 0, t2: 0, ti: -1, tv: [0, 0, 0] as [number, number, number], tz: 0 };
   let voids = 0, valid = 0, bad = 0;
   const regions = new VoidRegions(W, H);
@@ -281,11 +303,15 @@ async function runPass(p: PassInput) {
       const t2 = transform;
       const band: GridPoints = { width: W, height: n, elevations: z, transform: [t2[0] + r0 * t2[2], t2[1], t2[2], t2[3] + r0 * t2[5], t2[4], t2[5]] };
       // Fold-over of the window's cells and of the cells between it and the previous window.
-      addFolds(folds, detectFoldOver(band, local), validCells(band, local));
+      const bandFolds = detectFoldOver(band, local);
+      addFolds(folds, bandFolds, validCells(band, local));
+      if (bandFolds.foldedCells > 0) addFoldedBlocks(foldedBlocks, bandFolds.flags, W, n - 1, r0);
       if (prev) {
         const seam = seamRows(prev, z, local, W);
         const seamGrid: GridPoints = { ...band, height: 2, elevations: seam.z };
-        addFolds(folds, detectFoldOver(seamGrid, seam), validCells(seamGrid, seam));
+        const seamFolds = detectFoldOver(seamGrid, seam);
+        addFolds(folds, seamFolds, validCells(seamGrid, seam));
+        if (seamFolds.foldedCells > 0) addFoldedBlocks(foldedBlocks, seamFolds.flags, W, 1, r0 - 1);
       }
       const s = (n - 1) * W;
       prev = { z: z.slice(s), dx: local.dx.slice(s), dy: local.dy.slice(s) };
@@ -340,7 +366,7 @@ async function runPass(p: PassInput) {
   const area = Math.abs(transform[1] * transform[5] - transform[2] * transform[4]);
   const fold: FoldOver = { flags: new Uint8Array(0), foldedCells: folds.folded, area: folds.folded * area, fraction: folds.valid > 0 ? folds.folded / folds.valid : 0 };
   return {
-    folds: fold, voids, regions: regions.counts(), bytes: writer?.bytesWritten ?? 0,
+    folds: fold, foldedBlocks, voids, regions: regions.counts(), bytes: writer?.bytesWritten ?? 0,
     largest(a: GridPoints['transform'], ms: ModelSpace): { horizontal: LargestDisplacement; threeD: LargestDisplacement } {
       const where = (i: number, m2: number, v: [number, number, number], z: number): LargestDisplacement => {
         if (i < 0) return { metres: 0, vector: null, at: null };

@@ -93,7 +93,7 @@ describe('Prevent folds', () => {
       totals.plain += plain; totals.free += folds;
       expect(worstResidual(cps, prm, d.steps)).toBeLessThan(1e-3);
     }), { numRuns: 200, seed: 61 });
-    // Measured: 4137 folded cells plain, 1113 with the option, over these runs (the rest are twists at the handles
+    // Measured: 6322 folded cells plain, 1665 with the option (1693 when the step search started at the bound), over these runs (the rest are twists at the handles
     // finer than the 50 m mesh; docs/deformation.md §7).
     expect(totals.plain).toBeGreaterThan(1000);
     expect(totals.free).toBeLessThan(0.35 * totals.plain);

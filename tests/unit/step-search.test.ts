@@ -17,17 +17,17 @@ const withSteps = (g: GridPoints, cps: readonly ControlPoint[], prm: Deformation
   return out;
 };
 
-/** The search as it was before the local check: every doubling evaluated on the whole grid. */
+/** The search as it was before: from foldFreeStepCount's estimate, every doubling evaluated on the whole grid. */
 function unchecked(g: GridPoints, cps: readonly ControlPoint[], prm: DeformationParams) {
-  let best = 0, bestFolds = Infinity, evaluations = 0;
+  let best = 0, bestFolds = Infinity, evaluations = 0, passes = 0;
   for (let K = foldFreeStepCount(cps, prm); K > 0;) {
     const folds = detectFoldOver(g, withSteps(g, cps, prm, K)).foldedCells;
-    evaluations++;
+    evaluations++; passes += K;
     const next = nextStepCount(K, folds, bestFolds);
     if (folds < bestFolds) { best = K; bestFolds = folds; }
     K = next;
   }
-  return { steps: best, folds: bestFolds, evaluations };
+  return { steps: best, folds: bestFolds, evaluations, passes };
 }
 
 describe('fold-free step search', () => {
@@ -55,18 +55,30 @@ describe('fold-free step search', () => {
     expect(foldedCellsInBlocks(g, [...blocks, empty], cps, IDW3, K)).toBe(local);
   });
 
-  // [turn, ring radius, params, whether doubling K removes no fold there, so that the check saves its evaluation]
-  const cases = [[55, 900, IDW3, false], [90, 900, IDW3, false], [120, 900, IDW3, false], [90, 900, MLS, false],
-    [120, 900, MLS, false], [100, 700, MLS, true], [150, 500, MLS, true]] as const;
-  for (const [deg, r, prm, saves] of cases) {
-    it(`${deg}° ${prm.method}, ring of ${r} m: the same step count and folds as evaluating every doubling, ${saves ? 'in fewer evaluations' : 'in no more'}`, async () => {
+  // The search as it was, from the estimate, removes every fold here: so must the search from a quarter of it, in at
+  // most half the passes.
+  for (const [deg, r, prm] of [[55, 900, IDW3], [55, 900, MLS], [55, 900, { ...MLS, influenceRadius: 2500 }], [70, 600, IDW3],
+    [70, 600, { ...IDW3, influenceRadius: 2500 }], [90, 900, MLS], [90, 900, { ...MLS, influenceRadius: 2500 }]] as const) {
+    it(`${deg}° ${prm.method} R=${prm.influenceRadius}, ring of ${r} m: no fold, in at most half the passes of a search from the estimate`, async () => {
       const cps = rotation(deg, r), before = unchecked(g, cps, prm);
-      let evaluations = 0;
-      const d = await foldFreeGrid(g, cps, prm, (K) => { evaluations++; return withSteps(g, cps, prm, K); });
-      expect(d.steps).toBe(before.steps);
-      expect(detectFoldOver(g, d).foldedCells).toBe(before.folds);
-      if (saves) expect(evaluations).toBeLessThan(before.evaluations);
-      else expect(evaluations).toBe(before.evaluations);
+      expect(before.folds).toBe(0);
+      let passes = 0;
+      const d = await foldFreeGrid(g, cps, prm, (K) => { passes += K; return withSteps(g, cps, prm, K); });
+      expect(detectFoldOver(g, d).foldedCells).toBe(0);
+      expect(passes).toBeLessThanOrEqual(before.passes / 2);
+    });
+  }
+
+  // Where the mesh cannot follow the twist, folds remain whatever K: the search ends about where the one from the
+  // estimate did.
+  for (const [deg, r, prm] of [[90, 900, IDW3], [120, 900, IDW3], [120, 900, MLS], [100, 700, { ...MLS, influenceRadius: 2500 }],
+    [130, 1100, MLS]] as const) {
+    it(`${deg}° ${prm.method} R=${prm.influenceRadius}, ring of ${r} m: folds within 10% of a search from the estimate, in fewer passes`, async () => {
+      const cps = rotation(deg, r), before = unchecked(g, cps, prm);
+      let passes = 0;
+      const d = await foldFreeGrid(g, cps, prm, (K) => { passes += K; return withSteps(g, cps, prm, K); });
+      expect(detectFoldOver(g, d).foldedCells).toBeLessThanOrEqual(1.1 * before.folds + 2);
+      expect(passes).toBeLessThan(before.passes);
     });
   }
 });

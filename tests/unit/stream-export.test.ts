@@ -189,6 +189,22 @@ describe('streamed export (windows of rows, tiled output) equals the whole-grid 
     }
   }, 120_000);
 
+  it('Prevent folds where folds remain: the windows check the doubled steps on the same blocks and pick the same K', async () => {
+    const d = await dem(FRONTRANGE);
+    // Two handles dragged through each other's paths: the search doubles K and checks the folded blocks each time.
+    const t = d.georef.transform;
+    const x = (f: number) => t[0] + f * d.width * t[1], y = (f: number) => t[3] + f * d.height * t[5];
+    const base = projectFor(FRONTRANGE, d, { preventFolds: true });
+    const project = { ...base, handles: [
+      { ...base.handles[0], id: 'a', from: [x(0.4), y(0.45), 3000], to: [x(0.6), y(0.55), 3000] },
+      { ...base.handles[0], id: 'b', from: [x(0.6), y(0.55), 3000], to: [x(0.4), y(0.45), 3000] },
+    ] } as Project;
+    const deformed = await deformForProject(d, project, { level: 0 });
+    expect(deformed.displacement.steps).toBeGreaterThan(1);
+    const small = await windowed(FRONTRANGE, project, 'displacement', 48, 16);
+    await expectSameRaster(await wholeGrid(FRONTRANGE, project, 'displacement'), small.bytes);
+  }, 120_000);
+
   it('the report\'s analysis: fold-over and the largest displacement summed over the windows as over the whole grid', async () => {
     const { analyseDeformation } = await import('../../src/cli/report');
     const d = await dem(FRONTRANGE);

@@ -75,9 +75,9 @@ export function foldFreeRadials(cps: readonly ControlPoint[]): ControlPoint[] {
 }
 
 /**
- * The grid evaluators' search for K (the core's and the GPU's alike): after K steps left `folds` folded cells, where
- * the fewest so far were `bestFolds` (before this result), the next K to try, or 0 to stop. K doubles, up to
- * FOLD_FREE_MAX_STEPS, while cells still fold and doubling still removes more than 20% of them.
+ * The rule of the step search (step-search.ts) from foldFreeStepCount's bound on: after K steps left `folds` folded
+ * cells, where the fewest so far were `bestFolds` (before this result), the next K to try, or 0 to stop. K doubles, up
+ * to FOLD_FREE_MAX_STEPS, while cells still fold and doubling still removes more than 20% of them.
  */
 export function nextStepCount(K: number, folds: number, bestFolds: number): number {
   const improved = folds < 0.8 * bestFolds;

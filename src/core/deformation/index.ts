@@ -133,14 +133,14 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
 }
 
 /**
- * The fold-free evaluation of a whole grid: foldFreeStepCount's estimate K, doubled (up to FOLD_FREE_MAX_STEPS) while
- * the result still folds cells and doubling still removes most of them (a fold the mesh cannot resolve, where the
- * steps squeeze cells into slivers, stays however many steps are taken; docs/deformation.md §7). Returns the result
- * with the fewest folded cells, with its `steps`. `evaluate(K)` fills the displacement with K steps.
+ * The fold-free evaluation of a whole grid, with the step count FoldFreeSearch finds (step-search.ts: from a quarter
+ * of foldFreeStepCount's bound, doubled while that still removes folded cells; a fold the mesh cannot resolve, where
+ * the steps squeeze cells into slivers, stays however many steps are taken; docs/deformation.md §7). Returns the
+ * result with the fewest folded cells, with its `steps`. `evaluate(K)` fills the displacement with K steps.
  */
 export async function foldFreeGrid(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
   evaluate: (steps: number) => Displacement | Promise<Displacement>): Promise<Displacement> {
-  const search = stepSearch(grid, cps, params, foldFreeStepCount(cps, params));
+  const search = stepSearch(grid, cps, params);
   for (let K = search.first; K > 0; K = search.next(K, await evaluate(K)));
   return search.best();
 }
@@ -154,7 +154,7 @@ export function deformGrid(grid: GridPoints, cps: readonly ControlPoint[], param
     return out;
   };
   if (!params.preventFolds || cps.length === 0) return once();
-  const search = stepSearch(grid, cps, params, foldFreeStepCount(cps, params)); // foldFreeGrid, synchronously
+  const search = stepSearch(grid, cps, params); // foldFreeGrid, synchronously
   for (let K = search.first; K > 0; K = search.next(K, once(K)));
   return search.best();
 }

@@ -1,30 +1,33 @@
 /**
- * The search for the fold-free step count K on a grid (docs/deformation.md §7), shared by the core's grid evaluators
- * and the GPU. K starts at foldFreeStepCount's estimate and doubles while cells still fold and doubling still removes
- * more than 20% of them (nextStepCount); the result with the fewest folded cells is kept.
- *
- * Doubling is costly (2K passes over the whole grid) and, where the mesh cannot follow a tight twist, removes nothing.
- * So before it, the 2K steps are evaluated only on the blocks of cells that fold after K steps. The folded cells of
- * those blocks are a lower bound of the whole grid's after 2K steps; when that bound already reaches the count after
- * K, the 2K result could neither be kept nor lead further, and the search stops there: the same outcome as evaluating
- * it, for a few hundred points instead of the grid.
+ * The search for the fold-free step count K on a grid (docs/deformation.md §7), shared by the core's grid evaluators,
+ * the GPU and the CLI's streamed export (FoldFreeSearch). Doubling K costs 2K passes over the whole grid, and where
+ * the mesh cannot follow a tight twist it removes nothing; so before each doubling the doubled steps are evaluated
+ * only on the blocks of cells that fold now (a few hundred points), and the search stops when they fold no fewer
+ * cells there than the best result so far: the folded cells of those blocks are a lower bound of the whole grid's.
  */
 import type { ControlPoint } from '../handle';
 import type { DeformationParams } from './params';
 import type { Displacement, GridPoints } from './reference';
-import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, nextStepCount } from './fold-free';
+import { FOLD_FREE_MAX_STEPS, fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, nextStepCount } from './fold-free';
 import { detectFoldOver } from '../foldover';
 
 /** Cells per side of a block of the fold count: the GPU sums its fold flags per block of this size. */
 export const FOLD_BLOCK = 16;
 
-/** The blocks (FOLD_BLOCK² cells, row-major over ⌈(W−1)/FOLD_BLOCK⌉ columns) holding a folded cell of `flags`. */
-export function foldedBlocks(flags: Uint8Array, width: number, height: number): number[] {
-  const cw = Math.max(width - 1, 0), ch = Math.max(height - 1, 0), bw = Math.ceil(cw / FOLD_BLOCK);
-  const seen = new Set<number>();
-  for (let r = 0; r < ch; r++) {
-    for (let c = 0; c < cw; c++) if (flags[r * cw + c]) seen.add(Math.floor(r / FOLD_BLOCK) * bw + Math.floor(c / FOLD_BLOCK));
+/** Adds to `into` the blocks (FOLD_BLOCK² cells, row-major over ⌈(width−1)/FOLD_BLOCK⌉ columns of the whole grid)
+ *  holding a folded cell of `flags`: the (width − 1) × rows cell flags of detectFoldOver for cell rows row0 on. */
+export function addFoldedBlocks(into: Set<number>, flags: Uint8Array, width: number, rows: number, row0 = 0): void {
+  const cw = Math.max(width - 1, 0), bw = Math.ceil(cw / FOLD_BLOCK);
+  for (let r = 0; r < rows; r++) {
+    const o = r * cw, br = Math.floor((row0 + r) / FOLD_BLOCK) * bw;
+    for (let c = 0; c < cw; c++) if (flags[o + c]) into.add(br + Math.floor(c / FOLD_BLOCK));
   }
+}
+
+/** The blocks holding a folded cell of a whole grid's flags (detectFoldOver), in order. */
+export function foldedBlocks(flags: Uint8Array, width: number, height: number): number[] {
+  const seen = new Set<number>();
+  addFoldedBlocks(seen, flags, width, Math.max(height - 1, 0));
   return [...seen].sort((x, y) => x - y);
 }
 
@@ -63,34 +66,74 @@ export function foldedCellsInBlocks(grid: GridPoints, blocks: readonly number[],
 }
 
 /** Above this share of the grid's blocks, the local check would cost about as much as the pass it saves. */
-const LOCAL_CHECK_MAX_SHARE = 0.25;
+export const LOCAL_CHECK_MAX_SHARE = 0.25;
+
+/** The search starts at this fraction of foldFreeStepCount's estimate (see FoldFreeSearch). */
+const START_FRACTION = 1 / 4;
+
+/** A doubling the search proposes: evaluate `next` steps, unless the local check (confirm) says it cannot pay. */
+export interface StepProposal { next: number }
 
 /**
- * After K steps left `folds` folded cells in `blocks` (and the search had `bestFolds` before), the next K to try, or
- * 0 to stop: nextStepCount's rule, with doubling skipped when the local check shows it cannot pay (see the top).
+ * The step count search, for any evaluator (the core's grid functions, the GPU, the CLI's streamed export): it says
+ * which K to evaluate, the evaluator counts the folded cells, and, before a doubling, the folded cells of the doubled
+ * steps on the blocks that fold now (foldedCellsInBlocks, or null where the evaluator cannot tell).
+ *
+ * foldFreeStepCount's estimate bounds every step's displacement gradient in the continuum, and is loose: on the
+ * paper's 55° turn, 2 steps leave no folded cell where it asks for 7 (MLS), and 3 reach the 3 cells that no count
+ * removes where it asks for 11 (IDW t = 3). So the search starts at a quarter of it and doubles:
+ * - below the estimate, while the doubled steps fold fewer cells than the best so far on the blocks that fold;
+ * - from the estimate on, while the last doubling removed more than 20% of the folded cells (nextStepCount) and the
+ *   doubled steps fold fewer cells on those blocks than the best so far (else the doubled result could be neither
+ *   kept nor lead further).
+ * The mesh check decides what is kept: the K with the fewest folded cells.
  */
-export function nextStepCountChecked(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
-  K: number, folds: number, bestFolds: number, blocks: () => readonly number[]): number {
-  const next = nextStepCount(K, folds, bestFolds);
-  if (next === 0) return 0;
-  const bw = Math.ceil(Math.max(grid.width - 1, 0) / FOLD_BLOCK), bh = Math.ceil(Math.max(grid.height - 1, 0) / FOLD_BLOCK);
-  const b = blocks();
-  if (b.length > LOCAL_CHECK_MAX_SHARE * bw * bh) return next;
-  return foldedCellsInBlocks(grid, b, cps, params, next) >= Math.min(folds, bestFolds) ? 0 : next;
+export class FoldFreeSearch {
+  readonly estimate: number;
+  readonly first: number;
+  best = 0;
+  bestFolds = Infinity;
+
+  constructor(cps: readonly ControlPoint[], params: DeformationParams) {
+    this.estimate = foldFreeStepCount(cps, params);
+    this.first = Math.max(1, Math.ceil(this.estimate * START_FRACTION));
+  }
+
+  /** Records that K steps left `folds` folded cells; the doubling to check next, or null to stop. */
+  record(K: number, folds: number): StepProposal | null {
+    const before = this.bestFolds;
+    if (folds < this.bestFolds) { this.best = K; this.bestFolds = folds; }
+    if (folds === 0 || K >= FOLD_FREE_MAX_STEPS) return null;
+    if (K >= this.estimate && nextStepCount(K, folds, before) === 0) return null;
+    return { next: Math.min(FOLD_FREE_MAX_STEPS, 2 * K) };
+  }
+
+  /** The K to evaluate next (0: stop), given the doubled steps' folded cells on the blocks that fold now. */
+  confirm(p: StepProposal, localFolds: number | null): number {
+    return localFolds === null || localFolds < this.bestFolds ? p.next : 0;
+  }
+}
+
+/** The blocks to check locally, or null when they are too many for the check to pay. */
+export function blocksToCheck(blocks: readonly number[], width: number, height: number): readonly number[] | null {
+  const bw = Math.ceil(Math.max(width - 1, 0) / FOLD_BLOCK), bh = Math.ceil(Math.max(height - 1, 0) / FOLD_BLOCK);
+  return blocks.length > LOCAL_CHECK_MAX_SHARE * bw * bh ? null : blocks;
 }
 
 /** The search as the core's grid evaluators run it: `next` records a result and says which K to evaluate next. */
-export function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, first: number) {
-  let best: Displacement | null = null, bestFolds = Infinity;
+export function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) {
+  const search = new FoldFreeSearch(cps, params);
+  let best: Displacement | null = null;
   return {
-    first,
+    first: search.first,
     /** Records the result of K steps; the next K to try, or 0 to stop. */
     next(K: number, d: Displacement): number {
       const fold = detectFoldOver(grid, d);
-      const next = nextStepCountChecked(grid, cps, params, K, fold.foldedCells, bestFolds,
-        () => foldedBlocks(fold.flags, grid.width, grid.height));
-      if (fold.foldedCells < bestFolds) { best = { ...d, steps: K }; bestFolds = fold.foldedCells; }
-      return next;
+      if (fold.foldedCells < search.bestFolds) best = { ...d, steps: K };
+      const p = search.record(K, fold.foldedCells);
+      if (!p) return 0;
+      const blocks = blocksToCheck(foldedBlocks(fold.flags, grid.width, grid.height), grid.width, grid.height);
+      return search.confirm(p, blocks && foldedCellsInBlocks(grid, blocks, cps, params, p.next));
     },
     best: (): Displacement => best!,
   };
