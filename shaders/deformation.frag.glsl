@@ -24,8 +24,12 @@
 // computes dz (its rows 0–1 hold every handle with its own δz), the later ones keep the previous dz; the last step
 // then applies the radial fields of row 2 (centred at their targets) one after another at the position reached.
 //
+// MLS sums (MLS_SUMS = 1, with WRITE_STATE and METHOD_MLS, not FOLD_FREE): instead of displacements, the pass writes the
+// rigid-MLS sums of each vertex (targets 0–3: L1, Wr, P; targets 4–7: U, A, C; see shaders/mls.glsl), from which the
+// drag increments of shaders/mls-increment.frag.glsl start.
+//
 // Defines: COINCIDENCE_EPS2, KIND_VERTICAL, NODATA_LIMIT, WRITE_STATE (0/1), METHOD_MLS (0/1), HAS_INFLUENCE_RADIUS (0/1),
-//          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1), FOLD_FREE (0/1).
+//          EXPONENT_IS_TWO (0/1), MLS_EXPONENT_IS_TWO (0/1), FOLD_FREE (0/1), MLS_SUMS (0/1).
 precision highp float;
 precision highp int;
 precision highp sampler2D;
@@ -66,6 +70,7 @@ layout(location = 7) out vec4 state3;
 #endif
 
 #include <berann_weights>
+#include <berann_mls>
 
 void main() {
   int row = int(gl_FragCoord.y);
@@ -212,52 +217,21 @@ void main() {
     D += m * (hx * c.z + hy * c.w);
     C += m * (hx * c.w - hy * c.z);
   }
-  bvec4 any = greaterThan(L1, vec4(0.5 * NO_LEVEL)); // some handle in reach
-  // γ = (weight of level L2)/(k's weight): W = (1 + γ·Wr)/γ in these units.
-#if PLAIN_M
-  vec4 gamma = 1.0 / mix(vec4(1.0), L1, any);
-#else
-  vec4 gamma = exp2(uMlsExponent * (L2 - L1));
+#if MLS_SUMS
+  // The sums an MLS drag increment starts from (shaders/mls-increment.frag.glsl): what depends on the positions only,
+  // and what is linear in the other handles' u. Nothing else is needed from this variant.
+  out0 = vec4(L1.x, Wr.x, Px.x, Py.x);
+  out1 = vec4(L1.y, Wr.y, Px.y, Py.y);
+  out2 = vec4(L1.z, Wr.z, Px.z, Py.z);
+  out3 = vec4(L1.w, Wr.w, Px.w, Py.w);
+  vec4 A = S + D;
+  state0 = vec4(Ux.x, Uy.x, A.x, C.x);
+  state1 = vec4(Ux.y, Uy.y, A.y, C.y);
+  state2 = vec4(Ux.z, Uy.z, A.z, C.z);
+  state3 = vec4(Ux.w, Uy.w, A.w, C.w);
+  return;
 #endif
-  vec4 den = 1.0 + gamma * Wr;
-  // p* − o = P/W and u* = q* − p* = U/W (eq. 4)
-  vec4 pbx = gamma * Px / den, pby = gamma * Py / den;
-  vec4 ubx = (ukx + gamma * Ux) / den, uby = (uky + gamma * Uy) / den;
-  // a = Σm p̂·q̂, b = Σm p̂×q̂ with p̂ = p − p*, q̂ = q − q* = p̂ + (u − u*) (the weighted Procrustes angle, eqs. 5–6),
-  // expanded about o: a = S − P·(P/W) + D − P·(U/W), b = C − P×(U/W) (k's terms vanish: its p − o = 0).
-  vec4 a = (S - (Px * pbx + Py * pby)) + (D - (Px * ubx + Py * uby));
-  vec4 b = C - (Px * uby - Py * ubx);
-  // |(a, b)| without squaring tiny numbers (a² underflows float32 for a < 1e-19).
-  vec4 big = max(abs(a), abs(b));
-  vec4 bigs = mix(vec4(1.0), big, greaterThan(big, vec4(0.0)));
-  vec4 n = big * sqrt((a / bigs) * (a / bigs) + (b / bigs) * (b / bigs));
-  // With one handle in reach Wr = P = S = D = C = 0 exactly, so n = 0: no rotation (the reference's σ = 0).
-  bvec4 turns = greaterThan(n, vec4(0.0));
-  vec4 ns = mix(vec4(1.0), n, turns);
-  // cos θ − 1 without cancellation for small angles; θ = 0 where a = b = 0, as in the reference.
-  vec4 cosm1 = mix(a / ns - 1.0, -(b * b) / (ns * (ns + a)), greaterThanEqual(a, vec4(0.0)));
-  cosm1 = mix(vec4(0.0), cosm1, turns);
-  vec4 sinT = mix(vec4(0.0), b / ns, turns);
-#if HAS_INFLUENCE_RADIUS
-  // The counterweight (level 0) in units of level L2, and relative to k's weight (clamped: 2^126 is already
-  // "everything"; exp2 of more would be infinite).
-  vec4 w0 = exp2(min(-uMlsExponent * L2, 126.0));
-  vec4 w0k = exp2(min(-uMlsExponent * L1, 126.0));
-  // The rotation's share σ = (W − m_max)/(W − m_max + w₀) (reference.ts rotationShare): W − m_max = Wr here.
-  vec4 share = Wr / (Wr + w0);
-  cosm1 *= share;
-  sinT *= share;
-  // The translation's blend W/(W + w₀) = 1/(1 + w₀/W), w₀/W = (w₀/m_k)/(1 + γ·Wr).
-  vec4 blend = 1.0 / (1.0 + w0k / den);
-#else
-  vec4 blend = vec4(1.0);
-#endif
-  // f(v) − v = σ(R(θ) − I)(v − p*) + u*, then blended with the counterweight.
-  vec4 rx0 = -eox - pbx, ry0 = -eoy - pby; // v − p* = (v − o) − (p* − o)
-  vec4 mx = (cosm1 * rx0 - sinT * ry0 + ubx) * blend;
-  vec4 my = (sinT * rx0 + cosm1 * ry0 + uby) * blend;
-  dx = mix(vec4(0.0), mx, any);
-  dy = mix(vec4(0.0), my, any);
+  mlsRigid(L1, L2, Wr, Px, Py, Ux, Uy, S + D, C, eox, eoy, ukx, uky, dx, dy);
 #else
   bvec4 any = greaterThan(wh, vec4(0.0));
   vec4 whs = mix(vec4(1.0), wh, any);
@@ -301,7 +275,9 @@ void main() {
 #if WRITE_STATE
   // log2 of the true (R-scaled) weight sums, NO_SUM for 0: what the increments divide by.
   #if METHOD_MLS
-  vec4 lsumH = vec4(NO_SUM); // no increments for MLS
+  // MLS (shaders/mls-increment.frag.glsl): x = the strongest handle k's index in row 3 (−1: none in reach), or
+  // −2 − the index of the handle the vertex coincides with in the plane; z = the second largest level L2.
+  vec4 code = mix(mix(vec4(-1.0), kIdx, greaterThan(L1, vec4(0.5 * NO_LEVEL))), -2.0 - ih, greaterThan(hitH, vec4(0.5)));
   #elif PLAIN_T
   vec4 lsumH = mix(vec4(NO_SUM), log2(wh), greaterThan(wh, vec4(0.0)));
   #else
@@ -312,9 +288,16 @@ void main() {
   #else
   vec4 lsumZ = mix(vec4(NO_SUM), log2(wz) + uExponent * Lz, greaterThan(wz, vec4(0.0)));
   #endif
+  #if METHOD_MLS
+  state0 = vec4(code.x, lsumZ.x, L2.x, iz.x);
+  state1 = vec4(code.y, lsumZ.y, L2.y, iz.y);
+  state2 = vec4(code.z, lsumZ.z, L2.z, iz.z);
+  state3 = vec4(code.w, lsumZ.w, L2.w, iz.w);
+  #else
   state0 = vec4(lsumH.x, lsumZ.x, ih.x, iz.x);
   state1 = vec4(lsumH.y, lsumZ.y, ih.y, iz.y);
   state2 = vec4(lsumH.z, lsumZ.z, ih.z, iz.z);
   state3 = vec4(lsumH.w, lsumZ.w, ih.w, iz.w);
+  #endif
 #endif
 }

@@ -26,6 +26,8 @@ uniform float uRadius;
 layout(location = 0) out vec4 outDisplacement;
 layout(location = 1) out vec4 outPosition;
 layout(location = 2) out vec4 outState;
+// The texture set's MLS sums, unused by IDW (every draw buffer needs an output).
+layout(location = 3) out vec4 outSums;
 
 #include <berann_weights>
 
@@ -35,6 +37,7 @@ void main() {
   vec4 pos = texelFetch(uPosition, c, 0);
   vec4 st = texelFetch(uState, c, 0);   // log2 Σw horizontal, log2 Σw all (NO_SUM: 0), coincident index horizontal, all
   outState = st;
+  outSums = vec4(0.0);
   if (pos.w < NODATA_LIMIT) { outDisplacement = d; outPosition = pos; return; }
   vec3 v = vec3(uGridOrigin + float(c.x) * uGridColAxis + float(c.y) * uGridRowAxis, pos.w);
   vec3 dd = vec3(0.0);

@@ -6,7 +6,8 @@
 import * as THREE from 'three';
 import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
-import { foldFreeRadials, foldFreeStep, foldFreeStepCount, nextStepCount } from '../core/deformation/fold-free';
+import { foldFreeRadials, foldFreeStep } from '../core/deformation/fold-free';
+import { FOLD_BLOCK, FoldFreeSearch, blocksToCheck, foldedCellsInBlocks } from '../core/deformation/step-search';
 import type { GridTransform } from '../core/model-space';
 import { KIND_CODE, MAX_HANDLES } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
@@ -16,10 +17,14 @@ import surfaceFrag from '../../shaders/surface.frag.glsl?raw';
 import foldCountFrag from '../../shaders/foldcount.frag.glsl?raw';
 import gatherFrag from '../../shaders/gather.frag.glsl?raw';
 import incrementFrag from '../../shaders/increment.frag.glsl?raw';
+import mlsIncrementFrag from '../../shaders/mls-increment.frag.glsl?raw';
 import weightsGlsl from '../../shaders/weights.glsl?raw';
+import mlsGlsl from '../../shaders/mls.glsl?raw';
 
-// The weight functions shared by the deformation and increment passes (#include <berann_weights>).
+// The weight functions shared by the deformation and increment passes (#include <berann_weights>), and the rigid MLS
+// displacement from its sums, shared by the deformation pass and the MLS increment (#include <berann_mls>).
 (THREE.ShaderChunk as Record<string, string>).berann_weights = weightsGlsl;
+(THREE.ShaderChunk as Record<string, string>).berann_mls = mlsGlsl;
 
 /** Most moved handles one increment takes; more, and the deformation is evaluated afresh. */
 const MAX_MOVED = 16;
@@ -29,8 +34,6 @@ const MAX_INCREMENTS = 64;
 /** Grid vertices per fragment of the deformation pass (one per render target; WebGL2 guarantees 4). */
 const BLOCK_COLUMNS = 4;
 
-/** Cells per side summed by one fragment of the fold count pass. */
-const FOLD_BLOCK = 16;
 
 function floatTarget(width: number, height: number, count = 1): THREE.WebGLRenderTarget {
   return new THREE.WebGLRenderTarget(width, height, {
@@ -51,6 +54,9 @@ export interface GridInfo {
   width: number;
   height: number;
   transform: GridTransform;
+  /** The vertices' elevations (NaN: no data), for the fold-free step search's check on the CPU; without them each
+   *  doubling is evaluated whole. */
+  elevations?: Float32Array;
 }
 
 /**
@@ -118,12 +124,19 @@ export function packControlPoints(cps: readonly ControlPoint[], grid: GridInfo,
 }
 
 export class GpuDeformation {
-  /** Two alternating sets (increments read one and write the other) of three textures, one texel per grid vertex:
-   *  the displacement (dx, dy, dz, valid), the position (deformed x, y, z; original elevation) and the IDW state
-   *  (weight sums and coincident handles, for increments). */
+  /** Two alternating sets (increments read one and write the other) of textures, one texel per grid vertex:
+   *  the displacement (dx, dy, dz, valid), the position (deformed x, y, z; original elevation), the state (weight
+   *  sums and coincident handles, for increments) and, with the state, the MLS sums an MLS increment updates. */
   private readonly sets: [THREE.WebGLRenderTarget, THREE.WebGLRenderTarget];
   private current = 0;
   private readonly incrementMaterial: THREE.RawShaderMaterial;
+  private readonly mlsIncrementMaterial: THREE.RawShaderMaterial;
+  private readonly gatherSumsMaterial: THREE.RawShaderMaterial;
+  /** MLS with state: the sums of a fresh evaluation, per vertex: the ones that depend on the positions only (L1, Wr,
+   *  P) and the first U, A, C (shaders/mls.glsl); made on the first MLS evaluation. */
+  private mlsSums: THREE.WebGLRenderTarget | null = null;
+  /** The texture that holds the current U, A, C: mlsSums's after a fresh evaluation, a set's after an increment. */
+  private sums: THREE.Texture | null = null;
   private deltas: THREE.DataTexture | null = null;
   /** What the textures show, to recognise an edit that only moved targets q. */
   private shown: { cps: ControlPoint[]; params: DeformationParams; stateful: boolean } | null = null;
@@ -156,7 +169,7 @@ export class GpuDeformation {
     }
     const gl = renderer.getContext() as WebGL2RenderingContext;
     this.withState = gl.getParameter(gl.MAX_DRAW_BUFFERS) >= 2 * BLOCK_COLUMNS && gl.getParameter(gl.MAX_COLOR_ATTACHMENTS) >= 2 * BLOCK_COLUMNS;
-    this.sets = [floatTarget(width, height, 3), floatTarget(width, height, 3)];
+    this.sets = [floatTarget(width, height, this.withState ? 4 : 3), floatTarget(width, height, this.withState ? 4 : 3)];
     this.blocks = floatTarget(Math.ceil(width / BLOCK_COLUMNS), height, (this.withState ? 2 : 1) * BLOCK_COLUMNS);
     this.surface = floatTarget(width, height);
     this.foldCounts = floatTarget(Math.ceil(width / FOLD_BLOCK), Math.ceil(height / FOLD_BLOCK));
@@ -168,9 +181,16 @@ export class GpuDeformation {
       uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
       uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) }, uExponent: { value: 2 }, uMlsExponent: { value: 2 },
       uRadius: { value: 1 }, uPrevious: { value: null }, uFirstStep: { value: true },
-    }, { WRITE_STATE: flag(this.withState), FOLD_FREE: '0' });
+    }, { WRITE_STATE: flag(this.withState), FOLD_FREE: '0', MLS_SUMS: '0' });
     this.incrementMaterial = passMaterial(incrementFrag, {
       uDisplacement: { value: null }, uPosition: { value: null }, uState: { value: null }, uDeltas: { value: null },
+      uDeltaCount: { value: 0 }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
+      uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
+      uExponent: { value: 2 }, uMlsExponent: { value: 2 }, uRadius: { value: 1 },
+    }, {});
+    this.mlsIncrementMaterial = passMaterial(mlsIncrementFrag, {
+      uDisplacement: { value: null }, uPosition: { value: null }, uState: { value: null }, uSums: { value: null },
+      uFixed: { value: null }, uControlPoints: { value: null }, uDeltas: { value: null },
       uDeltaCount: { value: 0 }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
       uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
       uExponent: { value: 2 }, uMlsExponent: { value: 2 }, uRadius: { value: 1 },
@@ -184,7 +204,9 @@ export class GpuDeformation {
       ...Object.fromEntries(this.blocks.textures.slice(BLOCK_COLUMNS).map((t, k) => [`uState${k}`, { value: t }])),
       uElevation: { value: elevation }, uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) },
       uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) }, uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
-    }, { DEFORMED: '0', WITH_STATE: flag(this.withState) });
+    }, { DEFORMED: '0', WITH_STATE: flag(this.withState), MLS_SUMS: '0' });
+    this.gatherSumsMaterial = passMaterial(gatherFrag, { ...this.gatherMaterial.uniforms },
+      { DEFORMED: '1', WITH_STATE: '1', MLS_SUMS: '1' });
     this.foldMaterial = passMaterial(foldCountFrag, {
       uSurface: { value: this.surface.texture }, uSize: { value: new THREE.Vector2(width, height) },
     }, { BLOCK: String(FOLD_BLOCK) });
@@ -212,7 +234,7 @@ export class GpuDeformation {
     else this.evaluate(cps, params);
     this.shown = {
       cps: cps.map((c) => ({ ...c, p: [...c.p], q: [...c.q] })), params: { ...params },
-      stateful: this.withState && params.method === 'idw' && !params.preventFolds,
+      stateful: this.withState && !params.preventFolds,
     };
     this.deformed = true;
     this.runSurface();
@@ -232,12 +254,12 @@ export class GpuDeformation {
   }
 
   /** The indices of the handles whose target alone moved since the textures were made, if that is all that changed
-   *  and an increment can follow it (IDW, with state, not too many). */
+   *  and an increment can follow it (with state, not too many). */
   private movedTargets(cps: readonly ControlPoint[], params: DeformationParams): number[] | null {
     const s = this.shown;
     if (!s || !s.stateful || this.increments >= MAX_INCREMENTS || cps.length !== s.cps.length) return null;
     const p0 = s.params;
-    if (params.method !== 'idw' || params.preventFolds || p0.method !== params.method || p0.exponent !== params.exponent
+    if (params.preventFolds || p0.method !== params.method || p0.exponent !== params.exponent
       || p0.alpha !== params.alpha || p0.influenceRadius !== params.influenceRadius || !!p0.preventFolds) return null;
     const moved: number[] = [];
     for (let i = 0; i < cps.length; i++) {
@@ -248,10 +270,16 @@ export class GpuDeformation {
     return moved.length > 0 && moved.length <= MAX_MOVED ? moved : null;
   }
 
-  /** d += Σ wⱼΔuⱼ/Σw for the moved handles (shaders/increment.frag.glsl), into the other texture set. */
+  /** IDW: d += Σ wⱼΔuⱼ/Σw for the moved handles (shaders/increment.frag.glsl); MLS: the sums U, A, C updated and the
+   *  rigid fit formed again (shaders/mls-increment.frag.glsl); into the other texture set. */
   private increment(cps: readonly ControlPoint[], moved: number[], params: DeformationParams): void {
     const prev = this.shown!.cps;
+    const mls = params.method === 'mls';
     const data = new Float32Array(MAX_MOVED * 3 * 4);
+    // The index of each handle in row 3 of the control points (the non-vertical ones), −1 for a vertical one.
+    const horizontal: number[] = [];
+    let h = 0;
+    for (const c of cps) horizontal.push(c.kind === 'vertical' ? -1 : h++);
     moved.forEach((i, j) => {
       const c = cps[i], r0 = j * 4, r1 = (MAX_MOVED + j) * 4, r2 = (2 * MAX_MOVED + j) * 4;
       // The position anchored to the grid, as in the control-point texture (packControlPoints).
@@ -261,6 +289,7 @@ export class GpuDeformation {
       for (let k = 0; k < 3; k++) data[r1 + k] = c.q[k] - prev[i].q[k];
       data[r1 + 3] = i;
       data[r2] = at.row;
+      data[r2 + 1] = horizontal[i];
     });
     if (!this.deltas) {
       this.deltas = new THREE.DataTexture(data, MAX_MOVED, 3, THREE.RGBAFormat, THREE.FloatType);
@@ -269,13 +298,20 @@ export class GpuDeformation {
       (this.deltas.image.data as Float32Array).set(data);
     }
     this.deltas.needsUpdate = true;
-    const m = this.incrementMaterial;
+    const m = mls ? this.mlsIncrementMaterial : this.incrementMaterial;
     this.setWeightDefines(m, params);
     const from = this.sets[this.current];
     const u = m.uniforms;
     u.uDisplacement.value = from.textures[0];
     u.uPosition.value = from.textures[1];
     u.uState.value = from.textures[2];
+    if (mls) {
+      // Row 3 gives the strongest handle's position and its u now.
+      this.uploadControlPoints(cps);
+      u.uControlPoints.value = this.controlPoints;
+      u.uSums.value = this.sums;
+      u.uFixed.value = this.mlsSums!.textures[0];
+    }
     u.uDeltas.value = this.deltas;
     u.uDeltaCount.value = moved.length;
     u.uExponent.value = params.exponent;
@@ -283,6 +319,7 @@ export class GpuDeformation {
     u.uRadius.value = params.influenceRadius ?? 1;
     this.current = 1 - this.current;
     this.draw(m, this.sets[this.current]);
+    if (mls) this.sums = this.sets[this.current].textures[3];
     this.increments++;
   }
 
@@ -303,30 +340,60 @@ export class GpuDeformation {
     this.setDeformationUniforms(this.uploadControlPoints(cps), params, false);
     this.draw(this.deformationMaterial, this.blocks);
     this.gather(true);
+    if (this.withState && params.method === 'mls') this.evaluateMlsSums(params);
     this.increments = 0;
+  }
+
+  /** MLS with state: the deformation pass again as its MLS_SUMS variant, gathered into mlsSums, for the increments
+   *  that a drag makes next (the control points are the ones just evaluated). */
+  private evaluateMlsSums(params: DeformationParams): void {
+    const { width, height } = this.grid;
+    this.mlsSums ??= floatTarget(width, height, 2);
+    const m = this.deformationMaterial;
+    this.setWeightDefines(m, params, { FOLD_FREE: '0', MLS_SUMS: '1' });
+    this.draw(m, this.blocks);
+    this.draw(this.gatherSumsMaterial, this.mlsSums);
+    this.sums = this.mlsSums.textures[1];
   }
 
   /**
    * The fold-free composition (docs/deformation.md §7): K passes of the deformation shader (FOLD_FREE), each reading
-   * the previous one's displacement from one texture set and writing the next into the other. K is the core's
-   * (foldFreeStepCount), and, as the core's grid evaluators do (src/core/deformation/index.ts stepSearch), doubled up
-   * to FOLD_FREE_MAX_STEPS while the fold count pass still finds folded cells and doubling removes more than 20% of
-   * them; the result with the fewest folded cells is kept (evaluated again if it was not the last).
+   * the previous one's displacement from one texture set and writing the next into the other. K is searched as the
+   * core's grid evaluators search it (FoldFreeSearch, src/core/deformation/step-search.ts): the GPU counts the folded
+   * cells per block, and the doubled steps are checked on the CPU on the blocks that fold (foldedCellsInBlocks, float64,
+   * from the grid's elevations). The result with the fewest folded cells is kept (evaluated again if it was not the
+   * last).
    */
   private evaluateFoldFree(cps: readonly ControlPoint[], params: DeformationParams): void {
-    let best = 0, bestFolds = Infinity, last = 0;
-    for (let K = foldFreeStepCount(cps, params); K > 0;) {
+    const search = new FoldFreeSearch(cps, params);
+    let last = 0;
+    for (let K = search.first; K > 0;) {
       this.runSteps(cps, params, K);
       last = K;
       this.runSurface();
-      const folds = this.foldCount();
-      const next = nextStepCount(K, folds, bestFolds);
-      if (folds < bestFolds) { best = K; bestFolds = folds; }
-      K = next;
+      const proposal = search.record(K, this.foldCount());
+      if (!proposal) break;
+      const blocks = this.foldedBlocksToCheck();
+      K = search.confirm(proposal, blocks && this.grid.elevations
+        ? foldedCellsInBlocks({ ...this.grid, elevations: this.grid.elevations }, blocks, cps, params, proposal.next) : null);
     }
-    if (best !== last) this.runSteps(cps, params, best);
-    this.steps = best;
+    if (search.best !== last) this.runSteps(cps, params, search.best);
+    this.steps = search.best;
     this.increments = 0;
+  }
+
+  /** The blocks of the last fold count with a folded cell, numbered as the core numbers them (⌈(width − 1)/FOLD_BLOCK⌉
+   *  per row, where the GPU's block texture has ⌈width/FOLD_BLOCK⌉), or null when they are too many to check. */
+  private foldedBlocksToCheck(): readonly number[] | null {
+    const f = this.foldBlocks;
+    if (!f) return null;
+    const { width, height } = this.grid, bw = Math.ceil(Math.max(width - 1, 0) / FOLD_BLOCK), out: number[] = [];
+    for (let i = 0; i < f.counts.length; i++) {
+      if (!(f.counts[i] > 0)) continue;
+      const bc = i % f.width, br = (i - bc) / f.width;
+      if (bc < bw) out.push(br * bw + bc);
+    }
+    return blocksToCheck(out, width, height);
   }
 
   /** K fold-free steps; the result lands in the current texture set. */
@@ -359,7 +426,7 @@ export class GpuDeformation {
   private setDeformationUniforms(packed: PackedControlPoints, params: DeformationParams, foldFree: boolean): void {
     const m = this.deformationMaterial;
     const R = params.influenceRadius;
-    this.setWeightDefines(m, params, { FOLD_FREE: flag(foldFree) });
+    this.setWeightDefines(m, params, { FOLD_FREE: flag(foldFree), MLS_SUMS: '0' });
     const u = m.uniforms;
     u.uCount.value = packed.count;
     u.uRadialCount.value = packed.radialCount;
@@ -405,6 +472,9 @@ export class GpuDeformation {
     for (const t of this.sets) t.dispose();
     this.deltas?.dispose();
     this.incrementMaterial.dispose();
+    this.mlsIncrementMaterial.dispose();
+    this.gatherSumsMaterial.dispose();
+    this.mlsSums?.dispose();
     this.blocks.dispose();
     this.gatherMaterial.dispose();
     this.surface.dispose();

@@ -251,8 +251,35 @@ test('drag steps (targets moved, evaluated as increments) equal the reference', 
   });
   await compareAll(page, (d) => d, idw, drag, 4);
   // The steps after the first were increments, not fresh evaluations (an internal of the view, read for this check).
-  const increments = await page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { increments: number } } }).terrain.gpu.increments);
-  expect(increments).toBe(3);
+  expect(await increments(page)).toBe(3);
+});
+
+/** How many increments in a row the view's textures have had since their last fresh evaluation (an internal of the
+ *  view, read for these checks). */
+const increments = (page: Page) => page.evaluate(() =>
+  (window.berann.view as unknown as { terrain: { gpu: { increments: number } } }).terrain.gpu.increments);
+
+test('MLS drag steps (the rigid sums incremented) equal the reference', async ({ page }) => {
+  test.setTimeout(400_000);
+  await page.goto('/');
+  await ready(page);
+  // MLS (the sums U, A, C updated per step, shaders/mls-increment.frag.glsl), plain and with a radius and high
+  // exponents (normalised weights), with the coincident handle, a free one, the vertical one and then the handle
+  // nearest to most of the grid (the strongest, k, for many vertices: only u_k changes there) dragged.
+  const mls = (g: GridPoints): Array<[string, DeformationParams]> => [
+    ...paramSets(g).filter(([, p]) => p.method === 'mls'),
+    ...highExponents(g).filter(([, p]) => p.method === 'mls'),
+  ];
+  const mlsDrag = (cps: ControlPoint[], step: number): ControlPoint[] => cps.map((c, k) => {
+    const s = 35 * step;
+    if (k <= 2) return { ...c, q: [c.q[0] + (k === 2 ? 0 : s), c.q[1] - (k === 2 ? 0 : s / 2), c.q[2] + (k === 1 ? -s : s)] };
+    // The radial handle with a target and the unmoved point handle move from step 3 on, one at a time.
+    if ((k === 3 && step >= 3) || (k === 5 && step >= 4)) return { ...c, q: [c.q[0] - 2 * s, c.q[1] + s, c.q[2]] };
+    if (k === 6 && step >= 5) return { ...c, q: [c.q[0] + s, c.q[1] + 3 * s, c.q[2] + s] };
+    return c;
+  });
+  await compareAll(page, (d) => d, mls, mlsDrag, 6, nearAndFarHandles);
+  expect(await increments(page)).toBe(5);
 });
 
 /** The paper's 55° turn (as tests/unit/fold-free.test.ts): six handles on a ring around the middle of the grid, 22
