@@ -172,3 +172,49 @@ test('a handle moved far outside the DEM is reported in the status line', async 
   expect((await getHandles(page))[0].to[0]).toBeCloseTo(far, 6);
   await expect(status).toContainText(/Handle h1 is far outside the DEM: [\d.,]+ km beyond its edge/);
 });
+
+test('the Bending panel\'s fields say no as the Parameters panel\'s do; an empty horizon means none', async () => {
+  const fg = page.getByLabel('Foreground exaggeration');
+  const before = await state<number>('bending.exaggeration.foreground');
+  const bendingBefore = await state<unknown>('bending');
+  await fg.fill('50');
+  // Not applied while typing, nor when committed.
+  expect(await state<unknown>('bending')).toEqual(bendingBefore);
+  await fg.press('Enter');
+  await expectRefused(fg, /Foreground exaggeration must be from 0\.1 to 20/);
+  await expect(page.locator('.field').filter({ has: fg }).locator('.field-error')).toBeVisible();
+  expect(await state<unknown>('bending')).toEqual(bendingBefore);
+  await leave(fg);
+  await expect(fg).toHaveValue(String(before));
+  await expect(fg).not.toHaveAttribute('aria-invalid', 'true');
+  await expect(fg).toHaveAccessibleDescription(new RegExp(`It stays ${before}`));
+
+  const axis = page.getByLabel('Axis direction (°)');
+  await axis.fill('400');
+  await axis.press('Enter');
+  await expectRefused(axis, /Axis direction must be at least 0° and less than 360°/);
+  expect(await state<unknown>('bending')).toEqual(bendingBefore);
+  await axis.press('Escape');
+  await expect(axis).not.toHaveAttribute('aria-invalid', 'true');
+
+  const horizon = page.getByLabel('Horizon radius (km)');
+  await horizon.fill('-3');
+  await horizon.press('Enter');
+  await expectRefused(horizon, /Horizon radius must be more than 0\.000001 km/);
+  expect(await state<number | null>('bending.horizon.radius')).toBeNull();
+  await horizon.fill('50');
+  await horizon.press('Enter');
+  await expect.poll(() => state<number | null>('bending.horizon.radius')).toBe(50_000);
+  // Cleared: no horizon, not a missing value.
+  await horizon.fill('');
+  await horizon.press('Enter');
+  await expect(horizon).not.toHaveAttribute('aria-invalid', 'true');
+  await expect.poll(() => state<number | null>('bending.horizon.radius')).toBeNull();
+  await leave(horizon);
+  await expect(horizon).toHaveValue('');
+
+  // A valid value applies when committed.
+  await fg.fill('2');
+  await fg.press('Enter');
+  await expect.poll(() => state<number>('bending.exaggeration.foreground')).toBe(2);
+});

@@ -4,7 +4,8 @@
  */
 import { DEFAULT_BENDING, isFlatBending, MAX_EXAGGERATION, MIN_EXAGGERATION, type Bending, type BendingPresetName } from '../../core/bending';
 import type { BerannApi } from '../app';
-import { field, h, numberInput, readNumber, syncValue } from '../panels/fields';
+import { MAX_LENGTH, MIN_LENGTH } from '../../core/project/bounds';
+import { bindNumberField, field, h, numberInput, syncValue, type NumberRange } from '../panels/fields';
 import type { AppState } from '../store';
 import { createAxisArrow } from './axis-arrow';
 import { createCurveEditor } from './curve-editor';
@@ -13,6 +14,13 @@ import {
 } from './model';
 import { downloadStrip } from './strip';
 import './bending.css';
+
+// The project schema's bounds (src/core/bending/schema.ts), so the panel cannot make a bending the schema refuses.
+const EXAGGERATION: NumberRange = { min: MIN_EXAGGERATION, max: MAX_EXAGGERATION };
+/** The horizon radius is typed in km; the schema's bounds are metres. */
+const HORIZON_KM: NumberRange = { min: MIN_LENGTH / 1000, max: MAX_LENGTH / 1000, minOpen: true, maxOpen: true, unit: ' km' };
+const AXIS: NumberRange = { min: 0, max: 360, maxOpen: true, unit: '°' };
+const STRIP_FOV: NumberRange = { min: 10, max: 359, unit: '°' };
 
 const PRESETS: Array<{ name: BendingPresetName; label: string; hint: string }> = [
   { name: 'flat', label: 'Flat', hint: 'No bending: the terrain as it is, seen in ordinary perspective.' },
@@ -46,53 +54,63 @@ export function startBending(api: BerannApi): void {
     });
     presetRow.append(b);
   }
-  const fg = numberInput({ min: MIN_EXAGGERATION, max: MAX_EXAGGERATION, step: 0.1, value: 1 });
-  const bg = numberInput({ min: MIN_EXAGGERATION, max: MAX_EXAGGERATION, step: 0.1, value: 1 });
-  const horizon = numberInput({ min: 0.001, step: 'any', value: 0 });
+  const fg = numberInput({ ...EXAGGERATION, step: 0.1, value: 1 });
+  const bg = numberInput({ ...EXAGGERATION, step: 0.1, value: 1 });
+  const horizon = numberInput({ min: HORIZON_KM.min, step: 'any', value: 0 });
   horizon.value = '';
   horizon.placeholder = 'none';
   const axis = numberInput({ min: 0, max: 360, step: 1, value: 0 });
   const curve = createCurveEditor((c) => dispatch(withCurve(store.getState().bending, c)));
 
-  fg.addEventListener('input', () => { const v = readNumber(fg); if (v !== null) dispatch(withExaggeration(store.getState().bending, 'foreground', v)); });
-  bg.addEventListener('input', () => { const v = readNumber(bg); if (v !== null) dispatch(withExaggeration(store.getState().bending, 'background', v)); });
-  horizon.addEventListener('change', () => {
-    const t = horizon.value.trim();
-    const km = t === '' ? null : readNumber(horizon);
-    if (t !== '' && (km === null || !(km > 0))) return;
-    dispatch(withHorizon(store.getState().bending, km === null ? null : km * 1000));
+  // As in the Parameters panel: a refused value is marked and applies nothing; leaving the field shows the value
+  // in force again (the strings are those render() shows).
+  const horizonShown = () => { const r = store.getState().bending.horizon.radius; return r === null ? '' : String(Math.round(r) / 1000); };
+  const fgMsg = bindNumberField(fg, {
+    label: 'Foreground exaggeration', range: EXAGGERATION, applied: () => String(store.getState().bending.exaggeration.foreground),
+    apply: (v) => dispatch(withExaggeration(store.getState().bending, 'foreground', v)),
   });
-  axis.addEventListener('change', () => {
-    const v = readNumber(axis);
-    if (v === null) return;
-    const s = store.getState();
-    dispatch(withDirection(s, s.bending, v, view.getCamera()));
+  const bgMsg = bindNumberField(bg, {
+    label: 'Background exaggeration', range: EXAGGERATION, applied: () => String(store.getState().bending.exaggeration.background),
+    apply: (v) => dispatch(withExaggeration(store.getState().bending, 'background', v)),
+  });
+  const horizonMsg = bindNumberField(horizon, {
+    label: 'Horizon radius', range: HORIZON_KM, applied: horizonShown,
+    apply: (km) => dispatch(withHorizon(store.getState().bending, km * 1000)),
+    // Empty is "no horizon", not a missing value.
+    empty: () => dispatch(withHorizon(store.getState().bending, null)),
+  });
+  const axisMsg = bindNumberField(axis, {
+    label: 'Axis direction', range: AXIS, applied: () => String(axisDirection(store.getState().bending, view.getCamera())),
+    apply: (v) => { const s = store.getState(); dispatch(withDirection(s, s.bending, v, view.getCamera())); },
   });
 
   const section = h('section', { class: 'bending', 'aria-labelledby': 'bending-heading' },
     h('h2', { id: 'bending-heading', text: 'Bending' }),
     presetRow,
-    field('Foreground exaggeration', 'How much the heights are stretched at the near edge of the panorama (1 = true heights).', fg),
-    field('Background exaggeration', 'How much the heights are stretched at the far edge; in between it changes evenly. Painters raise distant peaks so they still read at small scale.', bg),
-    field('Horizon radius (km)', 'Lets the far corners fall away like the curve of the Earth, strongest in the background. Smaller is more curved; empty for none.', horizon),
-    field('Axis direction (°)', 'The direction you look across the panorama, from foreground to background, in degrees clockwise from north. Drag the arrow in the map view to turn it. Until you set it, it follows the camera.', axis),
+    field('Foreground exaggeration', 'How much the heights are stretched at the near edge of the panorama (1 = true heights).', fg, fgMsg),
+    field('Background exaggeration', 'How much the heights are stretched at the far edge; in between it changes evenly. Painters raise distant peaks so they still read at small scale.', bg, bgMsg),
+    field('Horizon radius (km)', 'Lets the far corners fall away like the curve of the Earth, strongest in the background. Smaller is more curved; empty for none.', horizon, horizonMsg),
+    field('Axis direction (°)', 'The direction you look across the panorama, from foreground to background, in degrees clockwise from north. Drag the arrow in the map view to turn it. Until you set it, it follows the camera.', axis, axisMsg),
     h('div', { class: 'bending-curve-field' }, h('div', { class: 'bending-curve-label', text: 'Bending curve', 'aria-hidden': 'true' }), curve.element),
   );
-  const stripFov = numberInput({ min: 10, max: 359, step: 5, value: 120 });
+  const stripFov = numberInput({ ...STRIP_FOV, step: 5, value: 120 });
+  // Not part of the project: the field's last accepted value is what the button uses.
+  let stripFovValue = 120;
+  const stripFovMsg = bindNumberField(stripFov, {
+    label: 'Strip field of view', range: STRIP_FOV, applied: () => String(stripFovValue), apply: (v) => { stripFovValue = v; },
+  });
   const stripButton = h('button', { type: 'button', text: 'Download strip panorama',
     title: 'Saves the perspective view as a wide strip PNG, as if the camera turned on the spot: each column is an equal step of the turn (a cylindrical panorama).' });
   stripButton.addEventListener('click', () => {
-    const fov = readNumber(stripFov);
-    if (fov === null) { store.dispatch({ type: 'error', message: 'The strip\'s field of view must be a number of degrees from 10 to 359.' }); return; }
     try {
-      const name = downloadStrip(view, viewportEl, fov, store.getState().fov);
+      const name = downloadStrip(view, viewportEl, stripFovValue, store.getState().fov);
       store.dispatch({ type: 'status', text: `Saved the strip panorama ${name}.` });
     } catch (e) {
       store.dispatch({ type: 'error', message: `The strip panorama could not be made: ${(e as Error).message}` });
     }
   });
   section.append(
-    field('Strip field of view (°)', 'How far the strip panorama reaches to the left and right, in degrees of turn (120 is a wide panorama).', stripFov),
+    field('Strip field of view (°)', 'How far the strip panorama reaches to the left and right, in degrees of turn (120 is a wide panorama).', stripFov, stripFovMsg),
     stripButton,
   );
   const panel = document.querySelector('aside.panel');

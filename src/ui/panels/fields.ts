@@ -123,6 +123,8 @@ export interface NumberFieldOptions {
   apply: (v: number) => void;
   /** Where the refusal is explained; a panel row shares one among its fields. Created when absent. */
   message?: HTMLElement;
+  /** What clearing the field means, for a value that may be absent (no horizon); without it, empty is refused. */
+  empty?: () => void;
 }
 
 /**
@@ -135,7 +137,8 @@ export function bindNumberField(input: HTMLInputElement, o: NumberFieldOptions):
   const message = o.message ?? h('div', { class: 'field-error', 'aria-live': 'polite' });
   if (!message.id) message.id = uid('err');
   describedBy(input, message.id);
-  const judge = () => judgeNumber(input.value, input.validity.badInput, o.range, o.label);
+  const cleared = () => o.empty !== undefined && input.value.trim() === '' && !input.validity.badInput;
+  const judge = () => cleared() ? null : judgeNumber(input.value, input.validity.badInput, o.range, o.label);
   const say = (text: string) => { message.textContent = text; message.dataset.for = text ? input.id || o.label : ''; };
   const unsay = () => { if (message.dataset.for === (input.id || o.label)) say(''); };
   const mark = (problem: string | null) => {
@@ -148,14 +151,15 @@ export function bindNumberField(input: HTMLInputElement, o: NumberFieldOptions):
     if (why) say(`${why} It stays ${input.value}.`);
     else unsay();
   };
-  input.addEventListener('input', () => { const j = judge(); mark('problem' in j ? j.problem : null); });
+  input.addEventListener('input', () => { const j = judge(); mark(j && 'problem' in j ? j.problem : null); });
   input.addEventListener('change', () => {
     const j = judge();
-    if ('problem' in j) { mark(j.problem); return; }
+    if (j && 'problem' in j) { mark(j.problem); return; }
     mark(null);
-    o.apply(j.value);
+    if (j) o.apply(j.value);
+    else o.empty?.();
   });
-  input.addEventListener('blur', () => { const j = judge(); if ('problem' in j) restore(j.problem); });
+  input.addEventListener('blur', () => { const j = judge(); if (j && 'problem' in j) restore(j.problem); });
   input.addEventListener('keydown', (e) => {
     if (e.key !== 'Escape') return;
     const edited = input.value !== o.applied() || input.getAttribute('aria-invalid') === 'true' || input.validity.badInput;
