@@ -282,9 +282,10 @@ Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation u
 ${rows.join('\n')}
 
 A frame is a render plus a one-pixel readback (renderNow). "Update" is setDeformation after one handle's target
-moved (a drag step), until a one-texel readback has waited for the GPU: for IDW an increment (only the moved handle
-is evaluated, see docs/rendering.md) and the surface pass; for MLS the whole deformation pass, gather and surface.
-"Full evaluation" is setDeformation after a handle was added: the whole deformation, for either method. "+ readback for
+moved (a drag step), until a one-texel readback has waited for the GPU: an increment (only the moved handle is
+evaluated; for MLS the rigid sums it enters are updated and the fit formed again, see docs/rendering.md) and the
+surface pass. "Full evaluation" is setDeformation after a handle was added: the whole deformation, for either method
+(for MLS twice: the displacement, then the sums the increments start from). "+ readback for
 picking" adds the first pick after it (full RGBA32F readback and the block bounds of the CPU surface); "+ fold count"
 adds foldOver() (GPU block sums, a small readback), which the UI calls after each update.
 `;
