@@ -101,7 +101,9 @@ function inflatePrefix(data: Uint8Array, limit: number): Uint8Array {
  * Undoes TIFF predictor 3 (floating point) in place, exactly as geotiff.js's applyPredictor does, for a block of
  * `width`-cell rows: per row, a byte-wise running sum over `stride` interleaved samples, then the bytes regrouped from
  * most-significant-first planes into little-endian values. geotiff.js copies every row and indexes byte by byte; this
- * reuses one scratch row and takes float32 four bytes at a time: 2–2.5× faster on 1M float32 cells.
+ * reuses one scratch row and, for float32 on a little-endian host, works a 32-bit word at a time: the running sum of
+ * one sample per cell four bytes per step (prefixSumBytes), the regrouping one store per value. About 4× faster than
+ * geotiff.js on 1M float32 cells.
  */
 export function undoFloatPredictor(block: ArrayBufferLike, width: number, height: number, bits: readonly number[], planar: number): ArrayBufferLike {
   const bps = bits[0] / 8;
@@ -109,13 +111,17 @@ export function undoFloatPredictor(block: ArrayBufferLike, width: number, height
   const stride = planar === 2 ? 1 : bits.length;
   const rowBytes = stride * width * bps, wc = stride * width;
   const tmp = new Uint8Array(rowBytes);
+  const words = bps === 4 && LITTLE_ENDIAN && block.byteLength % 4 === 0 ? new Uint32Array(block) : null;
   for (let i = 0; i < height; i++) {
     // The last strip of an image holds fewer rows than RowsPerStrip.
     if (i * rowBytes >= block.byteLength) break;
     const row = new Uint8Array(block, i * rowBytes, rowBytes);
-    for (let k = stride; k < rowBytes; k++) row[k] += row[k - stride];
+    if (words && stride === 1) prefixSumBytes(words, (i * rowBytes) >> 2, rowBytes >> 2);
+    else for (let k = stride; k < rowBytes; k++) row[k] += row[k - stride];
     tmp.set(row);
-    if (bps === 4) {
+    if (words) {
+      for (let j = 0, w = (i * rowBytes) >> 2; j < wc; j++, w++) words[w] = (tmp[j] << 24) | (tmp[wc + j] << 16) | (tmp[2 * wc + j] << 8) | tmp[3 * wc + j];
+    } else if (bps === 4) {
       for (let j = 0, o = 0; j < wc; j++, o += 4) {
         row[o] = tmp[3 * wc + j]; row[o + 1] = tmp[2 * wc + j]; row[o + 2] = tmp[wc + j]; row[o + 3] = tmp[j];
       }
@@ -124,6 +130,25 @@ export function undoFloatPredictor(block: ArrayBufferLike, width: number, height
     }
   }
   return block;
+}
+
+const LITTLE_ENDIAN = new Uint8Array(new Uint16Array([1]).buffer)[0] === 1;
+
+/** Four bytes added lane by lane, mod 256, without carries from one lane into the next. */
+const addBytes4 = (a: number, b: number) => (((a & 0x7f7f7f7f) + (b & 0x7f7f7f7f)) ^ ((a ^ b) & 0x80808080)) >>> 0;
+
+/** The byte-wise running sum (mod 256) of words [from, from + n), bytes in little-endian order: within each word by two
+ *  shifted adds, then the previous word's last byte added to all four lanes. */
+function prefixSumBytes(w: Uint32Array, from: number, n: number): void {
+  let carry = 0;
+  for (let i = from; i < from + n; i++) {
+    let x = w[i];
+    x = addBytes4(x, x << 8);
+    x = addBytes4(x, x << 16);
+    x = addBytes4(x, Math.imul(carry, 0x01010101));
+    w[i] = x;
+    carry = x >>> 24;
+  }
 }
 
 /** geotiff.js's Deflate decoder with node:zlib in place of pako, and a faster floating-point predictor; predictor 2
