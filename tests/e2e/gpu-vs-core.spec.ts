@@ -264,8 +264,9 @@ test('MLS drag steps (the rigid sums incremented) equal the reference', async ({
   await page.goto('/');
   await ready(page);
   // MLS (the sums U, A, C updated per step, shaders/mls-increment.frag.glsl), plain and with a radius and high
-  // exponents (normalised weights), with the coincident handle, a free one, the vertical one and then the handle
-  // nearest to most of the grid (the strongest, k, for many vertices: only u_k changes there) dragged.
+  // exponents (normalised weights). The coincident handle, a free one and the vertical one are dragged at every step,
+  // then also a radial handle, an unmoved point handle and the one 1 m from a vertex; each is the strongest handle k
+  // of the vertices around it (only u_k changes there) and an ordinary term of the sums elsewhere.
   const mls = (g: GridPoints): Array<[string, DeformationParams]> => [
     ...paramSets(g).filter(([, p]) => p.method === 'mls'),
     ...highExponents(g).filter(([, p]) => p.method === 'mls'),
