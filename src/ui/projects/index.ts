@@ -33,7 +33,9 @@ export interface ProjectsApi {
   alert(message: string): void;
 }
 
-/** A warning line under the toolbar (role="alert"), for storage failures and refused links. */
+/** A warning (role="alert") for storage failures and refused links, shown over the top of the 3D view rather than
+ *  above it: a line in the page's flow would push the view down and change its size (the camera's aspect, a PNG's
+ *  pixels) for as long as it shows. */
 function alertBanner(): { show(text: string): void } {
   const box = el('div', { class: 'projects-alert', role: 'alert', id: 'projects-alert' });
   box.hidden = true;
@@ -41,7 +43,7 @@ function alertBanner(): { show(text: string): void } {
   const close = button('Dismiss', 'Hide this message');
   close.addEventListener('click', () => { box.hidden = true; });
   box.append(text, close);
-  document.querySelector('header.toolbar')?.after(box);
+  (document.getElementById('viewport') ?? document.body).append(box);
   return {
     show(t) {
       text.textContent = text.textContent && !box.hidden && !text.textContent.includes(t) ? `${text.textContent} ${t}` : t;
