@@ -305,6 +305,12 @@ export class GpuDeformation {
     u.uDisplacement.value = from.textures[0];
     u.uPosition.value = from.textures[1];
     u.uState.value = from.textures[2];
+    if (mls && !this.sums) {
+      // The first step since a full evaluation: the sums of the targets that evaluation had.
+      const shown = this.shown!;
+      this.setDeformationUniforms(this.uploadControlPoints(shown.cps), shown.params, false);
+      this.evaluateMlsSums(params);
+    }
     if (mls) {
       // Row 3 gives the strongest handle's position and its u now.
       this.uploadControlPoints(cps);
@@ -340,12 +346,14 @@ export class GpuDeformation {
     this.setDeformationUniforms(this.uploadControlPoints(cps), params, false);
     this.draw(this.deformationMaterial, this.blocks);
     this.gather(true);
-    if (this.withState && params.method === 'mls') this.evaluateMlsSums(params);
+    // The MLS sums wait for the first drag step (increment): most full evaluations (a handle added, a parameter
+    // changed, a project opened) are not followed by one, and the sums pass costs as much as the evaluation.
+    this.sums = null;
     this.increments = 0;
   }
 
   /** MLS with state: the deformation pass again as its MLS_SUMS variant, gathered into mlsSums, for the increments
-   *  that a drag makes next (the control points are the ones just evaluated). */
+   *  of a drag (the control points uploaded are the ones the textures show). */
   private evaluateMlsSums(params: DeformationParams): void {
     const { width, height } = this.grid;
     this.mlsSums ??= floatTarget(width, height, 2);

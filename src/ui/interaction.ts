@@ -296,25 +296,21 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
   const onCancel = (e: PointerEvent) => run({ type: 'cancel', pointerId: e.pointerId }, e);
   const onKey = (e: KeyboardEvent) => { if (e.key === 'Escape') run({ type: 'escape' }, e); };
   const onLeave = () => setHoveredHandle(null);
-  const capture = { capture: true };
+  // One signal removes every listener at dispose().
+  const listeners = new AbortController(), capture = { capture: true, signal: listeners.signal };
   el.addEventListener('pointerdown', onDown, capture);
   el.addEventListener('pointermove', onMove, capture);
   el.addEventListener('pointerup', onUp, capture);
   el.addEventListener('pointercancel', onCancel, capture);
   document.addEventListener('keydown', onKey, capture);
-  el.addEventListener('pointerleave', onLeave);
+  el.addEventListener('pointerleave', onLeave, { signal: listeners.signal });
   const unsubscribe = store.subscribe((s, prev) => {
     if (s.tool !== prev.tool) el.classList.toggle('tool-add', isAddTool(s.tool));
   });
 
   return {
     dispose() {
-      el.removeEventListener('pointerdown', onDown, capture);
-      el.removeEventListener('pointermove', onMove, capture);
-      el.removeEventListener('pointerup', onUp, capture);
-      el.removeEventListener('pointercancel', onCancel, capture);
-      document.removeEventListener('keydown', onKey, capture);
-      el.removeEventListener('pointerleave', onLeave);
+      listeners.abort();
       unsubscribe();
       cancelFrame();
       // A gesture in progress lets go of the view, without moving anything further.
