@@ -1,5 +1,6 @@
 /**
- * Opening DEMs: from files (button or drop), from a URL (a COG read by range requests) and the built-in sample.
+ * Opening DEMs: from files (button or drop), from a URL (fetched whole when at most 64 MiB, else a COG read by range
+ * requests; workers/read-remote.ts) and the built-in sample.
  * Reading happens in a worker; the page then picks the pyramid level that keeps the preview interactive, and fills
  * that level's voids as the "Fill voids at the edges too" choice says, with the function the exports use
  * (filledLevel), so the terrain shown is the terrain exported at that level.
@@ -8,7 +9,7 @@ import { DemError, type Dem } from '../core/dem';
 import { levelCount, levelForBudget } from '../core/pyramid';
 import { filledLevel, type VoidFill } from '../core/voids';
 import { track, type Store } from './store';
-import type { DemOrigin, ReadRequest, WorkerReadRequest } from './workers/protocol';
+import type { DemOrigin, ReadRequest, WorkerReadRequest, WorkerReadResult } from './workers/protocol';
 import { runWorker, WorkCancelled } from './workers/run';
 import { describeDem } from './format';
 import { fileNameOfUrl, hasCredentials } from '../core/project/remote-dem';
@@ -27,12 +28,15 @@ export function shownLevel(full: Dem, level: number, fillAll: boolean): Dem {
   return filledLevel(full, level, voidFill(fillAll)).dem;
 }
 
-function readInWorker(req: ReadRequest, onProgress: (f: number) => void, signal: AbortSignal): Promise<Dem> {
+/** The DEM as read, and its origin: the request's, with the bytes of a remote file the worker fetched whole. */
+async function readInWorker(req: ReadRequest, onProgress: (f: number) => void, signal: AbortSignal): Promise<{ full: Dem; origin?: DemOrigin }> {
   const worker = new Worker(new URL('./workers/read-dem.ts', import.meta.url), { type: 'module' });
   const { origin, ...msg } = req;
   // Bytes the origin keeps (to hash and store them for the project) are copied to the worker, not handed over.
   const transfer = msg.kind === 'bytes' && origin?.bytes !== msg.bytes ? [msg.bytes] : [];
-  return runWorker<Dem>(worker, msg satisfies WorkerReadRequest, transfer, onProgress, signal);
+  const read = await runWorker<WorkerReadResult>(worker, msg satisfies WorkerReadRequest, transfer, onProgress, signal);
+  // So that the project on a small remote file is hashed from the one download that showed it.
+  return { full: read.dem, origin: read.bytes && origin ? { ...origin, bytes: read.bytes } : origin };
 }
 
 /** A read the user stopped with Cancel; loadDem rejects with it, and the page shows no error for it. */
@@ -70,10 +74,10 @@ export async function loadDem(store: Store, req: ReadRequest): Promise<void> {
     store.dispatch({ type: 'progress', progress: { label, fraction: 0 } });
     store.dispatch({ type: 'status', text: `${label}…` });
     try {
-      const full = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }), abort.signal);
+      const { full, origin } = await readInWorker(req, (fraction) => store.dispatch({ type: 'progress', progress: { label, fraction } }), abort.signal);
       const level = levelForBudget(full, PREVIEW_VERTEX_BUDGET);
       const dem = shownLevel(full, level, false); // a new DEM starts with the default: interior voids only
-      store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full), origin: req.origin });
+      store.dispatch({ type: 'demLoaded', fullDem: full, dem, level, levelCount: levelCount(full), origin });
       store.dispatch({ type: 'status', text: describeDem(full, dem, level) });
     } catch (e) {
       const cur = store.getState();

@@ -195,8 +195,9 @@ export class ProjectSession {
     let dem: DemReference;
     let prjSha256: string | undefined;
     if (origin?.url && !origin.bytes) {
-      // Read by range requests, so the page does not hold the file: a small one is fetched whole to be hashed (and,
-      // for plain http, stored), a big COG is identified, not downloaded (remote-dem.ts).
+      // Read by range requests, so the page does not hold the file: over 64 MiB, or its size unknown to the reader
+      // (a small one came with its bytes: below). A big COG is identified, not downloaded (remote-dem.ts); one whose
+      // HEAD says it is small after all (a host that hides Content-Range) is fetched whole to be hashed.
       const print = await fingerprintRemoteDem(origin.url);
       // A plain-http file can only reopen from storage, which needs its bytes; a big one is named but not stored.
       const sha256 = print.kind === 'whole' && origin.source === 'file' ? await this.storage.putDem(name, print.bytes) : print.sha256;
@@ -206,7 +207,8 @@ export class ProjectSession {
         dem.remote = { ...(print.size !== undefined ? { size: print.size } : {}), ...(print.version !== undefined ? { version: print.version } : {}) };
       }
     } else if (origin?.bytes) {
-      // The bytes the read was given (a local file, the sample), not read again.
+      // The bytes the read was given or fetched (a local file, the sample, a remote file of at most 64 MiB), not read
+      // again.
       const bytes = origin.bytes;
       const sha256 = origin.source === 'file' ? await this.storage.putDem(name, bytes) : await sha256Hex(bytes);
       dem = { name, sha256, source: origin.source };

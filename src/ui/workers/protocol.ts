@@ -8,13 +8,15 @@ import type { Dem } from '../../core/dem';
 export interface DemOrigin {
   /** As the project records it (dem.source): "file", "sample:<id>" or an https:// address. */
   source: string;
-  /** The file's own bytes, when the page has them (a local file, the sample): hashed and stored without reading the
-   *  file again. Kept apart from the bytes the worker is given. */
+  /** The file's own bytes, when the page has them (a local file, the sample, a remote file small enough to be fetched
+   *  whole, which the reading worker returns: loading.ts adds them): hashed and stored without reading the file
+   *  again. Kept apart from the bytes the worker is given. */
   bytes?: ArrayBuffer;
   /** The .prj that came with an ESRI grid. */
   prj?: string;
-  /** The address a remote DEM is read from, by range requests: the page never holds it whole, so the project
-   *  identifies it by this (for a plain-http address, `source` is "file" and this is the only place it is named). */
+  /** The address a remote DEM is read from (for a plain-http address, `source` is "file" and this is the only place
+   *  it is named). Without `bytes`, it was read by range requests (over 64 MiB, or of unknown size): the page never
+   *  holds it whole, and the project identifies it by this. */
   url?: string;
 }
 
@@ -26,6 +28,12 @@ export type ReadRequest =
 export type WorkerReadRequest =
   | { kind: 'bytes'; name: string; bytes: ArrayBuffer; prj?: string }
   | { kind: 'url'; name: string; url: string };
+
+/** What the reading worker answers: the DEM as read and, for a remote file it fetched whole, the file's bytes. */
+export interface WorkerReadResult {
+  dem: Dem;
+  bytes?: ArrayBuffer;
+}
 
 export type WorkerReply<T> =
   | { type: 'progress'; fraction: number; label?: string }
