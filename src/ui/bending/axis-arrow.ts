@@ -9,7 +9,7 @@ import type { Vec3 } from '../../core/handle';
 const SVG = 'http://www.w3.org/2000/svg';
 
 export interface AxisArrow {
-  /** Redraws (call every frame while the map is shown): the azimuth, the centre and the arrow's length in metres. */
+  /** Redraws (whenever the map camera, the viewport or the axis changes): the azimuth, the centre and the arrow's length in metres. */
   update(visible: boolean, direction: number, centre: Vec3, length: number): void;
 }
 

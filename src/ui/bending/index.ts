@@ -135,15 +135,17 @@ export function startBending(api: BerannApi): void {
     dispatch(withDirection(s, s.bending, roundDirection(d), view.getCamera()));
     if (final) syncValue(axis, String(store.getState().bending.axis.direction));
   });
-  const tick = () => {
+  // Redrawn when something it depends on changes, not every frame: the camera (the view's camerachange), the
+  // state (view mode, terrain, bending) and the viewport's size. Coalesced to one redraw per frame, which also lets
+  // the view take a new view mode before the arrow is projected.
+  const redraw = () => {
     const s = store.getState();
     if (s.viewMode === 'perspective' || !s.dem) {
       arrow.update(false, 0, [0, 0, 0], 0);
       if (s.dem && s.bending === DEFAULT_BENDING) syncValue(axis, String(axisDirection(s.bending, view.getCamera())));
-      requestAnimationFrame(tick);
       return;
     }
-    const f = s.dem ? frameFor(s, { ...s.bending, axis: { direction: axisDirection(s.bending, view.getCamera()) } }) : null;
+    const f = frameFor(s, { ...s.bending, axis: { direction: axisDirection(s.bending, view.getCamera()) } });
     if (f) {
       const cs = (f.sMin + f.sMax) / 2, ct = (f.tMin + f.tMax) / 2;
       const c: [number, number, number] = [f.axis[0] * cs + f.across[0] * ct, f.axis[1] * cs + f.across[1] * ct, f.base];
@@ -151,7 +153,19 @@ export function startBending(api: BerannApi): void {
       // While it follows the camera, the axis field shows the camera's direction as it turns.
       if (s.bending === DEFAULT_BENDING) syncValue(axis, String(f.direction));
     } else arrow.update(false, 0, [0, 0, 0], 0);
-    requestAnimationFrame(tick);
   };
-  requestAnimationFrame(tick);
+  let redrawRequest = 0;
+  const scheduleRedraw = () => {
+    if (redrawRequest) return;
+    redrawRequest = requestAnimationFrame(() => { redrawRequest = 0; redraw(); });
+  };
+  view.on('camerachange', scheduleRedraw);
+  store.subscribe((s, prev) => {
+    if (s.viewMode !== prev.viewMode || s.secondPane !== prev.secondPane || s.dem !== prev.dem || s.fullDem !== prev.fullDem
+      || s.bending !== prev.bending) scheduleRedraw();
+  });
+  // The arrow is drawn in page coordinates: a viewport that changes size (or a window that does) moves it.
+  new ResizeObserver(scheduleRedraw).observe(viewportEl);
+  window.addEventListener('resize', scheduleRedraw);
+  scheduleRedraw();
 }
