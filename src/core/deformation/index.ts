@@ -98,6 +98,9 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
   // Sub-bands of about 64k points, each a grid of its own, so that the scratch arrays stay small whatever the grid
   // (each point's composition is independent of the others'); the kernel normalises lengths as for the whole grid.
   const rowsPer = Math.max(1, Math.floor(FOLD_FREE_BAND_POINTS / W)), cap = W * Math.min(rowsPer, row1 - row0);
+  // With point handles only (no vertical ones, which weigh in the plain field but not in the steps, and no radial
+  // fields), the plain pass already holds step 0 of an IDW composition.
+  const K = plan.steps.length, firstFromPlain = params.method === 'idw' && cps.every((c) => c.kind === 'point');
   const AX = new Float64Array(cap), AY = new Float64Array(cap);
   const SX = new Float32Array(cap), SY = new Float32Array(cap);
   const STEP = emptyDisplacement(W, Math.min(rowsPer, row1 - row0));
@@ -109,8 +112,14 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
     const shift = { dx: SX.subarray(0, n), dy: SY.subarray(0, n) };
     const step = { width: W, height: r1 - r0, dx: STEP.dx.subarray(0, n), dy: STEP.dy.subarray(0, n), dz: STEP.dz.subarray(0, n) };
     ax.fill(0); ay.fill(0); shift.dx.fill(0); shift.dy.fill(0);
-    for (const cpsK of plan.steps) {
-      kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
+    for (let k = 0; k < plan.steps.length; k++) {
+      const cpsK = plan.steps[k];
+      if (k > 0 || !firstFromPlain) kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
+      else {
+        // IDW is linear in the drags, and step 0 has the plain evaluation's handles and positions: its field is the
+        // plain one over K.
+        for (let i = 0; i < n; i++) { step.dx[i] = out.dx[r0 * W + i] / K; step.dy[i] = out.dy[r0 * W + i] / K; }
+      }
       for (let i = 0; i < n; i++) {
         ax[i] += step.dx[i]; ay[i] += step.dy[i];
         shift.dx[i] = ax[i]; shift.dy[i] = ay[i];
