@@ -463,6 +463,37 @@ let QSb: v128 = i32x4(0, 0, 0, 0); let Qswz: v128 = i32x4(0, 0, 0, 0); let Qsz: 
   QW = W1; QScx = Scx1; QScy = Scy1; QSdx = Sdx1; QSdy = Sdy1; QSa = Sa1; QSb = Sb1; Qswz = swz1; Qsz = sz1;
 }
 
+// mlsPair for shifted points (the fold-free steps, α = 1 without a radius): each lane's own y, and no vertical sums,
+// which the steps do not use.
+@inline function mlsPairShifted(offx0: v128, offx1: v128, shy0: v128, shy1: v128): void {
+  const zero = f32x4.splat(0), one = f32x4.splat(1);
+  const eH = REC + <usize>nH * REC_SIZE;
+  let W0 = zero, Scx0 = zero, Scy0 = zero, Sdx0 = zero, Sdy0 = zero, Sa0 = zero, Sb0 = zero;
+  let W1 = zero, Scx1 = zero, Scy1 = zero, Sdx1 = zero, Sdy1 = zero, Sa1 = zero, Sb1 = zero;
+  for (let p = REC, t = TAB; p < eH; p += REC_SIZE, t += TAB_SIZE) {
+    const sx = v128.load32_splat(p, 32), sy = v128.load32_splat(p, 36);
+    const ex0 = f32x4.sub(sx, offx0), ex1 = f32x4.sub(sx, offx1);
+    const ey0 = f32x4.sub(sy, shy0), ey1 = f32x4.sub(sy, shy1);
+    const m0 = f32x4.div(one, f32x4.add(f32x4.mul(ex0, ex0), f32x4.mul(ey0, ey0)));
+    const m1 = f32x4.div(one, f32x4.add(f32x4.mul(ex1, ex1), f32x4.mul(ey1, ey1)));
+    W0 = f32x4.add(W0, m0); W1 = f32x4.add(W1, m1);
+    let c = v128.load32_splat(t, 0);
+    Scx0 = f32x4.add(Scx0, f32x4.mul(m0, c)); Scx1 = f32x4.add(Scx1, f32x4.mul(m1, c));
+    c = v128.load32_splat(t, 4);
+    Scy0 = f32x4.add(Scy0, f32x4.mul(m0, c)); Scy1 = f32x4.add(Scy1, f32x4.mul(m1, c));
+    c = v128.load32_splat(p, 20);
+    Sdx0 = f32x4.add(Sdx0, f32x4.mul(m0, c)); Sdx1 = f32x4.add(Sdx1, f32x4.mul(m1, c));
+    c = v128.load32_splat(p, 24);
+    Sdy0 = f32x4.add(Sdy0, f32x4.mul(m0, c)); Sdy1 = f32x4.add(Sdy1, f32x4.mul(m1, c));
+    c = v128.load32_splat(t, 8);
+    Sa0 = f32x4.add(Sa0, f32x4.mul(m0, c)); Sa1 = f32x4.add(Sa1, f32x4.mul(m1, c));
+    c = v128.load32_splat(t, 12);
+    Sb0 = f32x4.add(Sb0, f32x4.mul(m0, c)); Sb1 = f32x4.add(Sb1, f32x4.mul(m1, c));
+  }
+  PW = W0; PScx = Scx0; PScy = Scy0; PSdx = Sdx0; PSdy = Sdy0; PSa = Sa0; PSb = Sb0; Pswz = zero; Psz = zero;
+  QW = W1; QScx = Scx1; QScy = Scy1; QSdx = Sdx1; QSdy = Sdy1; QSa = Sa1; QSb = Sb1; Qswz = zero; Qsz = zero;
+}
+
 // Blocks of MLS_BLOCK grid points (vectors of 4 one at a time: 9 accumulators each), so that the per-block
 // preparation (x re-centring, the origin o and its moments) is shared widely.
 const MLS_BLOCK: i32 = BLOCK;
@@ -490,8 +521,12 @@ const MLS_BLOCK: i32 = BLOCK;
           shy0 = v128.load(SY + sp); shy1 = v128.load(SY + sp, 16);
         }
         const vz0 = v128.load(zp + (<usize>v << 2)), vz1 = v128.load(zp + (<usize>v << 2), 16);
-        const paired = hm == 0 && zm == 0 && !shifted;
-        if (paired) mlsPair(offx0, offx1, vz0, vz1);
+        // Shifted points need no vertical sums, so they pair whatever the vertical exponent.
+        const paired = hm == 0 && (shifted || zm == 0);
+        if (paired) {
+          if (shifted) mlsPairShifted(offx0, offx1, shy0, shy1);
+          else mlsPair(offx0, offx1, vz0, vz1);
+        }
         mlsVector(hm, zm, shifted, offx0, shy0, vz0, base + v, FL, lanes - v, ob + (<usize>v << 2), OX, OY, OZ, paired);
         if (lanes - v > 4) {
           PW = QW; PScx = QScx; PScy = QScy; PSdx = QSdx; PSdy = QSdy; PSa = QSa; PSb = QSb; Pswz = Qswz; Psz = Qsz;
