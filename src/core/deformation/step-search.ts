@@ -1,6 +1,7 @@
 /**
  * The search for the fold-free step count K on a grid (docs/deformation.md §7), shared by the core's grid evaluators,
- * the GPU and the CLI's streamed export (FoldFreeSearch). Doubling K costs 2K passes over the whole grid, and where
+ * the GPU and the CLI's streamed export (FoldFreeSearch: from a quarter of foldFreeStepCount's bound, doubled; see
+ * there). Doubling K costs 2K passes over the whole grid, and where
  * the mesh cannot follow a tight twist it removes nothing; so before each doubling the doubled steps are evaluated
  * only on the blocks of cells that fold now (a few hundred points), and the search stops when they fold no fewer
  * cells there than the best result so far: the folded cells of those blocks are a lower bound of the whole grid's.
