@@ -3,7 +3,7 @@
  * A raster beyond maxCells is read from the largest overview that fits, else as a nearest-neighbour decimation
  * read block row by block row, so that the full grid is never held in memory.
  */
-import { fromArrayBuffer, fromCustomClient, type GeoTIFFImage, type TypedArray } from 'geotiff';
+import { fromArrayBuffer, fromCustomClient, type GeoTIFFImage } from 'geotiff';
 import { type Dem, DemError, type GeoTransform, MAX_CELLS } from '../dem';
 import {
   asDemError, checkDimensions, decimatedSize, decimationNotice, fmtCount, nearestIndices, type Progress, reportProgress, requireValid,
@@ -12,6 +12,7 @@ import { crsFromGeoKeys, extentFitsDegrees, type GeoKeys, rawTransform, toCorner
 import { looksLikeHtml } from './html';
 import { BoundedClient, checkRemoteAddress } from './remote';
 import { countTiffImages } from './tiff-structure';
+import { readFirstBand } from './geotiff-band';
 
 export interface GeoTiffReadOptions {
   name: string;
@@ -171,7 +172,7 @@ async function readFromImages(
   const ndCmp = nodata === null ? null : layout.dtype === 'float32' || layout.dtype === 'float16' ? Math.fround(nodata) : nodata;
   const elevations = decimate
     ? await readDecimated(image, imageLayout, plan, outW, outH, ndCmp, zScale, opts.onProgress)
-    : toMetres((await image.readRasters({ samples: [0] }))[0], ndCmp, zScale);
+    : await readFirstBand(image, imageLayout, ndCmp, zScale);
   reportProgress(opts.onProgress, 1);
 
   const fx = W / outW, fy = H / outH;
@@ -376,28 +377,6 @@ function checkWork(name: string, layout: Layout, plan: BlockPlan, outW: number, 
     for (const r of plan.blockRows) for (const c of plan.blockCols) bytes += Number(layout.byteCounts[r * across + c] ?? 0);
     if (bytes > remote.maxBytes) throw remote.tooMuch();
   }
-}
-
-/** Raw samples → metres, nodata → NaN, in one pass. */
-function toMetres(src: TypedArray, nd: number | null, scale: number): Float32Array {
-  const n = src.length;
-  const out = src instanceof Float32Array && nd === null && scale === 1 ? src : new Float32Array(n);
-  if (out === src) return out;
-  if (nd === null) {
-    if (scale === 1) out.set(src);
-    else for (let i = 0; i < n; i++) out[i] = src[i] * scale;
-  } else if (scale === 1) {
-    for (let i = 0; i < n; i++) {
-      const v = src[i];
-      out[i] = v === nd ? NaN : v;
-    }
-  } else {
-    for (let i = 0; i < n; i++) {
-      const v = src[i];
-      out[i] = v === nd ? NaN : v * scale;
-    }
-  }
-  return out;
 }
 
 /** Nearest-neighbour decimation, reading one band of block rows at a time, and in it only the block columns the output
