@@ -14,7 +14,7 @@ import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
 import { cliDeform } from './backends';
 import { startDeformWorkers } from '../node/parallel-deform';
-import { analyseDeformation, cellSize, foldWarning, missWarning, PhaseTimer, reportText } from './report';
+import { analyseDeformation, cellSize, displacementExtremes, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
 import { isPngSignature } from '../core/readers/png';
@@ -171,9 +171,11 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const deformed: DeformedProject = { ...prepared, displacement: await cliDeform(prepared.grid, prepared.controlPoints, prepared.params, threads) };
     timer.lap('deform');
     // The displacement GeoTIFF holds the deformation as it is, so its strips start compressing on node:zlib's
-    // threadpool now, while this thread analyses below; the file is written only once the checks pass.
+    // threadpool now, while this thread analyses below; the file is written only once the checks pass. Whether it
+    // declares a nodata value (some displacement is NaN) comes from the analysis' pass over the displacement.
+    const extremes = displacementExtremes(deformed.grid, deformed.displacement, deformed.modelSpace);
     const compressing = format === 'displacement'
-      ? writeGeoTiffAsync(displacementTiffOptions(deformed.dem, deformed.displacement), nodeDeflateAsync, STRIPS_IN_FLIGHT)
+      ? writeGeoTiffAsync(displacementTiffOptions(deformed.dem, deformed.displacement, { voids: extremes.voids }), nodeDeflateAsync, STRIPS_IN_FLIGHT)
       : null;
     // Awaited below unless a check fails first; then only its result is dropped.
     compressing?.catch(() => {});
@@ -182,7 +184,7 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     // target, for the warning too.
     const preventFolds = deformed.params.preventFolds === true;
     const analysis = analyseDeformation(deformed.grid, deformed.displacement, deformed.modelSpace, project.handles, deformed.controlPoints, deformed.params,
-      { residuals: reportPath !== undefined || preventFolds });
+      { residuals: reportPath !== undefined || preventFolds, extremes });
     const folded = foldWarning(analysis.folds, preventFolds);
     if (folded) { progress.done(); warn(folded); }
     const missed = analysis.residuals && missWarning(analysis.residuals, cellSize(deformed.grid.transform), preventFolds);

@@ -115,28 +115,28 @@ export function missWarning(residuals: readonly HandleResidual[], cell: number, 
   return `${head}: ${why}`;
 }
 
-/**
- * Fold-over, largest displacement and (unless `residuals` is false) the handles' residuals of the local deformation
- * `d` of `grid` (the exported level), the residuals with d.steps, the step count the grid was evaluated with.
- */
-export function analyseDeformation(
-  grid: GridPoints,
-  d: Displacement,
-  modelSpace: ModelSpace,
-  handles: readonly { id: string; kind: HandleKind }[],
-  cps: readonly ControlPoint[],
-  params: DeformationParams,
-  options: { residuals?: boolean } = {},
-): DeformationAnalysis {
-  const folds = detectFoldOver(grid, d);
-  let h2 = 0, hi = -1, t2 = 0, ti = -1;
+/** The largest horizontal and 3D displacement of a grid, and whether any cell's displacement is NaN (a void). */
+export interface DisplacementExtremes {
+  horizontal: LargestDisplacement;
+  threeD: LargestDisplacement;
+  /** Some dx, dy or dz is NaN: the displacement GeoTIFF then declares a nodata value. */
+  voids: boolean;
+}
+
+/** One pass over the displacement: its extremes for the report, and its voids for the displacement GeoTIFF, which
+ *  needs them before its strips can be compressed (so the CLI runs this first, and the rest of the analysis while the
+ *  strips compress). */
+export function displacementExtremes(grid: GridPoints, d: Displacement, modelSpace: ModelSpace): DisplacementExtremes {
+  let h2 = 0, hi = -1, t2 = 0, ti = -1, voids = false;
   const n = grid.width * grid.height;
+  const { dx, dy, dz } = d;
   for (let i = 0; i < n; i++) {
-    const x = d.dx[i], y = d.dy[i], z = d.dz[i];
+    const x = dx[i], y = dy[i], z = dz[i];
     const hh = x * x + y * y, tt = hh + z * z;
-    // NaN (a void) fails both comparisons.
+    // NaN (a void) fails both comparisons; squares never add up to NaN otherwise.
     if (hh > h2) { h2 = hh; hi = i; }
     if (tt > t2) { t2 = tt; ti = i; }
+    else if (tt !== tt) voids = true;
   }
   const where = (i: number, m2: number): LargestDisplacement => {
     if (i < 0) return { metres: 0, vector: null, at: null };
@@ -145,8 +145,27 @@ export function analyseDeformation(
     const [x, y] = modelToCrs(modelSpace, mx, my);
     return { metres: Math.sqrt(m2), vector: [d.dx[i], d.dy[i], d.dz[i]], at: { col, row, x, y, elevation: grid.elevations[i] } };
   };
+  return { horizontal: where(hi, h2), threeD: where(ti, t2), voids };
+}
+
+/**
+ * Fold-over, largest displacement and (unless `residuals` is false) the handles' residuals of the local deformation
+ * `d` of `grid` (the exported level), the residuals with d.steps, the step count the grid was evaluated with.
+ * `extremes`: displacementExtremes of the same `d`, when the caller has them already.
+ */
+export function analyseDeformation(
+  grid: GridPoints,
+  d: Displacement,
+  modelSpace: ModelSpace,
+  handles: readonly { id: string; kind: HandleKind }[],
+  cps: readonly ControlPoint[],
+  params: DeformationParams,
+  options: { residuals?: boolean; extremes?: DisplacementExtremes } = {},
+): DeformationAnalysis {
+  const folds = detectFoldOver(grid, d);
+  const { horizontal, threeD } = options.extremes ?? displacementExtremes(grid, d, modelSpace);
   const residuals = options.residuals === false ? null : handleResiduals(handles, cps, params, d.steps);
-  return { folds, largest: { horizontal: where(hi, h2), threeD: where(ti, t2) }, residuals };
+  return { folds, largest: { horizontal, threeD }, residuals };
 }
 
 /** "1.2 km²", "0.034 km²", "850 m²". */

@@ -19,6 +19,9 @@ export interface DisplacementTiffOptions extends TiffExportOptions {
   /** The model space the displacement was computed in; default modelSpaceFor(dem). Its scale is recorded so that
    *  readers can turn model metres into CRS units. */
   modelSpace?: ModelSpace;
+  /** Whether any dx, dy or dz is NaN, when the caller knows already (the CLI's analysis finds it in the pass it makes
+   *  anyway); otherwise the three bands are searched for one. */
+  voids?: boolean;
 }
 
 export function exportDisplacementTiff(dem: Dem, d: Displacement, options: DisplacementTiffOptions = {}): Uint8Array {
@@ -36,7 +39,7 @@ export function displacementTiffOptions(dem: Dem, d: Displacement, options: Disp
     height: dem.height,
     bands: [d.dx, d.dy, d.dz],
     georef: dem.georef,
-    nodata: hasNaN(d.dx, d.dy, d.dz) ? EXPORT_NODATA : null,
+    nodata: (options.voids ?? hasNaN(d.dx, d.dy, d.dz)) ? EXPORT_NODATA : null,
     description: ['dx (east, model metres)', 'dy (north, model metres)', 'dz (up, metres)'],
     unit: 'metre',
     metadata: {

@@ -76,14 +76,18 @@ function planStrips(opts: GeoTiffOptions): StripPlan {
 }
 
 /** Strip `i` (band-major) as the bytes TIFF Deflate compresses: nodata filled in, floating-point predictor applied.
- *  `scratch` (rowsPerStrip · width floats) and `out` may be reused between strips when the compressor copies. */
+ *  `scratch` (rowsPerStrip · width floats, only used to fill in nodata) may be reused from one strip to the next, as
+ *  may `out` when the compressor copies. */
 function stripInput(opts: GeoTiffOptions, plan: StripPlan, i: number, scratch: Float32Array, out: Uint8Array): Uint8Array {
   const { width, height } = opts;
   const band = opts.bands[Math.floor(i / plan.stripsPerBand)];
   const r0 = (i % plan.stripsPerBand) * plan.rowsPerStrip, rows = Math.min(plan.rowsPerStrip, height - r0);
-  copyWithFill(band, r0 * width, rows * width, scratch, plan.fill);
   if (!LITTLE_ENDIAN) throw new Error('Deflate GeoTIFF export needs a little-endian host.');
-  predictFloatRows(new Uint8Array(scratch.buffer), out, width, rows);
+  // Without a nodata value to fill in, the predictor reads the band itself: no copy.
+  let src: Float32Array;
+  if (plan.fill === null) src = band.subarray(r0 * width, (r0 + rows) * width);
+  else { copyWithFill(band, r0 * width, rows * width, scratch, plan.fill); src = scratch; }
+  predictFloatRows(new Uint8Array(src.buffer, src.byteOffset, rows * width * 4), out, width, rows);
   return out.subarray(0, rows * width * 4);
 }
 
@@ -92,8 +96,8 @@ export function writeGeoTiff(opts: GeoTiffOptions): Uint8Array {
   const plan = planStrips(opts);
   if (!plan.deflate) return assemble(opts, plan, null);
   const deflate = opts.deflate ?? fflateDeflate;
-  const scratch = new Float32Array(plan.rowsPerStrip * opts.width);
-  const out = new Uint8Array(scratch.length * 4);
+  const scratch = new Float32Array(plan.fill === null ? 0 : plan.rowsPerStrip * opts.width);
+  const out = new Uint8Array(plan.rowsPerStrip * opts.width * 4);
   const compressed: Uint8Array[] = [];
   for (let i = 0; i < plan.nStrips; i++) compressed.push(deflate(stripInput(opts, plan, i, scratch, out), plan.level));
   return assemble(opts, plan, compressed);
@@ -112,9 +116,10 @@ export async function writeGeoTiffAsync(opts: GeoTiffOptions, deflate: AsyncDefl
   if (!plan.deflate) return assemble(opts, plan, null);
   const compressed = new Array<Uint8Array>(plan.nStrips);
   const cells = plan.rowsPerStrip * opts.width;
+  // stripInput is done with the scratch before a lane awaits, so one serves every lane.
+  const scratch = new Float32Array(plan.fill === null ? 0 : cells);
   let next = 0;
   const lane = async () => {
-    const scratch = new Float32Array(cells);
     while (next < plan.nStrips) {
       const i = next++;
       compressed[i] = await deflate(stripInput(opts, plan, i, scratch, new Uint8Array(cells * 4)), plan.level);
