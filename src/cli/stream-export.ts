@@ -25,6 +25,7 @@ import { toControlPoints, type ControlPoint } from '../core/handle';
 import { applyBendingRowsInto, bendingFrame, compileBending, isFlatBending, type BendingTable } from '../core/bending';
 import { FOLD_BLOCK, FoldFreeSearch, addFoldedBlocks, blocksToCheck, foldedCellsInBlocks } from '../core/deformation/step-search';
 import { detectFoldOver, type FoldOver } from '../core/foldover';
+import { REPAIR_MARGIN, foldRepairs, type FoldRepair } from '../core/deformation/fold-repair';
 import type { Displacement, GridPoints } from '../core/deformation';
 import type { DeformationParams } from '../core/deformation/params';
 import { EXPORT_NODATA } from '../core/export/nodata';
@@ -155,22 +156,30 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
       table = compileBending(bendingFrame(grid, b, { base: lowest === Infinity ? 0 : lowest }), b);
     }
 
+    let repairs: FoldRepair[] = [];
     const pass = (steps: number | undefined, write: boolean, halo: number) =>
-      runPass({ o, source, deformer, W, H, transform, ms, cps, params, steps, write, halo, table, tileSize, windowRows, timings });
+      runPass({ o, source, deformer, W, H, transform, ms, cps, params, steps, write, halo, table, tileSize, windowRows, timings, repairs });
 
-    // Prevent folds: the step count is searched as foldFreeGrid does, one pass over the DEM for each count tried.
+    // Prevent folds: the step count is searched as foldFreeGrid does, one pass over the DEM for each count tried;
+    // where the best still folds, the fold repair's patches are computed here and written in by the last pass.
     let steps: number | undefined;
     if (params.preventFolds && cps.length > 0) {
       const search = new FoldFreeSearch(cps, params);
+      let bestBlocks: number[] = [];
       for (let K = search.first; K > 0;) {
         progress.stage(`trying Prevent folds with ${K} steps on ${count(W * H)} points…`);
         const r = await pass(K, false, 0);
+        if (r.folds.foldedCells < search.bestFolds) bestBlocks = [...r.foldedBlocks].sort((x, y) => x - y);
         const proposal = search.record(K, r.folds.foldedCells);
         if (!proposal) break;
         const blocks = blocksToCheck([...r.foldedBlocks], W, H);
         K = search.confirm(proposal, blocks && await foldedInBlocksOf(source, W, H, transform, blocks, cps, params, proposal.next));
       }
       steps = search.best;
+      if (bestBlocks.length > 0) {
+        progress.stage(`repairing ${count(search.bestFolds)} folded cells…`);
+        repairs = await repairsOf(source, W, H, transform, bestBlocks, cps, params, steps);
+      }
     }
     let restarts = 0;
     let halo = o.format === 'dem' ? (o.initialHalo ?? haloBound(cps, params, transform)) : 0;
@@ -220,6 +229,47 @@ interface PassInput {
   tileSize: number;
   windowRows: number;
   timings: StreamExportResult['timings'];
+  /** The fold repair's patches, written into the windows they cross (none: nothing to repair). */
+  repairs: readonly FoldRepair[];
+}
+
+/** Rows of blocks read around each run of folded block rows for the fold repair: its margin and room to grow. */
+const REPAIR_BAND_BLOCKS = Math.ceil((4 * REPAIR_MARGIN) / FOLD_BLOCK);
+
+/**
+ * foldRepairs for a DEM read by windows: each run of block rows with folds, with REPAIR_BAND_BLOCKS rows of blocks more
+ * on either side, read as a band and repaired as a grid of its own (so a repair that had to grow past the band, the
+ * last resort, ends at its rows where the whole grid's would go on).
+ */
+async function repairsOf(source: WindowedGeoTiff, W: number, H: number, t: GridPoints['transform'], blocks: readonly number[],
+  cps: readonly ControlPoint[], params: DeformationParams, steps: number): Promise<FoldRepair[]> {
+  const bw = Math.ceil((W - 1) / FOLD_BLOCK), bh = Math.ceil((H - 1) / FOLD_BLOCK);
+  const blockRows = [...new Set(blocks.map((b) => Math.floor(b / bw)))].sort((x, y) => x - y);
+  const out: FoldRepair[] = [];
+  for (let i = 0; i < blockRows.length;) {
+    let j = i;
+    while (j + 1 < blockRows.length && blockRows[j + 1] - blockRows[j] <= 2 * REPAIR_BAND_BLOCKS) j++;
+    const b0 = Math.max(0, blockRows[i] - REPAIR_BAND_BLOCKS), b1 = Math.min(bh, blockRows[j] + 1 + REPAIR_BAND_BLOCKS);
+    const r0 = b0 * FOLD_BLOCK, r1 = Math.min(H, b1 * FOLD_BLOCK + 1);
+    const band: GridPoints = { width: W, height: r1 - r0, elevations: await source.readRows(r0, r1),
+      transform: [t[0] + r0 * t[2], t[1], t[2], t[3] + r0 * t[5], t[4], t[5]] };
+    const inBand = blocks.filter((b) => { const br = Math.floor(b / bw); return br >= b0 && br < b1; }).map((b) => b - b0 * bw);
+    for (const p of foldRepairs(band, cps, params, steps, inBand)) out.push({ ...p, row0: p.row0 + r0 });
+    i = j + 1;
+  }
+  return out;
+}
+
+/** The repair patches' dx, dy written into a window's displacement (rows r0 … r0 + n − 1 of the DEM). */
+function applyRepairsToWindow(local: Displacement, repairs: readonly FoldRepair[], W: number, r0: number, n: number): void {
+  for (const p of repairs) {
+    const a = Math.max(r0, p.row0), b = Math.min(r0 + n, p.row0 + p.height);
+    for (let row = a; row < b; row++) {
+      const src = (row - p.row0) * p.width, dst = (row - r0) * W + p.col0;
+      local.dx.set(p.dx.subarray(src, src + p.width), dst);
+      local.dy.set(p.dy.subarray(src, src + p.width), dst);
+    }
+  }
 }
 
 /** foldedCellsInBlocks for a DEM read by windows: each row of blocks (FOLD_BLOCK + 1 rows of vertices) read alone. */
@@ -298,6 +348,7 @@ async function runPass(p: PassInput) {
       let t = performance.now();
       const local = await inFlight!;
       timings.deform += performance.now() - t;
+      if (p.repairs.length > 0) applyRepairsToWindow(local, p.repairs, W, r0, n);
       inFlight = nz ? deformer.deform(r1, nz, p.steps) : null;
       cur = nz ? { r0: r1, z: nz } : null;
       const t2 = transform;

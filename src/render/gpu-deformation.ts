@@ -8,6 +8,8 @@ import type { ControlPoint } from '../core/handle';
 import type { DeformationParams } from '../core/deformation/params';
 import { foldFreeRadials, foldFreeStep } from '../core/deformation/fold-free';
 import { FOLD_BLOCK, FoldFreeSearch, blocksToCheck, foldedCellsInBlocks } from '../core/deformation/step-search';
+import { REPAIR_BUDGET, foldRepairs, type RepairBudget } from '../core/deformation/fold-repair';
+import { verticalDisplacement } from '../core/deformation/reference';
 import type { GridTransform } from '../core/model-space';
 import { KIND_CODE, MAX_HANDLES } from '../core/deformation/constants';
 import { flag, sharedDefines } from './glsl';
@@ -16,6 +18,7 @@ import deformationFrag from '../../shaders/deformation.frag.glsl?raw';
 import surfaceFrag from '../../shaders/surface.frag.glsl?raw';
 import foldCountFrag from '../../shaders/foldcount.frag.glsl?raw';
 import gatherFrag from '../../shaders/gather.frag.glsl?raw';
+import repairFrag from '../../shaders/repair.frag.glsl?raw';
 import incrementFrag from '../../shaders/increment.frag.glsl?raw';
 import mlsIncrementFrag from '../../shaders/mls-increment.frag.glsl?raw';
 import weightsGlsl from '../../shaders/weights.glsl?raw';
@@ -154,6 +157,7 @@ export class GpuDeformation {
   private readonly deformationMaterial: THREE.RawShaderMaterial;
   private readonly surfaceMaterial: THREE.RawShaderMaterial;
   private readonly foldMaterial: THREE.RawShaderMaterial;
+  private readonly repairMaterial: THREE.RawShaderMaterial;
   private controlPoints: THREE.DataTexture | null = null;
   private readonly pixel = new Float32Array(4);
   /** Whether the displacement texture holds a deformation (false: no handles, all zero). */
@@ -207,6 +211,11 @@ export class GpuDeformation {
     }, { DEFORMED: '0', WITH_STATE: flag(this.withState), MLS_SUMS: '0' });
     this.gatherSumsMaterial = passMaterial(gatherFrag, { ...this.gatherMaterial.uniforms },
       { DEFORMED: '1', WITH_STATE: '1', MLS_SUMS: '1' });
+    this.repairMaterial = passMaterial(repairFrag, {
+      uPatch: { value: null }, uPatchOrigin: { value: new THREE.Vector2(0, 0) }, uElevation: { value: elevation },
+      uGridOrigin: { value: new THREE.Vector2(a[0], a[3]) }, uGridColAxis: { value: new THREE.Vector2(a[1], a[4]) },
+      uGridRowAxis: { value: new THREE.Vector2(a[2], a[5]) },
+    }, { WITH_STATE: flag(this.withState) });
     this.foldMaterial = passMaterial(foldCountFrag, {
       uSurface: { value: this.surface.texture }, uSize: { value: new THREE.Vector2(width, height) },
     }, { BLOCK: String(FOLD_BLOCK) });
@@ -386,22 +395,77 @@ export class GpuDeformation {
         ? foldedCellsInBlocks({ ...this.grid, elevations: this.grid.elevations }, blocks, cps, params, proposal.next) : null);
     }
     if (search.best !== last) this.runSteps(cps, params, search.best);
+    this.repaired = false;
+    if (search.bestFolds > 0 && this.grid.elevations) {
+      // The fold repair (src/core/deformation/fold-repair.ts), as deformGrid applies it: the patches come from the
+      // core, in float64, from the folded blocks; a second round where a sliver at a patch's edge still tips.
+      if (search.best !== last) { this.runSurface(); this.foldCount(); }
+      const budget = { left: REPAIR_BUDGET };
+      for (let round = 0; round < 3; round++) {
+        const blocks = this.foldedBlocksCore();
+        if (blocks.length === 0) break;
+        if (!this.writeRepairs(cps, params, search.best, blocks, budget)) break;
+        this.repaired = true;
+        this.runSurface();
+        this.foldCount();
+      }
+    }
     this.steps = search.best;
     this.increments = 0;
+  }
+
+  /** With params.preventFolds: whether the fold repair changed the steps' result (it folded). */
+  repaired = false;
+
+  /** The fold repair's patches for the given folded blocks, written into the current texture set; false when there
+   *  were none (the repair could not pay within its budget). */
+  private writeRepairs(cps: readonly ControlPoint[], params: DeformationParams, K: number, blocks: readonly number[],
+    budget: RepairBudget): boolean {
+    const grid = { ...this.grid, elevations: this.grid.elevations! }, a = grid.transform, target = this.sets[this.current];
+    const m = this.repairMaterial;
+    const patches = foldRepairs(grid, cps, params, K, blocks, budget);
+    for (const p of patches) {
+      const data = new Float32Array(p.width * p.height * 4);
+      for (let r = 0; r < p.height; r++) {
+        for (let c = 0; c < p.width; c++) {
+          const i = r * p.width + c, col = p.col0 + c, row = p.row0 + r, z = grid.elevations[row * grid.width + col];
+          if (z !== z || p.dx[i] !== p.dx[i]) continue;
+          const v: [number, number, number] = [a[0] + col * a[1] + row * a[2], a[3] + col * a[4] + row * a[5], z];
+          data.set([p.dx[i], p.dy[i], verticalDisplacement(v, cps, params), 1], 4 * i);
+        }
+      }
+      const tex = new THREE.DataTexture(data, p.width, p.height, THREE.RGBAFormat, THREE.FloatType);
+      tex.minFilter = tex.magFilter = THREE.NearestFilter;
+      tex.needsUpdate = true;
+      m.uniforms.uPatch.value = tex;
+      (m.uniforms.uPatchOrigin.value as THREE.Vector2).set(p.col0, p.row0);
+      // Only the patch's rectangle: the rest of the set keeps the steps' result (the shader reads none of it).
+      target.scissor.set(p.col0, p.row0, p.width, p.height);
+      target.scissorTest = true;
+      this.draw(m, target);
+      target.scissorTest = false;
+      tex.dispose();
+    }
+    return patches.length > 0;
   }
 
   /** The blocks of the last fold count with a folded cell, numbered as the core numbers them (⌈(width − 1)/FOLD_BLOCK⌉
    *  per row, where the GPU's block texture has ⌈width/FOLD_BLOCK⌉), or null when they are too many to check. */
   private foldedBlocksToCheck(): readonly number[] | null {
+    return this.foldBlocks ? blocksToCheck(this.foldedBlocksCore(), this.grid.width, this.grid.height) : null;
+  }
+
+  /** The blocks of the last fold count with a folded cell, numbered as the core numbers them. */
+  private foldedBlocksCore(): number[] {
     const f = this.foldBlocks;
-    if (!f) return null;
-    const { width, height } = this.grid, bw = Math.ceil(Math.max(width - 1, 0) / FOLD_BLOCK), out: number[] = [];
+    if (!f) return [];
+    const { width } = this.grid, bw = Math.ceil(Math.max(width - 1, 0) / FOLD_BLOCK), out: number[] = [];
     for (let i = 0; i < f.counts.length; i++) {
       if (!(f.counts[i] > 0)) continue;
       const bc = i % f.width, br = (i - bc) / f.width;
       if (bc < bw) out.push(br * bw + bc);
     }
-    return blocksToCheck(out, width, height);
+    return out;
   }
 
   /** K fold-free steps; the result lands in the current texture set. */
@@ -492,6 +556,7 @@ export class GpuDeformation {
     this.deformationMaterial.dispose();
     this.surfaceMaterial.dispose();
     this.foldMaterial.dispose();
+    this.repairMaterial.dispose();
   }
 
   /** The displacement texture: dx, dy, dz, 1 per grid vertex (0, 0, 0, 0 where the DEM has no data). */
@@ -537,7 +602,8 @@ export class GpuDeformation {
     const scissor = r.getScissorTest();
     this.quad.material = material;
     r.setRenderTarget(target);
-    r.setScissorTest(false);
+    // A target with its own scissor (a repair patch) keeps it; setRenderTarget has applied it.
+    if (!target.scissorTest) r.setScissorTest(false);
     r.render(this.scene, this.camera);
     r.setRenderTarget(previous);
     r.setScissorTest(scissor);

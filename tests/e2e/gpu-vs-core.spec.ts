@@ -337,7 +337,8 @@ test('Prevent folds: the GPU fold-free steps equal the reference with the core K
     expect(detectFoldOver(grid, ref).foldedCells, `${label}: folds in the reference`).toBe(0);
   }
   // 120°: folds the steps cannot remove on this mesh, so K is doubled while that still removes most of them (the
-  // core's search, mirrored on the GPU with its fold count pass); compared with the core's kernel (the reference's
+  // core's search, mirrored on the GPU with its fold count pass), and the cells that still fold are repaired
+  // (fold-repair.ts: the patches come from the core on both sides); compared with the core's kernel (the reference's
   // float64 steps would take minutes here).
   {
     const label = 'IDW t=3, 120°';
@@ -348,9 +349,12 @@ test('Prevent folds: the GPU fold-free steps equal the reference with the core K
     const core = deformGrid(grid, turned, params);
     expect(K, `${label}: the GPU's K is the core's`).toBe(core.steps);
     expect(K!, `${label}: K was doubled`).toBeGreaterThan(foldFreeStepCount(turned, params));
-    expectMatches(`${label}, prevent folds (K = ${K})`, dem, grid, gpu, core);
-    const folds = await page.evaluate(() => window.berann.view.foldOver().fraction);
-    expect(folds, `${label}: folded cells on the GPU as in the core`).toBeCloseTo(detectFoldOver(grid, core).fraction, 4);
+    expect(core.repaired, `${label}: the core repaired folds`).toBe(true);
+    expect(await page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { repaired: boolean } } }).terrain.gpu.repaired),
+      `${label}: the GPU repaired folds`).toBe(true);
+    expectMatches(`${label}, prevent folds (K = ${K}), repaired`, dem, grid, gpu, core);
+    expect(detectFoldOver(grid, core).foldedCells, `${label}: folded cells in the core`).toBe(0);
+    expect(await page.evaluate(() => window.berann.view.foldOver().fraction), `${label}: folded cells on the GPU`).toBe(0);
   }
   // Back to plain: the textures follow the switch.
   await gpuDisplacement(page, cps, sets[0][1]);

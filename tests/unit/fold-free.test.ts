@@ -1,7 +1,9 @@
 /** params.preventFolds (src/core/deformation/fold-free.ts, docs/deformation.md §7): no folded cell, handles on target. */
 import { describe, it, expect } from 'vitest';
 import fc from 'fast-check';
-import { deformGrid, deformGridReference, deformRowsInto, displacementAt, emptyDisplacement, type GridPoints } from '../../src/core/deformation';
+import { deformGrid, deformGridReference, deformRowsInto, displacementAt, emptyDisplacement, type Displacement, type GridPoints } from '../../src/core/deformation';
+import { applyRepairs, foldRepairs } from '../../src/core/deformation/fold-repair';
+import { foldedBlocks } from '../../src/core/deformation/step-search';
 import { foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
 import { detectFoldOver } from '../../src/core/foldover';
 import { deformationField } from '../../src/core/deformation/field';
@@ -24,33 +26,41 @@ function worstResidual(cps: readonly ControlPoint[], prm: DeformationParams, ste
 const IDW3: DeformationParams = { method: 'idw', exponent: 3, alpha: 1, influenceRadius: null };
 const MLS: DeformationParams = { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null };
 
+/** The reference with fast's step count, and where fast was repaired, the fold repair of the reference's own folded
+ *  blocks (fold-repair.ts evaluates its patches in float64 itself: they must not depend on the kernel's result). */
+function repairedReference(g: GridPoints, cps: readonly ControlPoint[], prm: DeformationParams, fast: Displacement): Displacement {
+  const ref = deformGridReference(g, cps, prm, fast.steps);
+  if (fast.repaired) applyRepairs(ref, foldRepairs(g, cps, prm, fast.steps!, foldedBlocks(detectFoldOver(g, ref).flags, g.width, g.height)));
+  return ref;
+}
+
 describe('Prevent folds', () => {
   const g = grid(97, 97, 40); // 3.84 km square
 
   // Plain IDW/MLS fold every one of these. At 55° the steps leave no fold at all; at 90° and 120° IDW (t = 3) and MLS
-  // at 120° squeeze a few cells between the turning ring and the fixed counterweights into slivers, which the 40 m mesh
-  // cannot resolve however many steps are taken (docs/deformation.md §7): what is left is bounded here.
-  const bound: Record<string, number> = { 'idw 90': 0.1, 'idw 120': 0.2, 'mls 120': 0.25 };
+  // at 120° the steps squeeze a few cells between the turning ring and the fixed counterweights into slivers that flip,
+  // which the 40 m mesh cannot resolve however many steps are taken (docs/deformation.md §7): the fold repair
+  // untangles them, moving only the vertices of a small patch around each.
+  const repairedHere = new Set(['idw 90', 'idw 120', 'mls 120']);
   for (const deg of [55, 90, 120]) {
     for (const base of [IDW3, MLS, { ...IDW3, influenceRadius: 2500 }, { ...MLS, influenceRadius: 2500 }]) {
-      const share = deg === 55 ? 0 : bound[`${base.method} ${deg}`] ?? 0;
-      it(`rotating a ring of six handles by ${deg}°, ${base.method} t=${base.exponent} R=${base.influenceRadius}: ${share ? `folds cut to < ${share * 100}%` : 'no fold'}, handles on target`, () => {
+      const repair = repairedHere.has(`${base.method} ${deg}`) && base.influenceRadius === null;
+      it(`rotating a ring of six handles by ${deg}°, ${base.method} t=${base.exponent} R=${base.influenceRadius}: no fold${repair ? ' (repaired)' : ''}, handles on target`, () => {
         const cps = rotation(deg);
         const plain = detectFoldOver(g, deformGrid(g, cps, base)).foldedCells;
         expect(plain).toBeGreaterThan(50);
         const prm = { ...base, preventFolds: true };
         const d = deformGrid(g, cps, prm);
-        const folds = detectFoldOver(g, d).foldedCells;
-        if (share === 0) expect(folds).toBe(0);
-        else expect(folds).toBeLessThan(share * plain);
+        expect(detectFoldOver(g, d).foldedCells).toBe(0);
+        if (repair) expect(d.repaired).toBe(true);
         expect(d.steps).toBeGreaterThanOrEqual(1);
         expect(worstResidual(cps, prm, d.steps)).toBeLessThan(1e-3);
       });
     }
   }
 
-  it('property: random handles and turns, every method: never more folds than plain, most of them gone, every handle within 1 mm of its target', () => {
-    const totals = { plain: 0, free: 0 };
+  it('property: random handles and turns, every method: no fold at all, every handle within 1 mm of its target', () => {
+    const totals = { plain: 0, repaired: 0, runs: 0 };
     const small = grid(41, 41, 50); // 2 km square
     // Handles in distinct cells of a 5 × 5 lattice of 400 m (jittered ±100 m, so at least 200 m apart); the moved ones
     // turn together about a random pivot by up to ±150° (plus up to 200 m each), which folds plain IDW/MLS often.
@@ -88,15 +98,15 @@ describe('Prevent folds', () => {
       const prm = { ...base, preventFolds: true };
       const d = deformGrid(small, cps, prm);
       const plain = detectFoldOver(small, deformGrid(small, cps, base)).foldedCells;
-      const folds = detectFoldOver(small, d).foldedCells;
-      expect(folds).toBeLessThanOrEqual(plain);
-      totals.plain += plain; totals.free += folds;
+      expect(detectFoldOver(small, d).foldedCells).toBe(0);
+      totals.plain += plain; totals.runs++;
+      if (d.repaired) totals.repaired++;
       expect(worstResidual(cps, prm, d.steps)).toBeLessThan(1e-3);
     }), { numRuns: 200, seed: 61 });
-    // Measured: 6322 folded cells plain, 1665 with the option (1693 when the step search started at the bound), over these runs (the rest are twists at the handles
-    // finer than the 50 m mesh; docs/deformation.md §7).
+    // Measured: 6322 folded cells plain; the steps alone left 1665 (twists at the handles finer than the 50 m mesh), and
+    // the fold repair removed those (docs/deformation.md §7).
     expect(totals.plain).toBeGreaterThan(1000);
-    expect(totals.free).toBeLessThan(0.35 * totals.plain);
+    expect(totals.repaired).toBeGreaterThan(0);
   });
 
   it('the fast path equals the reference with the option on (same step count)', () => {
@@ -108,7 +118,8 @@ describe('Prevent folds', () => {
     for (const base of [IDW3, MLS, { ...MLS, influenceRadius: 1500 }]) {
       const prm = { ...base, preventFolds: true };
       const fast = deformGrid(small, cps, prm);
-      const ref = deformGridReference(small, cps, prm, fast.steps);
+      const ref = repairedReference(small, cps, prm, fast);
+      expect(detectFoldOver(small, fast).foldedCells).toBe(0);
       let worst = 0;
       for (let i = 0; i < ref.dx.length; i++) {
         worst = Math.max(worst, Math.abs(fast.dx[i] - ref.dx[i]), Math.abs(fast.dy[i] - ref.dy[i]), Math.abs(fast.dz[i] - ref.dz[i]));
@@ -142,7 +153,8 @@ describe('Prevent folds', () => {
     const cps = rotation(90, 450);
     for (const base of [IDW3, { ...MLS, influenceRadius: 1500 }]) {
       const prm = { ...base, preventFolds: true };
-      const fast = deformGrid(small, cps, prm), ref = deformGridReference(small, cps, prm, fast.steps);
+      const fast = deformGrid(small, cps, prm), ref = repairedReference(small, cps, prm, fast);
+      expect(detectFoldOver(small, fast).foldedCells).toBe(0);
       let worst = 0;
       for (let i = 0; i < ref.dx.length; i++) worst = Math.max(worst, Math.abs(fast.dx[i] - ref.dx[i]), Math.abs(fast.dy[i] - ref.dy[i]));
       expect(worst).toBeLessThan(1e-3);

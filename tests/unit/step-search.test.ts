@@ -70,15 +70,23 @@ describe('fold-free step search', () => {
   }
 
   // Where the mesh cannot follow the twist, folds remain whatever K: the search ends about where the one from the
-  // estimate did.
+  // estimate did (then the fold repair removes them, tests/unit/fold-repair.test.ts).
   for (const [deg, r, prm] of [[90, 900, IDW3], [120, 900, IDW3], [120, 900, MLS], [100, 700, { ...MLS, influenceRadius: 2500 }],
     [130, 1100, MLS]] as const) {
-    it(`${deg}° ${prm.method} R=${prm.influenceRadius}, ring of ${r} m: folds within 10% of a search from the estimate, in fewer passes`, async () => {
+    it(`${deg}° ${prm.method} R=${prm.influenceRadius}, ring of ${r} m: steps that fold within 10% of a search from the estimate, in fewer passes, then repaired`, async () => {
       const cps = rotation(deg, r), before = unchecked(g, cps, prm);
-      let passes = 0;
-      const d = await foldFreeGrid(g, cps, prm, (K) => { passes += K; return withSteps(g, cps, prm, K); });
-      expect(detectFoldOver(g, d).foldedCells).toBeLessThanOrEqual(1.1 * before.folds + 2);
+      let passes = 0, searched = Infinity;
+      const d = await foldFreeGrid(g, cps, prm, (K) => {
+        passes += K;
+        const out = withSteps(g, cps, prm, K);
+        searched = Math.min(searched, detectFoldOver(g, out).foldedCells);
+        return out;
+      });
+      expect(searched).toBeGreaterThan(0);
+      expect(searched).toBeLessThanOrEqual(1.1 * before.folds + 2);
       expect(passes).toBeLessThan(before.passes);
+      expect(d.repaired).toBe(true);
+      expect(detectFoldOver(g, d).foldedCells).toBe(0);
     });
   }
 });

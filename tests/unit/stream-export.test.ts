@@ -205,6 +205,28 @@ describe('streamed export (windows of rows, tiled output) equals the whole-grid 
     await expectSameRaster(await wholeGrid(FRONTRANGE, project, 'displacement'), small.bytes);
   }, 120_000);
 
+  it('Prevent folds where the steps still fold: the windows apply the same fold repair, and nothing folds', async () => {
+    const d = await dem(FRONTRANGE);
+    // Six handles on a ring of 25 cells turned by 90°, six counterweights outside (the rotation of fold-fixtures.ts):
+    // IDW t = 3 twists the terrain next to each handle more tightly than the mesh can follow.
+    const t = d.georef.transform;
+    const at = (c: number, r: number): [number, number, number] => [t[0] + c * t[1], t[3] + r * t[5], 3000];
+    const base = projectFor(FRONTRANGE, d, { method: 'idw', exponent: 3, preventFolds: true });
+    const c0 = d.width / 2, r0 = d.height / 2, R = 25, turn = Math.PI / 2, handles = [];
+    for (let i = 0; i < 6; i++) {
+      const a = (i * Math.PI) / 3 + 0.2;
+      handles.push({ ...base.handles[0], id: `h${i}`, from: at(c0 + R * Math.cos(a), r0 + R * Math.sin(a)), to: at(c0 + R * Math.cos(a + turn), r0 + R * Math.sin(a + turn)) });
+      const o = at(c0 + 2.2 * R * Math.cos(a + 0.5), r0 + 2.2 * R * Math.sin(a + 0.5));
+      handles.push({ ...base.handles[0], id: `c${i}`, from: o, to: o });
+    }
+    const project = { ...base, handles } as Project;
+    const deformed = await deformForProject(d, project, { level: 0 });
+    expect(deformed.displacement.repaired).toBe(true);
+    const small = await windowed(FRONTRANGE, project, 'displacement', 48, 16);
+    expect(small.result.analysis.folds.foldedCells).toBe(0);
+    await expectSameRaster(await wholeGrid(FRONTRANGE, project, 'displacement'), small.bytes);
+  }, 120_000);
+
   it('the report\'s analysis: fold-over and the largest displacement summed over the windows as over the whole grid', async () => {
     const { analyseDeformation } = await import('../../src/cli/report');
     const d = await dem(FRONTRANGE);

@@ -7,7 +7,9 @@ import { deformGridReference, radialField, type Displacement, type GridPoints } 
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
 import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, type FoldFreePlan } from './fold-free';
-import { stepSearch } from './step-search';
+import { foldedBlocks, stepSearch } from './step-search';
+import { detectFoldOver } from '../foldover';
+import { REPAIR_BUDGET, applyRepairs, foldRepairs } from './fold-repair';
 
 export type { Displacement, GridPoints } from './reference';
 export { displacementAt, deformGridReference } from './reference';
@@ -145,13 +147,32 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
  * The fold-free evaluation of a whole grid, with the step count FoldFreeSearch finds (step-search.ts: from a quarter
  * of foldFreeStepCount's bound, doubled while that still removes folded cells; a fold the mesh cannot resolve, where
  * the steps squeeze cells into slivers, stays however many steps are taken; docs/deformation.md §7). Returns the
- * result with the fewest folded cells, with its `steps`. `evaluate(K)` fills the displacement with K steps.
+ * result with the fewest folded cells, with its `steps`, and where that still folds, repaired (fold-repair.ts), so
+ * that no cell folds. `evaluate(K)` fills the displacement with K steps.
  */
 export async function foldFreeGrid(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams,
   evaluate: (steps: number) => Displacement | Promise<Displacement>): Promise<Displacement> {
   const search = stepSearch(grid, cps, params);
   for (let K = search.first; K > 0; K = search.next(K, await evaluate(K)));
-  return search.best();
+  return repaired(grid, cps, params, search.best(), search.bestBlocks());
+}
+
+/** The K-step result `d` with its folded blocks repaired (fold-repair.ts); `d` itself where none fold. The patches are
+ *  float64 and the grid around them the kernel's float32: should a sliver at a patch's edge tip, its block is
+ *  repaired in a second round. */
+function repaired(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, d: Displacement,
+  blocks: readonly number[]): Displacement {
+  if (blocks.length === 0) return d;
+  const budget = { left: REPAIR_BUDGET };
+  let any = false;
+  for (let round = 0, folded = blocks; round < 3 && folded.length > 0; round++) {
+    const patches = foldRepairs(grid, cps, params, d.steps!, folded, budget);
+    if (patches.length === 0) break;
+    applyRepairs(d, patches);
+    any = true;
+    folded = foldedBlocks(detectFoldOver(grid, d).flags, grid.width, grid.height);
+  }
+  return any ? { ...d, repaired: true } : d;
 }
 
 /** The displacement of every grid point, single thread. Matches deformGridReference to float32 accuracy. With
@@ -165,5 +186,5 @@ export function deformGrid(grid: GridPoints, cps: readonly ControlPoint[], param
   if (!params.preventFolds || cps.length === 0) return once();
   const search = stepSearch(grid, cps, params); // foldFreeGrid, synchronously
   for (let K = search.first; K > 0; K = search.next(K, once(K)));
-  return search.best();
+  return repaired(grid, cps, params, search.best(), search.bestBlocks());
 }

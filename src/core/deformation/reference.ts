@@ -152,6 +152,8 @@ export interface Displacement {
   dz: Float32Array;
   /** With params.preventFolds: the step count K the grid was evaluated with (docs/deformation.md §7). */
   steps?: number;
+  /** With params.preventFolds: whether the fold repair changed the K steps' result (where it folds; fold-repair.ts). */
+  repaired?: boolean;
 }
 
 /** The reference displacement of every grid point. Slow; for tests and small grids. */

@@ -124,18 +124,21 @@ export function blocksToCheck(blocks: readonly number[], width: number, height: 
 /** The search as the core's grid evaluators run it: `next` records a result and says which K to evaluate next. */
 export function stepSearch(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams) {
   const search = new FoldFreeSearch(cps, params);
-  let best: Displacement | null = null;
+  let best: Displacement | null = null, bestBlocks: number[] = [];
   return {
     first: search.first,
     /** Records the result of K steps; the next K to try, or 0 to stop. */
     next(K: number, d: Displacement): number {
       const fold = detectFoldOver(grid, d);
-      if (fold.foldedCells < search.bestFolds) best = { ...d, steps: K };
+      const folded = foldedBlocks(fold.flags, grid.width, grid.height);
+      if (fold.foldedCells < search.bestFolds) { best = { ...d, steps: K }; bestBlocks = folded; }
       const p = search.record(K, fold.foldedCells);
       if (!p) return 0;
-      const blocks = blocksToCheck(foldedBlocks(fold.flags, grid.width, grid.height), grid.width, grid.height);
+      const blocks = blocksToCheck(folded, grid.width, grid.height);
       return search.confirm(p, blocks && foldedCellsInBlocks(grid, blocks, cps, params, p.next));
     },
     best: (): Displacement => best!,
+    /** The blocks where the best result folds (none: it folds no cell). */
+    bestBlocks: (): readonly number[] => bestBlocks,
   };
 }
