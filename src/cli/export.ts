@@ -18,7 +18,7 @@ import { analyseDeformation, cellSize, displacementExtremes, foldWarning, missWa
 import { version } from './version';
 import { MAX_TILE_VERTICES } from '../core/export/glb';
 import { isPngSignature } from '../core/readers/png';
-import { nodeDeflateAsync } from '../node/codecs';
+import { inflateBlocksHere, nodeDeflateAsync } from '../node/codecs';
 import { MAX_CELLS } from '../core/dem';
 import { checkGlbSize, isTiffFile, openStreamedDem, streamExport } from './stream-export';
 
@@ -147,7 +147,9 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     // The deformation's kernel compiles (on V8's background threads: dist/cli/berann.mjs) and its worker threads start
     // now, and get ready while this thread reads the DEM.
     if (project.handles.length > 0) startDeformWorkers(threads);
-    const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress);
+    // Those threads take the other cores while the DEM is read, so its blocks inflate on this one (src/node/codecs.ts).
+    inflateBlocksHere(true);
+    const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress).finally(() => inflateBlocksHere(false));
     if (format === 'glb') checkGlbSize(basename(demPath), dem.width, dem.height, level);
     const demSha256 = sha256Hex(bytes);
     const mismatch = demHashWarning(project, demSha256, basename(demPath), bytes.length);

@@ -151,6 +151,20 @@ function prefixSumBytes(w: Uint32Array, from: number, n: number): void {
   }
 }
 
+/** Whether blocks inflate on the calling thread rather than on libuv's threadpool (inflateBlocksHere). */
+let inflateHere = false;
+
+/**
+ * Makes the Deflate decoder inflate each block on the calling thread (true) or on the threadpool (false, the
+ * default). The CLI's in-memory export reads its DEM while its deformation workers and V8's compilation of the kernel
+ * start on the other cores: blocks queued on the threadpool then wait for a core (on two cores, tens of
+ * milliseconds), where inflating them here, a millisecond or so each, does not. A streamed export, which reads
+ * while nothing else starts, keeps the threadpool's parallel inflating.
+ */
+export function inflateBlocksHere(on: boolean): void {
+  inflateHere = on;
+}
+
 /** geotiff.js's Deflate decoder with node:zlib in place of pako, and a faster floating-point predictor; predictor 2
  *  stays geotiff.js's (BaseDecoder). */
 class NodeDeflateDecoder extends BaseDecoder {
@@ -162,7 +176,8 @@ class NodeDeflateDecoder extends BaseDecoder {
   }
 
   override async decodeBlock(buffer: ArrayBufferLike): Promise<ArrayBufferLike> {
-    const out = await inflateBlockAsync(new Uint8Array(buffer), blockBytes(this.parameters as DecoderParameters));
+    const data = new Uint8Array(buffer), limit = blockBytes(this.parameters as DecoderParameters);
+    const out = inflateHere ? inflateBlock(data, limit) : await inflateBlockAsync(data, limit);
     // geotiff.js views the result as whole ArrayBuffer; a Buffer may share a larger one.
     return out.byteOffset === 0 && out.byteLength === out.buffer.byteLength
       ? out.buffer

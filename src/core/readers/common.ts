@@ -2,7 +2,7 @@
  * Pieces every DEM reader shares: size checks, the raw-samples → metres conversion, decimation and the
  * translation of library exceptions into one plain sentence for the user.
  */
-import { type Dem, DemError, MAX_DIMENSION, countValid } from '../dem';
+import { type Dem, DemError, MAX_DIMENSION } from '../dem';
 
 export type Progress = ((fraction: number) => void) | undefined;
 
@@ -85,9 +85,13 @@ export function decimationNotice(
   );
 }
 
-/** Refuses a DEM without a single valid elevation. */
+/** Refuses a DEM without a single valid elevation. Stops at the first it finds (usually the first cell): counting
+ *  them all was a pass over the whole DEM on every read. */
 export function requireValid(dem: Dem): Dem {
-  if (countValid(dem.elevations) === 0) {
+  const z = dem.elevations;
+  let i = 0;
+  while (i < z.length && z[i] !== z[i]) i++;
+  if (i === z.length) {
     const nd = dem.nodata === null ? '' : ` (nodata ${dem.nodata})`;
     throw new DemError(`${dem.name} holds no valid elevation: every cell is nodata${nd}.`);
   }
