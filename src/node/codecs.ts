@@ -54,7 +54,8 @@ export function blockBytes(p: DecoderParameters): number {
 export function inflateBlock(data: Uint8Array, limit: number): Uint8Array {
   const bounded = Number.isFinite(limit) && limit > 0;
   try {
-    return inflateSync(data, bounded ? { maxOutputLength: limit } : {});
+    // One output chunk as big as the block (see wholeStream): no 16 KiB pieces to concatenate.
+    return inflateSync(data, bounded ? { maxOutputLength: limit, chunkSize: Math.max(16384, limit) } : {});
   } catch (e) {
     if (!bounded || (e as { code?: string }).code !== 'ERR_BUFFER_TOO_LARGE') throw e;
     return inflatePrefix(data, limit);

@@ -87,6 +87,12 @@ function convertRow(src: TypedArray, from: number, to: number, out: Float32Array
   if (nd === null) {
     if (scale === 1) out.set(src.subarray(from, to), at);
     else for (let i = from, o = at; i < to; i++, o++) out[o] = src[i] * scale;
+  } else if (scale === 1 && exactInFloat32(src)) {
+    // Copied and searched natively: a short export's JavaScript loops run unoptimized for much of their first pass.
+    // Every value of these types is a float32 exactly, so comparing after the copy is comparing the sample.
+    const row = out.subarray(at, at + (to - from));
+    row.set(src.subarray(from, to));
+    for (let o = row.indexOf(nd); o !== -1; o = row.indexOf(nd, o + 1)) row[o] = NaN;
   } else if (scale === 1) {
     for (let i = from, o = at; i < to; i++, o++) {
       const v = src[i];
@@ -99,6 +105,9 @@ function convertRow(src: TypedArray, from: number, to: number, out: Float32Array
     }
   }
 }
+
+const exactInFloat32 = (a: TypedArray) =>
+  a instanceof Float32Array || a instanceof Int16Array || a instanceof Uint16Array || a instanceof Int8Array || a instanceof Uint8Array;
 
 /** Raw samples → metres, nodata → NaN, in one pass. */
 export function toMetres(src: TypedArray, nd: number | null, scale: number): Float32Array {
