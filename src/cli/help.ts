@@ -54,9 +54,9 @@ options:
                        GeoTIFF, whatever its size (a DEM beyond 4096² cells always streams, in windows of 512
                        rows); streaming leaves every void empty
   --no-bending         ignore the project's bending section: export the unbent model
-  --prevent-folds      compose the deformation from small steps so the terrain folds far less (a few squeezed
-                       cells can remain; a handle whose path meets another's can miss its target; the
-                       project's deformation.preventFolds, turned on for this export); slower
+  --prevent-folds      compose the deformation from small steps and untangle what they still fold, so the
+                       terrain does not fold (where two handles' paths meet, folds can remain and a handle can
+                       miss its target; the project's deformation.preventFolds, turned on for this export); slower
   --report <file>      also write a JSON report: folded area, largest displacement, each handle's residual,
                        phase timings (docs/cli.md); never over an input file
   --quiet              no progress on stderr

@@ -92,7 +92,9 @@ const FOLD_FREE_BAND_POINTS = 1 << 16;
 function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number, steps = foldFreeStepCount(cps, params)): void {
   const plainParams = { ...params, preventFolds: false };
-  deformRowsInto(g, cps, plainParams, out, row0, row1);
+  // The plain pass gives dz (and, for IDW, step 0). dz is IDW whatever the method, so MLS takes it from an IDW pass,
+  // which costs less than its own and leaves out the horizontal sums that the steps redo anyway.
+  deformRowsInto(g, cps, params.method === 'mls' ? { ...plainParams, method: 'idw' } : plainParams, out, row0, row1);
   const plan = foldFreePlan(cps, params, steps);
   const W = g.width, a = g.transform;
   const kernelSteps = kernelSupports(g) && !(params.method === 'mls' && params.alpha > KERNEL_MAX_MLS_ALPHA);
@@ -116,15 +118,20 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
     ax.fill(0); ay.fill(0); shift.dx.fill(0); shift.dy.fill(0);
     for (let k = 0; k < plan.steps.length; k++) {
       const cpsK = plan.steps[k];
-      if (k > 0 || !firstFromPlain) kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
-      else {
+      // (Arrays in locals: these loops run over every point once per step.)
+      const sx = shift.dx, sy = shift.dy;
+      if (k === 0 && firstFromPlain) {
         // IDW is linear in the drags, and step 0 has the plain evaluation's handles and positions: its field is the
         // plain one over K.
-        for (let i = 0; i < n; i++) { step.dx[i] = out.dx[r0 * W + i] / K; step.dy[i] = out.dy[r0 * W + i] / K; }
+        const px = out.dx, py = out.dy, o = r0 * W;
+        for (let i = 0; i < n; i++) { const x = px[o + i] / K, y = py[o + i] / K; ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y; }
+        continue;
       }
+      kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
+      const ux = step.dx, uy = step.dy;
       for (let i = 0; i < n; i++) {
-        ax[i] += step.dx[i]; ay[i] += step.dy[i];
-        shift.dx[i] = ax[i]; shift.dy[i] = ay[i];
+        const x = ax[i] + ux[i], y = ay[i] + uy[i];
+        ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y;
       }
     }
     for (let i = 0; i < n; i++) {

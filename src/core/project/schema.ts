@@ -103,7 +103,7 @@ const deformation = z.strictObject({
   preventFolds: z
     .boolean()
     .optional()
-    .describe('Compose the deformation from small steps so the terrain folds far less: no fold in the continuous map, a few cells of the mesh can remain, and a handle whose path meets another\'s can miss its target (docs/deformation.md §7); absent = false'),
+    .describe('Compose the deformation from small steps and untangle the cells they still fold on the mesh, so the terrain does not fold; where two handles\' straight paths meet, folds can remain and a handle can miss its target (docs/deformation.md §7); absent = false'),
 });
 
 const handleId = plainText(MAX_ID_LENGTH, 1);
