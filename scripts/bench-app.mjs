@@ -92,7 +92,7 @@ async function measure(page, method) {
     }
     const params = { ...b.store.getState().params, method };
     const now = () => performance.now();
-    const times = { undeformed: [], deformed: [], firstUpdate: [], update: [], updatePick: [], updateFolds: [], fullUpdate: [] };
+    const times = { undeformed: [], deformed: [], press: [], firstUpdate: [], update: [], updatePick: [], updateFolds: [], fullUpdate: [] };
     const rect = document.getElementById('viewport').getBoundingClientRect();
     const cx = rect.left + rect.width / 2, cy = rect.top + rect.height / 2;
     // Warm up both shader variants.
@@ -109,8 +109,9 @@ async function measure(page, method) {
       // A handle moved (as in a drag step) → displacement texture ready; each timed step moves it once more.
       const h = cps[run % HANDLES];
       const step = () => { h.q = [h.q[0] + cell, h.q[1] - cell, h.q[2]]; };
-      // The first step after a full evaluation (for MLS it also builds the sums the later steps update), then one more:
-      // the steps a drag makes after its first.
+      // The press on the handle (prepareDrag: for MLS it builds the sums the drag's steps update) with the frame drawn
+      // after it, then the first step, then more: the steps a drag makes after its first.
+      t0 = now(); view.prepareDrag(); await view.renderNow(); times.press.push(now() - t0);
       step(); t0 = now(); await view.setDeformation(cps, params); times.firstUpdate.push(now() - t0);
       step(); t0 = now(); await view.setDeformation(cps, params); times.update.push(now() - t0);
       step(); t0 = now(); await view.setDeformation(cps, params); view.pick(cx, cy); times.updatePick.push(now() - t0);
@@ -231,6 +232,7 @@ async function main() {
         frameRatio: round(m.deformed / m.undeformed, 3),
         updateToFrame: round(m.update / m.undeformed, 3),
         firstUpdateToFrame: round(m.firstUpdate / m.undeformed, 3),
+        pressToFrame: round(m.press / m.undeformed, 3),
         updatePickToFrame: round(m.updatePick / m.undeformed, 3),
         fullUpdateToFrame: round(m.fullUpdate / m.undeformed, 3),
         pass: { frameRatio: m.deformed / m.undeformed <= BARS.frameRatio, updateToFrame: m.update / m.undeformed <= BARS.updateToFrame },
@@ -257,7 +259,7 @@ function markdown(r) {
   const ok = (b) => (b ? 'pass' : 'FAIL');
   const rows = Object.entries(r.results).map(([method, x]) =>
     `| ${method.toUpperCase()} | ${x.medianMs.undeformed} | ${x.medianMs.deformed} | ${x.frameRatio} (${ok(x.pass.frameRatio)}) | ` +
-    `${x.medianMs.firstUpdate} (${x.firstUpdateToFrame}) | ${x.medianMs.update} | ${x.updateToFrame} (${ok(x.pass.updateToFrame)}) | ${x.medianMs.updatePick} | ${x.medianMs.updateFolds} | ` +
+    `${x.medianMs.press} (${x.pressToFrame}) | ${x.medianMs.firstUpdate} (${x.firstUpdateToFrame}) | ${x.medianMs.update} | ${x.updateToFrame} (${ok(x.pass.updateToFrame)}) | ${x.medianMs.updatePick} | ${x.medianMs.updateFolds} | ` +
     `${x.medianMs.fullUpdate} (${x.fullUpdateToFrame}) |`);
   return `# App benchmark (npm run bench:app)
 
@@ -281,15 +283,16 @@ ${Object.entries(r.drag.results).map(([m, x]) => `| ${m.toUpperCase()} | ${x.med
 
 Bars: deformed frame ≤ ${r.bars.frameRatio} × undeformed frame; deformation update ≤ ${r.bars.updateToFrame} × undeformed frame.
 
-| method | undeformed frame | deformed frame | ratio | first drag step (/ frame) | update (a later drag step, texture ready) | update / frame | update + readback for picking | update + fold count | full evaluation (handle added; / frame) |
-|---|---|---|---|---|---|---|---|---|---|
+| method | undeformed frame | deformed frame | ratio | press on a handle + its frame (/ frame) | first drag step (/ frame) | update (a later drag step, texture ready) | update / frame | update + readback for picking | update + fold count | full evaluation (handle added; / frame) |
+|---|---|---|---|---|---|---|---|---|---|---|
 ${rows.join('\n')}
 
 A frame is a render plus a one-pixel readback (renderNow). "Update" is setDeformation after one handle's target
 moved (a drag step after the first), until a one-texel readback has waited for the GPU: an increment (only the moved
 handle is evaluated; for MLS the rigid sums it enters are updated and the fit formed again, see docs/rendering.md)
-and the surface pass. The "first drag step" is the one right after a full evaluation: for MLS it first builds those
-sums (a second deformation pass), which the later steps update. "Full evaluation" is setDeformation after a handle was
+and the surface pass. The press on a handle (\`prepareDrag\`) builds those sums for MLS (a second deformation pass;
+nothing for IDW, whose state every evaluation keeps), timed with the frame drawn after it; the "first drag step" is
+then the first move of the drag. "Full evaluation" is setDeformation after a handle was
 added: the whole deformation, for either method. "+ readback for
 picking" adds the first pick after it (full RGBA32F readback and the block bounds of the CPU surface); "+ fold count"
 adds foldOver() (GPU block sums, a small readback), which the UI calls after each update.

@@ -97,6 +97,11 @@ export interface TerrainView {
    * deformation from before the drag.
    */
   setDragPreview(dem: Dem | null): void;
+  /**
+   * A handle was pressed and may be dragged: builds now what the drag's first step would otherwise build (the MLS
+   * sums that the drag's increments update), so that the first move is an increment like the rest.
+   */
+  prepareDrag(): void;
   /** Whether WebGL runs on the CPU (SwiftShader, llvmpipe): every vertex drawn then costs CPU time. */
   readonly softwareRendering: boolean;
   /** Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. */

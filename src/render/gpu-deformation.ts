@@ -314,12 +314,9 @@ export class GpuDeformation {
     u.uDisplacement.value = from.textures[0];
     u.uPosition.value = from.textures[1];
     u.uState.value = from.textures[2];
-    if (mls && !this.sums) {
-      // The first step since a full evaluation: the sums of the targets that evaluation had.
-      const shown = this.shown!;
-      this.setDeformationUniforms(this.uploadControlPoints(shown.cps), shown.params, false);
-      this.evaluateMlsSums(params);
-    }
+    // The first step since a full evaluation, unless prepareIncrements ran at the press: the sums of the targets that
+    // evaluation had.
+    if (mls && !this.sums) this.buildMlsSums();
     if (mls) {
       // Row 3 gives the strongest handle's position and its u now.
       this.uploadControlPoints(cps);
@@ -359,6 +356,19 @@ export class GpuDeformation {
     // changed, a project opened) are not followed by one, and the sums pass costs as much as the evaluation.
     this.sums = null;
     this.increments = 0;
+  }
+
+  /** What the next drag step's increment needs, built now if it is not there (the MLS sums of the textures shown; IDW
+   *  keeps its state with every evaluation). For a press on a handle: the press then pays, not the first move. */
+  prepareIncrements(): void {
+    const s = this.shown;
+    if (s?.stateful && s.params.method === 'mls' && !this.sums) this.buildMlsSums();
+  }
+
+  private buildMlsSums(): void {
+    const shown = this.shown!;
+    this.setDeformationUniforms(this.uploadControlPoints(shown.cps), shown.params, false);
+    this.evaluateMlsSums(shown.params);
   }
 
   /** MLS with state: the deformation pass again as its MLS_SUMS variant, gathered into mlsSums, for the increments

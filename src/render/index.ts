@@ -177,6 +177,10 @@ export class ThreeTerrainView implements TerrainView {
     this.show(this.preview);
   }
 
+  prepareDrag(): void {
+    this.terrain?.gpu.prepareIncrements();
+  }
+
   /** One DEM's textures, deformation passes and mesh, added to the scene hidden. */
   private buildTerrain(dem: Dem): Terrain {
     const grid = gridPointsFor(dem);

@@ -237,7 +237,7 @@ export function connectInteraction(store: Store, view: TerrainView, el: HTMLElem
       case 'hover': setHoveredHandle(store.getState().dem ? view.pickHandle(fx.x, fx.y) : null); break;
       case 'grab':
         if (!g) break;
-        if (g.kind === 'handles') drag = measureDrag(g);
+        if (g.kind === 'handles') { drag = measureDrag(g); view.prepareDrag(); }
         view.setNavigationEnabled(false);
         el.setPointerCapture(g.pointerId);
         el.classList.toggle('dragging', g.kind === 'handles');

@@ -283,6 +283,24 @@ test('MLS drag steps (the rigid sums incremented) equal the reference', async ({
   expect(await increments(page)).toBe(5);
 });
 
+test('a press on a handle builds the MLS sums: the first move is then an increment, and equals the reference', async ({ page }) => {
+  await page.goto('/');
+  await ready(page);
+  const dem = await shownDem(page);
+  const grid = gridPointsFor(dem);
+  const { cps } = handlesFor(grid);
+  const params: DeformationParams = { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null };
+  const sums = () => page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { sums: unknown } } }).terrain.gpu.sums !== null);
+  await gpuDisplacement(page, cps, params);
+  expect(await sums(), 'a full evaluation leaves the sums to the drag').toBe(false);
+  await page.evaluate(() => window.berann.view.prepareDrag());
+  expect(await sums(), 'the press built them').toBe(true);
+  const moved = cps.map((c, k) => (k === 1 ? { ...c, q: [c.q[0] + 40, c.q[1] - 25, c.q[2] + 10] as typeof c.q } : c));
+  const gpu = await gpuDisplacement(page, moved, params);
+  expect(await increments(page), 'the first move was an increment').toBe(1);
+  expectMatches('MLS, first move after the press', dem, grid, gpu, deformGridReference(grid, moved, params));
+});
+
 /** The paper's 55° turn (as tests/unit/fold-free.test.ts): six handles on a ring around the middle of the grid, 22
  *  cells in radius, turned by `deg`, and six unmoved counterweights outside it, at the grid's elevations. */
 function turnedRing(g: GridPoints, deg = 55): ControlPoint[] {
