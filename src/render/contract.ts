@@ -156,7 +156,7 @@ export interface TerrainView {
   readDisplacement(): { width: number; height: number; data: Float32Array } | null;
   /** Folded area from the last deformation, m², and as a fraction of the DEM; with Prevent folds, the number of
    *  fold-free steps the GPU took (which can be more than foldFreeStepCount's estimate), else null. */
-  foldOver(): { area: number; fraction: number; steps: number | null };
+  foldOver(): { area: number; fraction: number; steps: number | null; repaired?: boolean };
   /** Frames a model-space point (flat frame) in both cameras: the perspective camera keeps its direction and comes
    *  close enough for `size` metres to fill about a third of the view; the map centres on it. */
   lookAt(point: Vec3, size: number): void;

@@ -519,7 +519,7 @@ export class ThreeTerrainView implements TerrainView {
     return { width: t.grid.width, height: t.grid.height, data };
   }
 
-  foldOver(): { area: number; fraction: number; steps: number | null } {
+  foldOver(): { area: number; fraction: number; steps: number | null; repaired?: boolean } {
     const t = this.terrain;
     if (!t) return { area: 0, fraction: 0, steps: null };
     if (!t.folds) {
@@ -528,7 +528,7 @@ export class ThreeTerrainView implements TerrainView {
       // As src/core/foldover.ts: the fraction of the cells with four valid corners.
       t.folds = { area: n * Math.abs(a[1] * a[5] - a[2] * a[4]), fraction: t.validCells > 0 ? n / t.validCells : 0 };
     }
-    return { ...t.folds, steps: t.gpu.steps };
+    return { ...t.folds, steps: t.gpu.steps, repaired: t.gpu.steps !== null && t.gpu.repaired };
   }
 
   lookAt(point: Vec3, size: number): void {

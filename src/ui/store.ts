@@ -54,7 +54,8 @@ export interface AppState {
   tool: Tool;
   /** Folded area of the last deformation (m², fraction of the DEM). */
   /** The shown deformation's folds, and with Prevent folds the number of steps it took (view.foldOver()). */
-  foldOver: { area: number; fraction: number; steps?: number | null } | null;
+  /** The fold-over of the view; with Prevent folds, its step count, and whether the fold repair untangled cells. */
+  foldOver: { area: number; fraction: number; steps?: number | null; repaired?: boolean } | null;
   /** Pieces of work in flight (loading, deformation updates, exports): the page is "busy" while this is > 0. */
   pending: number;
   progress: Progress | null;
@@ -97,7 +98,7 @@ export type Action =
   | { type: 'setOverlays'; overlays: Partial<Overlays> }
   | { type: 'setDrape'; drape: Drape | null }
   | { type: 'setTool'; tool: Tool }
-  | { type: 'foldOver'; value: { area: number; fraction: number; steps?: number | null } | null }
+  | { type: 'foldOver'; value: { area: number; fraction: number; steps?: number | null; repaired?: boolean } | null }
   | { type: 'workStarted' }
   | { type: 'workEnded' }
   | { type: 'progress'; progress: Progress | null }

@@ -91,3 +91,36 @@ test('Prevent folds on the GPU: two handles dragged past each other fold far les
   expect(await page.evaluate(() => window.berann.store.getState().foldOver?.steps)).toBe(free.steps);
   await ctx.close();
 });
+
+test('Prevent folds on the GPU: a ring of handles turned by 90° folds nothing, and the readout says the slivers were untangled', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  // Six handles on a ring of 22 cells of the level shown, turned by 90°, six unmoved counterweights outside (the
+  // rotation of tests/unit/fold-fixtures.ts), IDW t = 3: the steps alone leave slivers that flip on this mesh (70
+  // cells, in the core), which the fold repair untangles.
+  await page.evaluate(async () => {
+    const b = window.berann, s = b.store.getState(), d = s.fullDem!, t = d.georef.transform, shown = s.dem!;
+    const cell = (Math.abs(t[1]) * d.width) / shown.width;
+    const cx = t[0] + (t[1] * d.width) / 2, cy = t[3] + (t[5] * d.height) / 2, r = 22 * cell, turn = Math.PI / 2;
+    const at = (a: number, rr: number): [number, number, number] => [cx + rr * Math.cos(a), cy + rr * Math.sin(a), 1500];
+    const handles = [];
+    for (let i = 0; i < 6; i++) {
+      const a = (i * Math.PI) / 3 + 0.2;
+      handles.push({ id: `h${i}`, kind: 'point' as const, from: at(a, r), to: at(a + turn, r) });
+      handles.push({ id: `c${i}`, kind: 'point' as const, from: at(a + 0.5, 2.2 * r), to: at(a + 0.5, 2.2 * r) });
+    }
+    b.store.dispatch({ type: 'setParams', params: { ...s.params, method: 'idw', exponent: 3 } } as never);
+    await b.setHandles(handles);
+    await b.whenReady();
+  });
+  const plain = await page.evaluate(() => window.berann.view.foldOver());
+  expect(plain.area).toBeGreaterThan(0);
+  await page.getByRole('checkbox', { name: 'Prevent folds' }).check();
+  await page.evaluate(() => window.berann.whenReady());
+  const free = await page.evaluate(() => window.berann.view.foldOver());
+  expect(free.area).toBe(0);
+  expect(free.repaired).toBe(true);
+  await expect(page.locator('#folded-area')).toContainText(`${free.steps} fold-free steps, slivers untangled`);
+  await ctx.close();
+});

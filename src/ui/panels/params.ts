@@ -129,7 +129,8 @@ export function buildParamsPanel(store: Store, root: HTMLElement, overlaysRoot: 
     vectors.checked = s.overlays.vectors;
     foldOver.checked = s.overlays.foldOver;
     contours.checked = s.overlays.originalContours;
-    const steps = s.params.preventFolds && s.foldOver?.steps ? ` · ${s.foldOver.steps} fold-free step${s.foldOver.steps === 1 ? '' : 's'}` : '';
+    const steps = s.params.preventFolds && s.foldOver?.steps
+      ? ` · ${s.foldOver.steps} fold-free step${s.foldOver.steps === 1 ? '' : 's'}${s.foldOver.repaired ? ', slivers untangled' : ''}` : '';
     foldedEl.textContent = s.foldOver ? describeFoldOver(s.foldOver) + steps : '';
   };
 
