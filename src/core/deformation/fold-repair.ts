@@ -4,8 +4,8 @@
  * to an IDW handle when a group turns) a triangle whose vertices the flow carries through a line flips however small
  * the steps are. Where the steps' result still folds, it is repaired patch by patch:
  * 1. Untangling: each vertex of a folded triangle goes to the place inside its ring of six neighbours where the least
- *    of its six triangles' areas is largest, sweep after sweep (the classic optimisation-based mesh untangling). The
- *    moves stay within a cell, and only the vertices of folded triangles (and, where needed, their rings) move.
+ *    of its six triangles' areas is largest, sweep after sweep (the classic optimisation-based mesh untangling). Only
+ *    the vertices of folded triangles move, each within its ring.
  * 2. Where no box does, the region is evaluated as a guarded mesh (mesh-guard.ts): the vertices follow the steps'
  *    positions as far as the guard lets them, which never lets a triangle fall below GUARD_MIN_AREA of its area. With
  *    a ring held on the steps' result this can still fail at the ring, so the region grows, up to the whole grid, which
@@ -38,8 +38,6 @@ const MAX_MOVES = 64;
 /** The margin around the folded blocks, in cells. */
 export const REPAIR_MARGIN = FOLD_BLOCK;
 
-/** A vertex's neighbours in the terrain mesh (column, row steps): its cells' diagonals run from (c, r+1) to (c+1, r). */
-const RING = [[1, 0], [-1, 0], [0, 1], [0, -1], [-1, 1], [1, -1]] as const;
 
 /** dx, dy of the vertices [col0, col0 + width) × [row0, row0 + height) of the grid. */
 export interface FoldRepair {
@@ -178,48 +176,33 @@ function bestPlace(g: Region, i: number, gx: Float64Array, gy: Float64Array, o: 
   return best;
 }
 
-/** The ring of RING in order round the vertex (so that consecutive neighbours make its six triangles). */
+/** A vertex's six neighbours in the terrain mesh (column, row steps; its cells' diagonals run from (c, r+1) to
+ *  (c+1, r)), in order round it, so that consecutive neighbours make its six triangles. */
 const RING_ORDER = [[1, 0], [0, 1], [-1, 1], [-1, 0], [0, -1], [1, -1]] as const;
 
 /** Sweeps of the untangling at most. */
-const UNTANGLE_SWEEPS = 60;
+const UNTANGLE_SWEEPS = 120;
 
 /**
  * Step 1 of the repair on a region holding the steps' result (gx, gy): each vertex of a triangle that is folded (or
- * thinner than GUARD_MIN_AREA) goes to where the least area of its six triangles is largest (bestPlace), sweep after
- * sweep, the set growing by the vertices' rings when a sweep leaves as many as before. Each move stays inside the
- * vertex's ring, so the repair is local: less than a cell. True when nothing folds in the region.
+ * thinner than GUARD_MIN_AREA), or has been in a sweep before, goes to where the least area of its six triangles is
+ * largest (bestPlace), sweep after sweep. A move only ever raises the least area of the vertex's own triangles, and
+ * keeps the vertex inside its ring of neighbours, so the repair stays where the folds are. True when nothing folds in
+ * the region.
  */
 function untangle(g: Region, gx: Float64Array, gy: Float64Array): boolean {
-  const { w, h, t, rim } = g, n = w * h, thin = new Uint8Array(n), moving = new Uint8Array(n);
+  const { w, t, rim } = g, n = g.z.length, thin = new Uint8Array(n), moving = new Uint8Array(n);
   // RING_ORDER runs from the column step to the row step: positive areas have the sign of (column × row).
   const o = Math.sign(t[1] * t[5] - t[4] * t[2]);
-  let last = Infinity;
   for (let sweep = 0; sweep < UNTANGLE_SWEEPS; sweep++) {
-    const bad = thinVertices(g, gx, gy, thin);
-    if (bad === 0) return true;
-    for (let i = 0; i < n; i++) if (thin[i]) moving[i] = 1;
-    if (bad >= last) {
-      const grown = moving.slice();
-      for (let i = 0; i < n; i++) {
-        if (!moving[i]) continue;
-        const col = i % w, row = (i - col) / w;
-        for (const [dc, dr] of RING) {
-          const c = col + dc, r = row + dr;
-          if (c >= 0 && r >= 0 && c < w && r < h) grown[r * w + c] = 1;
-        }
-      }
-      moving.set(grown);
-    }
-    last = bad;
+    if (thinVertices(g, gx, gy, thin) === 0) return true;
     for (let i = 0; i < n; i++) {
+      if (thin[i]) moving[i] = 1;
       if (!moving[i] || rim[i]) continue;
       const p = bestPlace(g, i, gx, gy, o);
       if (!p) continue;
       const col = i % w, row = (i - col) / w;
-      // The current least area, to move only where the new place is better.
-      const now = bestPlaceValue(g, i, col, row, gx, gy, o);
-      if (p[2] > now) { gx[i] = p[0]; gy[i] = p[1]; }
+      if (p[2] > bestPlaceValue(g, i, col, row, gx, gy, o)) { gx[i] = p[0]; gy[i] = p[1]; }
     }
   }
   return thinVertices(g, gx, gy, thin) === 0;
