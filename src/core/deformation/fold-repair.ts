@@ -1,12 +1,12 @@
 /**
- * The fold repair of Prevent folds (docs/deformation.md §7, "The mesh guarantee"). The K steps of fold-free.ts cannot
+ * The fold repair of Prevent folds (docs/deformation.md §7, on the mesh). The K steps of fold-free.ts cannot
  * fold the continuum, but the mesh samples the flow at its vertices, and where a twist is tighter than the mesh (next
  * to an IDW handle when a group turns) a triangle whose vertices the flow carries through a line flips however small
  * the steps are. Where the steps' result still folds, it is repaired patch by patch:
  * 1. Untangling: each vertex of a folded triangle goes to the place inside its ring of six neighbours where the least
  *    of its six triangles' areas is largest, sweep after sweep (the classic optimisation-based mesh untangling). Only
  *    the vertices of folded triangles move, each within its ring.
- * 2. Where no box does, the region is evaluated as a guarded mesh (mesh-guard.ts): the vertices follow the steps'
+ * 2. Where untangling fails, the region is evaluated as a guarded mesh (mesh-guard.ts): the vertices follow the steps'
  *    positions as far as the guard lets them, which never lets a triangle fall below GUARD_MIN_AREA of its area. With
  *    a ring held on the steps' result this can still fail at the ring, so the region grows, up to the whole grid, which
  *    has no ring and cannot fold: every triangle starts positive and no guarded move flips one.
@@ -37,7 +37,6 @@ export interface RepairBudget { left: number }
 const MAX_MOVES = 64;
 /** The margin around the folded blocks, in cells. */
 export const REPAIR_MARGIN = FOLD_BLOCK;
-
 
 /** dx, dy of the vertices [col0, col0 + width) × [row0, row0 + height) of the grid. */
 export interface FoldRepair {

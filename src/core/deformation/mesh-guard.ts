@@ -1,11 +1,9 @@
 /**
- * The mesh guard of the fold-free composition (docs/deformation.md §7, "The mesh guard"). The steps of fold-free.ts
- * cannot fold the continuum, but the mesh samples the flow at its vertices, and a triangle whose three vertices the
- * flow carries through a collinear position flips however small the steps are (a twist tighter than the mesh). Where
- * the composition's result still folds, it is evaluated again with each step's move of every vertex scaled by
- * λ ∈ [0, 1], the largest value that keeps every triangle around the vertex at least GUARD_MIN_AREA of its undeformed
- * area, whatever its neighbours' λ are. Since every triangle starts positive and no move can make one smaller than
- * that, no cell folds, by construction; λ = 1 wherever the step leaves the triangles alone.
+ * The mesh guard (docs/deformation.md §7, on the mesh), the last resort of the fold repair (fold-repair.ts) and its
+ * test of which triangles are too thin. A move of the mesh's vertices is scaled per vertex by λ ∈ [0, 1], the largest
+ * value that keeps every triangle around the vertex at GUARD_MIN_AREA of its undeformed area or more, whatever its
+ * neighbours' λ are. Since every triangle starts positive and no guarded move can make one smaller than that, a mesh
+ * moved only by guarded moves cannot fold; λ = 1 wherever the move leaves the triangles alone.
  *
  * Why "whatever its neighbours' λ are": the signed area of a triangle whose vertices move by λa·ua, λb·ub, λc·uc is
  * multilinear in (λa, λb, λc) (each term pairs two different vertices), so on the box [0, s]³ it is smallest at a
