@@ -20,6 +20,7 @@ import { MAX_TILE_VERTICES } from '../core/export/glb';
 import { isPngSignature } from '../core/readers/png';
 import { inflateBlocksHere, nodeDeflateAsync } from '../node/codecs';
 import { MAX_CELLS } from '../core/dem';
+import { formatNumber } from '../core/format-number';
 import { checkGlbSize, isTiffFile, openStreamedDem, streamExport } from './stream-export';
 
 const SPEC = {
@@ -41,7 +42,7 @@ export function textureMime(path: string, b: Uint8Array): 'image/png' | 'image/j
   throw new CliError(`${path}: not a PNG or JPEG image (a texture must be one of these)`);
 }
 
-const count = (n: number) => n.toLocaleString('en-US');
+const count = (n: number) => formatNumber(n);
 
 /** Strips of the displacement GeoTIFF handed to the compressor at once (each about 256 KiB, so at most ~64 MiB in
  *  flight): all of a 1M-cell grid's, so that they compress while this thread analyses the deformation. */

@@ -11,6 +11,7 @@ import { detectFoldOver, type FoldOver } from '../core/foldover';
 import type { ControlPoint, HandleKind, Vec3 } from '../core/handle';
 import { gridToModel, modelToCrs, type GridTransform, type ModelSpace } from '../core/model-space';
 import type { VoidFill } from '../core/voids';
+import { formatNumber } from '../core/format-number';
 
 export const REPORT_FORMAT = 'berann-export-report';
 export const REPORT_VERSION = 1;
@@ -172,7 +173,7 @@ export function analyseDeformation(
 export function formatArea(m2: number): string {
   if (m2 >= 10e6) return `${(m2 / 1e6).toFixed(1)} km²`;
   if (m2 >= 0.01e6) return `${Number((m2 / 1e6).toPrecision(2))} km²`;
-  return `${Math.round(m2).toLocaleString('en-US')} m²`;
+  return `${formatNumber(Math.round(m2))} m²`;
 }
 
 /** "0.4%", "12%", "0.003%". */

@@ -5,6 +5,7 @@
 import { z } from 'zod';
 import type { Bending } from './types';
 import { MAX_LENGTH, MIN_LENGTH } from '../project/bounds';
+import { formatNumber } from '../format-number';
 
 export const MAX_CURVE_POINTS = 32;
 /** cos θ > 0 keeps the base's along-axis coordinate increasing, so the base never turns back over itself. */
@@ -14,14 +15,14 @@ export const MAX_EXAGGERATION = 20;
 
 const curvePoint = z.strictObject({
   distance: z.number({ error: 'must be a number of metres' }).min(0, { error: 'must be 0 or more metres from the foreground edge' })
-    .lt(MAX_LENGTH, { error: `must be less than ${MAX_LENGTH.toLocaleString('en-US')} metres from the foreground edge` }).describe('Metres along the axis from the foreground edge of the DEM extent'),
+    .lt(MAX_LENGTH, { error: `must be less than ${formatNumber(MAX_LENGTH)} metres from the foreground edge` }).describe('Metres along the axis from the foreground edge of the DEM extent'),
   angle: z.number({ error: 'must be a number of degrees' })
     .min(-MAX_BENDING_ANGLE, { error: `must be an angle from −${MAX_BENDING_ANGLE}° to ${MAX_BENDING_ANGLE}°` })
     .max(MAX_BENDING_ANGLE, { error: `must be an angle from −${MAX_BENDING_ANGLE}° to ${MAX_BENDING_ANGLE}°` })
     .describe('Angle of the base in degrees; negative bends it down (convex, a horizon)'),
 });
 
-const horizonRange = `must be more than ${MIN_LENGTH} and less than ${MAX_LENGTH.toLocaleString('en-US')} metres, or null for none`;
+const horizonRange = `must be more than ${MIN_LENGTH} and less than ${formatNumber(MAX_LENGTH)} metres, or null for none`;
 
 const factorRange = { error: `must be a factor from ${MIN_EXAGGERATION} to ${MAX_EXAGGERATION}` };
 const factor = z.number(factorRange).min(MIN_EXAGGERATION, factorRange).max(MAX_EXAGGERATION, factorRange);

@@ -6,6 +6,7 @@
 import { z } from 'zod';
 import { MAX_HANDLES, RADIAL_STRENGTH_LIMIT } from '../deformation/constants';
 import { bendingSchema } from '../bending/schema';
+import { formatNumber } from '../format-number';
 import {
   MAX_ALPHA, MAX_CAMERA_COORDINATE, MAX_COORDINATE, MAX_ELEVATION, MAX_EXPONENT, MAX_FOV, MAX_LENGTH, MAX_LEVEL,
   MAX_VIEW_EXAGGERATION, MAX_VIEWS, MIN_ALPHA, MIN_EXPONENT, MIN_FOV, MIN_LENGTH, MIN_VIEW_EXAGGERATION,
@@ -42,7 +43,8 @@ function isHttpsUrl(s: string): boolean {
   }
 }
 
-const fmt = (n: number) => n.toLocaleString('en-US', { maximumFractionDigits: 3 });
+// Not toLocaleString: ICU's first use would cost every CLI start ~17 ms (src/core/format-number.ts).
+const fmt = (n: number) => formatNumber(n, 3);
 
 /** A number in [lo, hi] (or (lo, hi) for the open ends), refused in the user's words: `must be <what> from lo to hi`. */
 function bounded(lo: number, hi: number, what: string, open: { lo?: boolean; hi?: boolean } = {}): z.ZodNumber {
