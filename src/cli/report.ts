@@ -41,6 +41,8 @@ export interface DeformationAnalysis {
   largest: { horizontal: LargestDisplacement; threeD: LargestDisplacement };
   /** null when not asked for (analyseDeformation's `residuals: false`). */
   residuals: HandleResidual[] | null;
+  /** With Prevent folds: whether the fold repair untangled cells that the steps folded (Displacement.repaired). */
+  foldRepaired: boolean;
 }
 
 /** Radius (m) of the ring of 8 points around a handle's p at which its residual is also measured. */
@@ -166,7 +168,7 @@ export function analyseDeformation(
   const folds = detectFoldOver(grid, d);
   const { horizontal, threeD } = options.extremes ?? displacementExtremes(grid, d, modelSpace);
   const residuals = options.residuals === false ? null : handleResiduals(handles, cps, params, d.steps);
-  return { folds, largest: { horizontal, threeD }, residuals };
+  return { folds, largest: { horizontal, threeD }, residuals, foldRepaired: d.repaired === true };
 }
 
 /** "1.2 km²", "0.034 km²", "850 m²". */
@@ -260,6 +262,7 @@ export function reportText(r: ReportInput): string {
     foldedCells: f.foldedCells,
     foldedArea: f.area,
     foldedFraction: f.fraction,
+    foldRepaired: r.analysis.foldRepaired,
     largestDisplacement: r.analysis.largest,
     handles: r.analysis.residuals ?? [],
     timingsMs: r.timings.toJSON(),

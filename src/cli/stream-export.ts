@@ -198,7 +198,7 @@ export async function streamExport(o: StreamExportOptions): Promise<StreamExport
         const residuals = o.residuals ? handleResiduals(handles, cps, params, steps) : null;
         return {
           sha256, bytes: r.bytes, grid: { width: W, height: H }, transform, params, modelSpace: ms, voids: r.voids, voidRegions: r.regions, restarts, bent: table !== null, timings,
-          analysis: { folds: r.folds, largest: r.largest(transform, ms), residuals },
+          analysis: { folds: r.folds, largest: r.largest(transform, ms), residuals, foldRepaired: repairs.length > 0 },
         };
       } catch (e) {
         if (!(e instanceof HaloExceeded)) throw e;

@@ -174,6 +174,7 @@ describe('berann export --report and the fold warning', () => {
     expect(rp.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: false });
     expect(rf.foldedCells).toBe(0);
     expect(rp.foldedCells).toBe(0);
+    expect(rf.foldRepaired).toBe(false);
     expect(rf.handles.map((h: { id: string }) => h.id)).toEqual(['a', 'b']);
     // b ends about where a started, 5.4 km short (at p itself the coincidence rule says 0; the ring around it tears).
     const b = rf.handles[1];
@@ -191,6 +192,29 @@ describe('berann export --report and the fold warning', () => {
     expect(warnings(without.stderr)).toHaveLength(1);
     expect(warnings(without.stderr)[0]).toMatch(FOLD_WARNING);
     expect(readFileSync(at('pf-without.glb')).equals(readFileSync(at('pf-flag.glb')))).toBe(false);
+  }, 120_000);
+
+  it('--prevent-folds where the steps still fold: the fold repair untangles them, and the report says so', async () => {
+    // Six handles on a ring of 22 cells of level 2 (4″) around the DEM's middle, turned by 90°, six counterweights
+    // outside, IDW t = 3 (tests/unit/fold-fixtures.ts): the steps leave slivers on this mesh, which the repair undoes.
+    const cx = 138.48514 + 214 * 4 / 3600, cy = 35.51972 - 178 * 4 / 3600, r = 22 * 4 / 3600;
+    const on = (a: number, rr: number): V3 => [cx + rr * Math.cos(a), cy + rr * Math.sin(a), 1500];
+    const ring = [];
+    for (let i = 0; i < 6; i++) {
+      const a = (i * Math.PI) / 3 + 0.2;
+      ring.push(point(`h${i}`, on(a, r), on(a + Math.PI / 2, r)), point(`c${i}`, on(a + 0.5, 2.2 * r), on(a + 0.5, 2.2 * r)));
+    }
+    const p = project('ring.json', ring, { exponent: 3 });
+    const plain = await berann(['export', FUJI, '--project', p, '--out', at('ring-plain.glb'), '--level', LEVEL, '--report', at('ring-plain.json')]);
+    const free = await berann(['export', FUJI, '--project', p, '--out', at('ring-free.glb'), '--level', LEVEL, '--prevent-folds', '--report', at('ring-free.json')]);
+    for (const x of [plain, free]) expect(x.code, x.stderr).toBe(0);
+    const a = JSON.parse(readFileSync(at('ring-plain.json'), 'utf8')), b = JSON.parse(readFileSync(at('ring-free.json'), 'utf8'));
+    expect(a.foldedCells).toBeGreaterThan(0);
+    expect(a.foldRepaired).toBe(false);
+    expect(b.foldedCells).toBe(0);
+    expect(b.foldRepaired).toBe(true);
+    expect(warnings(free.stderr)).toEqual([]);
+    for (const h of b.handles) expect(h.residual).toBeLessThan(1e-3);
   }, 120_000);
 
   it('never writes the report over an input or the output: same path, hard link or symlink is refused', async () => {
