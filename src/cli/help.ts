@@ -55,8 +55,8 @@ options:
                        rows); streaming leaves every void empty
   --no-bending         ignore the project's bending section: export the unbent model
   --prevent-folds      compose the deformation from small steps and untangle what they still fold, so the
-                       terrain does not fold (where two handles' paths meet, folds can remain and a handle can
-                       miss its target; the project's deformation.preventFolds, turned on for this export); slower
+                       terrain does not fold (where two handles swap places some folds can remain; the
+                       project's deformation.preventFolds, turned on for this export); slower
   --report <file>      also write a JSON report: folded area, largest displacement, each handle's residual,
                        phase timings (docs/cli.md); never over an input file
   --quiet              no progress on stderr

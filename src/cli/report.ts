@@ -102,8 +102,9 @@ export function formatDistance(m: number): string {
 
 /**
  * The one-line warning (after "berann: warning: ") when handles miss their targets by more than `cell` metres (a
- * grid cell of the exported level), or null. With Prevent folds that happens where a handle's straight path meets
- * another's (docs/deformation.md §7); without it, where another handle starts right next to it and goes elsewhere.
+ * grid cell of the exported level), or null. With Prevent folds that happened where a handle's straight path met
+ * another's; detours now keep such paths apart (docs/deformation.md §7), and the line stays for what they do not
+ * foresee. Without it, where another handle starts right next to it and goes elsewhere.
  */
 export function missWarning(residuals: readonly HandleResidual[], cell: number, preventFolds: boolean): string | null {
   const missed = residuals.filter((r) => r.residual > cell);

@@ -14,8 +14,6 @@ const FUJI = join(repo, '..', 'shared', 'data', 'samples', 'fuji_srtm1_cog.tif')
 const FUJI_SHA = createHash('sha256').update(readFileSync(FUJI)).digest('hex');
 const LEVEL = '2';
 const FOLD_WARNING = /^berann: warning: the deformation folds [0-9.]+ km² \([0-9.]+% of the terrain\) over itself; turn on Prevent folds \(--prevent-folds or deformation\.preventFolds\) to reduce it$/;
-/** The warning for handles that miss their targets by more than a cell (with Prevent folds: paths that meet). */
-const MISS_WARNING = /^berann: warning: handles? [a-z, ]+ end(s| up to) [0-9.]+ km from (its|their) targets?: (its path meets another handle's|their paths meet other handles') \(Prevent folds cannot keep them apart\)$/;
 
 interface RunResult { code: number | null; stdout: string; stderr: string }
 
@@ -152,43 +150,33 @@ describe('berann export --report and the fold warning', () => {
     expect(rep.handles[3].residual).toBe(rep.handles[3].vertical);
   }, 60_000);
 
-  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project no longer folds, and the handle it cannot get there is named', async () => {
+  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project folds far less, and both handles land', async () => {
     const plain = project('crossing-plain.json', crossing);
     const on = project('crossing-on.json', crossing, { preventFolds: true });
     const flag = await berann(['export', FUJI, '--project', plain, '--out', at('pf-flag.glb'), '--level', LEVEL, '--prevent-folds', '--report', at('pf-flag.json')]);
     const proj = await berann(['export', FUJI, '--project', on, '--out', at('pf-project.glb'), '--level', LEVEL, '--report', at('pf-project.json')]);
-    // Without --report the miss is still warned about (and only the miss: nothing folds).
-    const quiet = await berann(['export', FUJI, '--project', plain, '--out', at('pf-quiet.glb'), '--level', LEVEL, '--prevent-folds', '--quiet']);
-    for (const r of [flag, proj, quiet]) {
-      expect(r.code, r.stderr).toBe(0);
-      // The two handles are swapped exactly: their straight paths meet half way at the same moment, and the terrain
-      // under both follows one of them (docs/deformation.md §7). One warning line says so, naming b.
-      expect(warnings(r.stderr), r.stderr).toHaveLength(1);
-      expect(warnings(r.stderr)[0]).toMatch(MISS_WARNING);
-      expect(warnings(r.stderr)[0]).toMatch(/handles? (a, )?b /);
-    }
-    expect(quiet.stderr.trimEnd().split('\n')).toEqual(warnings(flag.stderr));
+    const without = await berann(['export', FUJI, '--project', plain, '--out', at('pf-without.glb'), '--level', LEVEL, '--report', at('pf-without.json')]);
+    for (const r of [flag, proj, without]) expect(r.code, r.stderr).toBe(0);
     const rf = JSON.parse(readFileSync(at('pf-flag.json'), 'utf8'));
     const rp = JSON.parse(readFileSync(at('pf-project.json'), 'utf8'));
+    const rw = JSON.parse(readFileSync(at('pf-without.json'), 'utf8'));
     expect(rf.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: true });
     expect(rp.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: false });
-    expect(rf.foldedCells).toBe(0);
-    expect(rp.foldedCells).toBe(0);
-    expect(rf.foldRepaired).toBe(false);
-    expect(rf.handles.map((h: { id: string }) => h.id)).toEqual(['a', 'b']);
-    // b ends about where a started, 5.4 km short (at p itself the coincidence rule says 0; the ring around it tears).
-    const b = rf.handles[1];
-    expect(b.residual).toBeGreaterThan(5000);
-    expect(b.residual).toBeLessThan(6000);
-    expect(b.horizontal).toBeCloseTo(b.residual, 6);
-    expect(b.vertical).toBeLessThan(1e-3);
-    expect(warnings(flag.stderr)[0]).toContain(`${(Math.max(...rf.handles.map((h: { residual: number }) => h.residual)) / 1000).toFixed(1)} km`);
+    // The two handles are swapped exactly: their straight paths would meet half way, so they bow apart (detours,
+    // docs/deformation.md §7) and both land. What still folds is far less than the plain swap folds, and is warned of.
+    expect(rw.foldedCells).toBeGreaterThan(1000);
+    expect(rf.foldedCells).toBeLessThan(0.2 * rw.foldedCells);
+    for (const h of rf.handles) expect(h.residual).toBeLessThan(1e-3);
+    for (const r of [flag, proj]) {
+      for (const w of warnings(r.stderr)) expect(w).toMatch(/even with Prevent folds on$/);
+      expect(warnings(r.stderr).length).toBe(rf.foldedCells > 0 ? 1 : 0);
+    }
     expect(rp.handles).toEqual(rf.handles);
+    expect(rp.foldedCells).toBe(rf.foldedCells);
     // The flag and the project field are the same thing; the project file itself is not changed by the flag.
     expect(readFileSync(at('pf-flag.glb')).equals(readFileSync(at('pf-project.glb')))).toBe(true);
     expect(JSON.parse(readFileSync(plain, 'utf8')).deformation.preventFolds).toBeUndefined();
-    // And it does change the deformation (the crossing export without it folds; see the first test).
-    const without = await berann(['export', FUJI, '--project', plain, '--out', at('pf-without.glb'), '--level', LEVEL, '--quiet']);
+    // And it does change the deformation.
     expect(warnings(without.stderr)).toHaveLength(1);
     expect(warnings(without.stderr)[0]).toMatch(FOLD_WARNING);
     expect(readFileSync(at('pf-without.glb')).equals(readFileSync(at('pf-flag.glb')))).toBe(false);

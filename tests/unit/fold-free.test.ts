@@ -4,7 +4,7 @@ import fc from 'fast-check';
 import { deformGrid, deformGridReference, deformRowsInto, displacementAt, emptyDisplacement, type Displacement, type GridPoints } from '../../src/core/deformation';
 import { applyRepairs, foldRepairs } from '../../src/core/deformation/fold-repair';
 import { foldedBlocks } from '../../src/core/deformation/step-search';
-import { foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
+import { DETOUR_CLEARANCE, detours, foldFreeStepCount, FOLD_FREE_MAX_STEPS } from '../../src/core/deformation/fold-free';
 import { detectFoldOver } from '../../src/core/foldover';
 import { deformationField } from '../../src/core/deformation/field';
 import type { DeformationParams } from '../../src/core/deformation/params';
@@ -180,10 +180,19 @@ describe('Prevent folds', () => {
     for (let i = 0; i < a.dz.length; i++) if (i !== 5) expect(a.dz[i]).toBe(b.dz[i]);
   });
 
-  it('counts steps from the handles: more for larger relative drags, the most for paths that meet', () => {
+  it('counts steps from the handles: more for larger relative drags; paths that would meet bow apart instead', () => {
     expect(foldFreeStepCount(rotation(55), IDW3)).toBeLessThan(foldFreeStepCount(rotation(120), IDW3));
+    // An exact swap: straight, the paths meet half way (the bound would be infinite); with their detours the handles
+    // stay DETOUR_CLEARANCE of their relative drag apart, and the bound is finite.
     const swap = [point([-100, 0, 0], [100, 0, 0]), point([100, 0, 0], [-100, 0, 0])];
-    expect(foldFreeStepCount(swap, IDW3)).toBe(FOLD_FREE_MAX_STEPS);
+    const n = detours(swap);
+    expect(Math.hypot(n[0] - n[2], n[1] - n[3])).toBeCloseTo(DETOUR_CLEARANCE * 400, 6);
+    expect(n[0]).toBeCloseTo(0, 9); // across the drags, not along them
+    expect(foldFreeStepCount(swap, IDW3)).toBeLessThan(FOLD_FREE_MAX_STEPS);
+    // Both land on their targets (the plain deformation of the swap cannot fold-free; the steps along the detours do).
+    expect(worstResidual(swap, IDW3, foldFreeStepCount(swap, IDW3))).toBeLessThan(1e-3);
+    // Paths that pass well apart keep straight.
+    expect([...detours(rotation(120))].every((x) => x === 0)).toBe(true);
     expect(foldFreeStepCount([point([0, 0, 0], [0, 0, 0])], IDW3)).toBe(1);
   });
 });

@@ -23,29 +23,28 @@ describe('handleResiduals', () => {
     }
   });
 
-  it('Prevent folds on an exact swap: 0 at p (coincidence), kilometres on the ring; the miss is found', () => {
-    // At a's p the deformation says q − p exactly (the point stays within 10 µm of the handle all the way): measured
-    // there alone, a would look fine, but the terrain 1 m beside it is torn kilometres away.
-    const [a] = swap;
-    const d = displacementAt(a.p, swap, FOLD_FREE);
-    expect(Math.hypot(a.p[0] + d[0] - a.q[0], a.p[1] + d[1] - a.q[1])).toBeLessThan(1e-6);
+  it('Prevent folds on an exact swap: the paths bow apart (detours), and both handles land, at p and on the ring', () => {
     const res = handleResiduals(ids(swap), swap, FOLD_FREE);
-    expect(res[0].residual).toBeGreaterThan(1000);
-    expect(res[1].residual).toBeGreaterThan(5000);
-    for (const r of res) expect(r.residual).toBeCloseTo(r.horizontal, 6);
-    expect(missWarning(res, 30, true)).toMatch(/^handles a, b end up to 5\.[0-9] km from their targets: their paths meet other handles' \(Prevent folds cannot keep them apart\)$/);
+    for (const r of res) expect(r.residual).toBeLessThan(1e-3);
+    expect(missWarning(res, 30, true)).toBeNull();
   });
 
-  it('uses the step count it is given (the grid\'s Displacement.steps): with K = 1 the swap is the plain deformation', () => {
-    const one = handleResiduals(ids(swap), swap, FOLD_FREE, 1);
-    for (const r of one) expect(r.residual).toBeLessThan(1e-3);
+  it('uses the step count it is given (the grid\'s Displacement.steps)', () => {
+    // A 55° turn of a ring of handles: with K = 1 the plain deformation, which the residuals measure too.
+    const ring = Array.from({ length: 6 }, (_, i) => {
+      const a = (i * Math.PI) / 3, b = a + (55 * Math.PI) / 180;
+      return cp('point', [900 * Math.cos(a), 900 * Math.sin(a), 1000], [900 * Math.cos(b), 900 * Math.sin(b), 1000]);
+    });
+    const one = handleResiduals(ids(ring), ring, FOLD_FREE, 1), three = handleResiduals(ids(ring), ring, FOLD_FREE, 3);
+    for (const r of [...one, ...three]) expect(r.residual).toBeLessThan(1e-2);
     // analyseDeformation passes d.steps.
     const grid = { width: 2, height: 2, transform: [0, 30, 0, 0, 0, -30] as [number, number, number, number, number, number], elevations: new Float32Array(4).fill(2000) };
     const disp = (steps?: number) => ({ width: 2, height: 2, dx: new Float32Array(4), dy: new Float32Array(4), dz: new Float32Array(4), ...(steps ? { steps } : {}) });
     const ms = { origin: [0, 0], scale: [1, 1] } as unknown as ModelSpace;
-    expect(analyseDeformation(grid, disp(1), ms, ids(swap), swap, FOLD_FREE).residuals).toEqual(one);
-    expect(Math.max(...analyseDeformation(grid, disp(), ms, ids(swap), swap, FOLD_FREE).residuals!.map((r) => r.residual))).toBeGreaterThan(5000);
-    expect(analyseDeformation(grid, disp(), ms, ids(swap), swap, FOLD_FREE, { residuals: false }).residuals).toBeNull();
+    expect(analyseDeformation(grid, disp(1), ms, ids(ring), ring, FOLD_FREE).residuals).toEqual(one);
+    expect(analyseDeformation(grid, disp(3), ms, ids(ring), ring, FOLD_FREE).residuals).toEqual(three);
+    expect(one).not.toEqual(three);
+    expect(analyseDeformation(grid, disp(), ms, ids(ring), ring, FOLD_FREE, { residuals: false }).residuals).toBeNull();
   });
 
   it('a vertical handle: only its vertical miss counts, not its sideways drift with the others', () => {

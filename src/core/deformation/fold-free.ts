@@ -21,13 +21,75 @@ export const FOLD_FREE_STEP_GRADIENT = 0.3;
 
 const horizontal = (cps: readonly ControlPoint[]) => cps.filter((c) => c.kind !== 'vertical');
 
-/** The closest two handles come, horizontally, while both move along their straight paths (s ∈ [0, 1]). */
-function closestApproach(a: ControlPoint, b: ControlPoint): number {
+/** The closest two handles come, horizontally, while both move along their straight paths (s ∈ [0, 1]), and when. */
+function closestApproach(a: ControlPoint, b: ControlPoint): { d: number; s: number; rx: number; ry: number } {
   const rx = a.p[0] - b.p[0], ry = a.p[1] - b.p[1];
   const Dx = (a.q[0] - a.p[0]) - (b.q[0] - b.p[0]), Dy = (a.q[1] - a.p[1]) - (b.q[1] - b.p[1]);
   const D2 = Dx * Dx + Dy * Dy;
   const s = D2 > 0 ? Math.min(1, Math.max(0, -(rx * Dx + ry * Dy) / D2)) : 0;
-  return Math.hypot(rx + s * Dx, ry + s * Dy);
+  return { d: Math.hypot(rx + s * Dx, ry + s * Dy), s, rx: rx + s * Dx, ry: ry + s * Dy };
+}
+
+/** Where two straight paths come closer than this share of the handles' relative drag, they bow apart (detours)… */
+export const DETOUR_TRIGGER = 0.1;
+/** …by up to this share of it, the whole where the straight paths meet. */
+export const DETOUR_CLEARANCE = 0.5;
+
+/**
+ * The detour of each non-vertical handle, x and y in the order of `hs`: a handle's path is
+ * p + s·δ + sin(πs)·n (s ∈ [0, 1]; it starts at p and ends at q whatever n is). Where two straight paths pass closer
+ * than DETOUR_TRIGGER·|D| at the same moment (D: the difference of their drags) — at worst they meet, as in an exact
+ * swap, where the terrain between them cannot follow both — the two bow apart sideways, in opposite directions, so
+ * that at their closest moment they are d + (1 − d/(DETOUR_TRIGGER·|D|))·DETOUR_CLEARANCE·|D| apart. Elsewhere
+ * n = 0: the straight path.
+ */
+export function detours(hs: readonly ControlPoint[]): Float64Array {
+  const n = new Float64Array(2 * hs.length);
+  for (let i = 0; i < hs.length; i++) {
+    for (let j = i + 1; j < hs.length; j++) {
+      const a = hs[i], b = hs[j];
+      const Dx = (a.q[0] - a.p[0]) - (b.q[0] - b.p[0]), Dy = (a.q[1] - a.p[1]) - (b.q[1] - b.p[1]), D = Math.hypot(Dx, Dy);
+      if (D === 0) continue;
+      const c = closestApproach(a, b), share = 1 - c.d / (DETOUR_TRIGGER * D);
+      if (share <= 0) continue;
+      // Apart along their separation then, or, where they meet, across the relative drag; the more, the closer they
+      // come (so that the paths change continuously with the handles, up to the meeting itself).
+      const ex = c.d > 1e-9 * D ? c.rx / c.d : -Dy / D, ey = c.d > 1e-9 * D ? c.ry / c.d : Dx / D;
+      const h = (share * DETOUR_CLEARANCE * D) / (2 * Math.max(Math.sin(Math.PI * c.s), 0.1));
+      n[2 * i] += h * ex; n[2 * i + 1] += h * ey;
+      n[2 * j] -= h * ex; n[2 * j + 1] -= h * ey;
+    }
+  }
+  return n;
+}
+
+/** Where handle i of `hs` is at s along its path (detours `n`), horizontally. */
+function along(c: ControlPoint, n: Float64Array, i: number, s: number): [number, number] {
+  const b = Math.sin(Math.PI * s);
+  return [c.p[0] + s * (c.q[0] - c.p[0]) + b * n[2 * i], c.p[1] + s * (c.q[1] - c.p[1]) + b * n[2 * i + 1]];
+}
+
+/** Samples of s along the paths for the closest approach and the fastest relative speed of two detoured paths. */
+const PATH_SAMPLES = 64;
+
+/**
+ * The closest two handles come along their paths (with their detours) and the fastest their relative position
+ * changes (per unit of s), sampled; for straight paths, exactly the closest approach and |D|.
+ */
+function approach(a: ControlPoint, b: ControlPoint, n: Float64Array, i: number, j: number): { d: number; speed: number } {
+  if (n[2 * i] === 0 && n[2 * i + 1] === 0 && n[2 * j] === 0 && n[2 * j + 1] === 0) {
+    const D = Math.hypot((a.q[0] - a.p[0]) - (b.q[0] - b.p[0]), (a.q[1] - a.p[1]) - (b.q[1] - b.p[1]));
+    return { d: closestApproach(a, b).d, speed: D };
+  }
+  let d = Infinity, speed = 0, px = 0, py = 0;
+  for (let k = 0; k <= PATH_SAMPLES; k++) {
+    const s = k / PATH_SAMPLES, [ax, ay] = along(a, n, i, s), [bx, by] = along(b, n, j, s);
+    const rx = ax - bx, ry = ay - by;
+    d = Math.min(d, Math.hypot(rx, ry));
+    if (k > 0) speed = Math.max(speed, Math.hypot(rx - px, ry - py) * PATH_SAMPLES);
+    px = rx; py = ry;
+  }
+  return { d, speed };
 }
 
 /**
@@ -35,10 +97,11 @@ function closestApproach(a: ControlPoint, b: ControlPoint): number {
  * divided by FOLD_FREE_STEP_GRADIENT. Between two handles whose drags differ by D, at closest approach d, the IDW field
  * of exponent e turns from one drag to the other with gradient e·|D|/d at the midpoint (exactly, for two handles);
  * the fixed terrain beyond an influence radius R turns a drag δ to 0 with gradient e·|δ|/R. e is t for IDW and 2α
- * for MLS. Handles whose paths meet (d = 0) give FOLD_FREE_MAX_STEPS.
+ * for MLS. Along detoured paths (detours), d is their closest approach and |D| their fastest relative speed.
+ * Handles whose paths still meet (d = 0) give FOLD_FREE_MAX_STEPS.
  */
 export function foldFreeStepCount(cps: readonly ControlPoint[], params: DeformationParams): number {
-  const hs = horizontal(cps);
+  const hs = horizontal(cps), n = detours(hs);
   const e = params.method === 'mls' ? 2 * params.alpha : params.exponent;
   const R = params.influenceRadius;
   let g = 0;
@@ -47,23 +110,24 @@ export function foldFreeStepCount(cps: readonly ControlPoint[], params: Deformat
     if (R !== null) g = Math.max(g, Math.hypot(a.q[0] - a.p[0], a.q[1] - a.p[1]) / R);
     for (let j = i + 1; j < hs.length; j++) {
       const b = hs[j];
-      const D = Math.hypot((a.q[0] - a.p[0]) - (b.q[0] - b.p[0]), (a.q[1] - a.p[1]) - (b.q[1] - b.p[1]));
-      if (D === 0) continue;
-      const d = closestApproach(a, b);
-      g = Math.max(g, d > 0 ? D / d : Infinity);
+      const { d, speed } = approach(a, b, n, i, j);
+      if (speed === 0) continue;
+      g = Math.max(g, d > 0 ? speed / d : Infinity);
     }
   }
   const K = Math.ceil((e * g) / FOLD_FREE_STEP_GRADIENT);
   return Number.isFinite(K) ? Math.min(FOLD_FREE_MAX_STEPS, Math.max(1, K)) : FOLD_FREE_MAX_STEPS;
 }
 
-/** The control points of step k of K: the non-vertical handles as point handles at p + (k/K)δ, moving by δ/K
- *  horizontally (z unchanged: the steps are horizontal only). */
-export function foldFreeStep(cps: readonly ControlPoint[], k: number, K: number): ControlPoint[] {
-  return horizontal(cps).map((c) => {
-    const dx = c.q[0] - c.p[0], dy = c.q[1] - c.p[1];
-    const p: Vec3 = [c.p[0] + (k / K) * dx, c.p[1] + (k / K) * dy, c.p[2]];
-    const q: Vec3 = k + 1 === K ? [c.q[0], c.q[1], c.p[2]] : [c.p[0] + ((k + 1) / K) * dx, c.p[1] + ((k + 1) / K) * dy, c.p[2]];
+/** The control points of step k of K: the non-vertical handles as point handles where their paths (detours) are at
+ *  s = k/K, moving to where they are at (k+1)/K, horizontally (z unchanged: the steps are horizontal only); the last
+ *  step ends exactly at q. `n`: detours(the non-vertical handles), when the caller has it. */
+export function foldFreeStep(cps: readonly ControlPoint[], k: number, K: number, n?: Float64Array): ControlPoint[] {
+  const hs = horizontal(cps), bow = n ?? detours(hs);
+  return hs.map((c, i) => {
+    const [px, py] = along(c, bow, i, k / K);
+    const p: Vec3 = [px, py, c.p[2]];
+    const q: Vec3 = k + 1 === K ? [c.q[0], c.q[1], c.p[2]] : [...along(c, bow, i, (k + 1) / K), c.p[2]];
     return { kind: 'point', p, q, radius: 0, strength: 0 };
   });
 }
@@ -91,8 +155,8 @@ export interface FoldFreePlan {
 }
 
 export function foldFreePlan(cps: readonly ControlPoint[], params: DeformationParams, K = foldFreeStepCount(cps, params)): FoldFreePlan {
-  const steps: ControlPoint[][] = [];
-  for (let k = 0; k < K; k++) steps.push(foldFreeStep(cps, k, K));
+  const steps: ControlPoint[][] = [], n = detours(horizontal(cps));
+  for (let k = 0; k < K; k++) steps.push(foldFreeStep(cps, k, K, n));
   return { steps, radials: foldFreeRadials(cps) };
 }
 

@@ -28,7 +28,7 @@ export const SUB_MOVE = 0.5;
  * 1.5 s here). Where the steps fold a large area (two handles whose straight paths meet, the exact swap) a region can
  * exceed it: its folds then stay, and are reported, rather than the app or the CLI stalling for a minute.
  */
-export const REPAIR_BUDGET = 2.5e6;
+export const REPAIR_BUDGET = 4e6;
 
 /** What is left of REPAIR_BUDGET, shared by the rounds of one repair. */
 export interface RepairBudget { left: number }
@@ -186,17 +186,58 @@ const UNTANGLE_SWEEPS = 120;
  * Step 1 of the repair on a region holding the steps' result (gx, gy): each vertex of a triangle that is folded (or
  * thinner than GUARD_MIN_AREA), or has been in a sweep before, goes to where the least area of its six triangles is
  * largest (bestPlace), sweep after sweep. A move only ever raises the least area of the vertex's own triangles, and
- * keeps the vertex inside its ring of neighbours, so the repair stays where the folds are. True when nothing folds in
- * the region.
+ * keeps the vertex inside its ring of neighbours, so the repair stays where the folds are. Some tangles need the
+ * neighbours to give way as well: where UNTANGLE_SWEEPS sweeps do not untangle the region, it starts again from the
+ * steps' result for half as many, in which a sweep that leaves no fewer thin vertices than the one before also frees
+ * the moving vertices' rings, and the result that folds fewer cells is kept. `ok` when nothing folds in the region;
+ * `sweeps` it took.
  */
-function untangle(g: Region, gx: Float64Array, gy: Float64Array): boolean {
-  const { w, t, rim } = g, n = g.z.length, thin = new Uint8Array(n), moving = new Uint8Array(n);
+function untangle(g: Region, gx: Float64Array, gy: Float64Array, maxSweeps: number): { ok: boolean; sweeps: number } {
+  const sx = Float64Array.from(gx), sy = Float64Array.from(gy);
+  const first = Math.min(maxSweeps, UNTANGLE_SWEEPS);
+  const a = sweepUntangle(g, gx, gy, first, false);
+  const second = Math.min(maxSweeps - a.sweeps, UNTANGLE_SWEEPS / 2);
+  // Thin triangles may remain that do not fold: then the first result stands.
+  const foldedA = a.ok ? 0 : foldedIn(g, gx, gy);
+  if (foldedA === 0 || second < 1) return { ok: foldedA === 0, sweeps: a.sweeps };
+  const ax = Float64Array.from(gx), ay = Float64Array.from(gy);
+  gx.set(sx); gy.set(sy);
+  const b = sweepUntangle(g, gx, gy, second, true);
+  const foldedB = b.ok ? 0 : foldedIn(g, gx, gy);
+  if (foldedB >= foldedA) { gx.set(ax); gy.set(ay); }
+  return { ok: Math.min(foldedA, foldedB) === 0, sweeps: a.sweeps + b.sweeps };
+}
+
+/** The folded cells of a region at offsets (gx, gy), as detectFoldOver counts them on the patch. */
+function foldedIn(g: Region, gx: Float64Array, gy: Float64Array): number {
+  const n = g.z.length;
+  return detectFoldOver({ width: g.w, height: g.h, elevations: g.z, transform: g.t },
+    { width: g.w, height: g.h, dx: Float32Array.from(gx), dy: Float32Array.from(gy), dz: new Float32Array(n) }).foldedCells;
+}
+
+function sweepUntangle(g: Region, gx: Float64Array, gy: Float64Array, maxSweeps: number, grow: boolean): { ok: boolean; sweeps: number } {
+  const { w, h, t, rim } = g, n = g.z.length, thin = new Uint8Array(n), moving = new Uint8Array(n);
   // RING_ORDER runs from the column step to the row step: positive areas have the sign of (column × row).
   const o = Math.sign(t[1] * t[5] - t[4] * t[2]);
-  for (let sweep = 0; sweep < UNTANGLE_SWEEPS; sweep++) {
-    if (thinVertices(g, gx, gy, thin) === 0) return true;
+  let last = Infinity;
+  for (let sweep = 0; sweep < maxSweeps; sweep++) {
+    const bad = thinVertices(g, gx, gy, thin);
+    if (bad === 0) return { ok: true, sweeps: sweep + 1 };
+    for (let i = 0; i < n; i++) if (thin[i]) moving[i] = 1;
+    if (grow && bad >= last) {
+      const grown = moving.slice();
+      for (let i = 0; i < n; i++) {
+        if (!moving[i]) continue;
+        const col = i % w, row = (i - col) / w;
+        for (const [dc, dr] of RING_ORDER) {
+          const c = col + dc, r = row + dr;
+          if (c >= 0 && r >= 0 && c < w && r < h) grown[r * w + c] = 1;
+        }
+      }
+      moving.set(grown);
+    }
+    last = bad;
     for (let i = 0; i < n; i++) {
-      if (thin[i]) moving[i] = 1;
       if (!moving[i] || rim[i]) continue;
       const p = bestPlace(g, i, gx, gy, o);
       if (!p) continue;
@@ -204,7 +245,7 @@ function untangle(g: Region, gx: Float64Array, gy: Float64Array): boolean {
       if (p[2] > bestPlaceValue(g, i, col, row, gx, gy, o)) { gx[i] = p[0]; gy[i] = p[1]; }
     }
   }
-  return thinVertices(g, gx, gy, thin) === 0;
+  return { ok: thinVertices(g, gx, gy, thin) === 0, sweeps: maxSweeps + 1 };
 }
 
 /** The least signed area of vertex i's six triangles where it is now. */
@@ -255,11 +296,12 @@ function guardedSteps(g: Region, cps: readonly ControlPoint[], params: Deformati
 
 /** The repaired region as a patch; its thin triangles (0 when repaired). */
 function repairRegion(grid: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, K: number, box: Box,
-  guarded: boolean): { patch: FoldRepair; folds: number } {
+  guarded: boolean, maxSweeps: number): { patch: FoldRepair; folds: number; sweeps: number } {
   const g = region(grid, box), n = g.w * g.h;
   const gx = new Float64Array(n), gy = new Float64Array(n);
+  let sweeps = 0;
   if (guarded) guardedSteps(g, cps, params, K, gx, gy);
-  else { stepsOver(g, cps, params, K, gx, gy); untangle(g, gx, gy); }
+  else { stepsOver(g, cps, params, K, gx, gy); sweeps = untangle(g, gx, gy, maxSweeps).sweeps; }
   const patch: FoldRepair = { col0: box[0], row0: box[1], width: g.w, height: g.h, dx: new Float32Array(n), dy: new Float32Array(n) };
   for (let i = 0; i < n; i++) {
     const valid = g.z[i] === g.z[i];
@@ -267,7 +309,7 @@ function repairRegion(grid: GridPoints, cps: readonly ControlPoint[], params: De
   }
   const folds = detectFoldOver({ width: g.w, height: g.h, elevations: g.z, transform: g.t },
     { width: g.w, height: g.h, dx: patch.dx, dy: patch.dy, dz: new Float32Array(n) }).foldedCells;
-  return { patch, folds };
+  return { patch, folds, sweeps };
 }
 
 /**
@@ -280,12 +322,15 @@ export function foldRepairs(grid: GridPoints, cps: readonly ControlPoint[], para
   blocks: readonly number[], budget: RepairBudget = { left: REPAIR_BUDGET }): FoldRepair[] {
   const { width: W, height: H } = grid;
   const done: FoldRepair[] = [];
-  /** The repair of a box, or null when it would cost more than is left of the budget (its folds then stay). */
+  /** The repair of a box, or null when it would cost more than is left of the budget (its folds then stay). The
+   *  untangling sweeps while the budget lasts, and is charged the sweeps it took. */
   const attempt = (box: Box, guarded: boolean) => {
-    const cost = (box[2] - box[0] + 1) * (box[3] - box[1] + 1) * (K + (guarded ? 2 * MAX_MOVES : UNTANGLE_SWEEPS));
-    if (cost > budget.left) return null;
-    budget.left -= cost;
-    return repairRegion(grid, cps, params, K, box, guarded);
+    const n = (box[2] - box[0] + 1) * (box[3] - box[1] + 1);
+    const sweeps = guarded ? 0 : Math.min(1.5 * UNTANGLE_SWEEPS, Math.floor(budget.left / n) - K);
+    if (guarded ? n * (K + 2 * MAX_MOVES) > budget.left : sweeps < 1) return null;
+    const r = repairRegion(grid, cps, params, K, box, guarded, sweeps);
+    budget.left -= n * (K + (guarded ? 2 * MAX_MOVES : r.sweeps));
+    return r;
   };
   let pending: Box[] = [], margin = REPAIR_MARGIN;
   for (const box of repairBoxes(blocks, W, H)) {

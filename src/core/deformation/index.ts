@@ -6,7 +6,7 @@ import type { ControlPoint } from '../handle';
 import { deformGridReference, radialField, type Displacement, type GridPoints } from './reference';
 import type { DeformationParams } from './params';
 import { kernelRows, kernelSupports } from './kernel';
-import { fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, type FoldFreePlan } from './fold-free';
+import { detours, fastFoldFreeHorizontal, fastFoldFreePlan, foldFreePlan, foldFreeStepCount, type FoldFreePlan } from './fold-free';
 import { foldedBlocks, stepSearch } from './step-search';
 import { detectFoldOver } from '../foldover';
 import { REPAIR_BUDGET, applyRepairs, foldRepairs } from './fold-repair';
@@ -104,7 +104,9 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
   const rowsPer = Math.max(1, Math.floor(FOLD_FREE_BAND_POINTS / W)), cap = W * Math.min(rowsPer, row1 - row0);
   // With point handles only (no vertical ones, which weigh in the plain field but not in the steps, and no radial
   // fields), the plain pass already holds step 0 of an IDW composition.
-  const K = plan.steps.length, firstFromPlain = params.method === 'idw' && cps.every((c) => c.kind === 'point');
+  // (Not where handles take detours: step 0's increments are then not δ/K.)
+  const K = plan.steps.length, firstFromPlain = params.method === 'idw' && cps.every((c) => c.kind === 'point')
+    && detours(cps).every((x) => x === 0);
   const AX = new Float64Array(cap), AY = new Float64Array(cap);
   const SX = new Float32Array(cap), SY = new Float32Array(cap);
   const STEP = emptyDisplacement(W, Math.min(rowsPer, row1 - row0));

@@ -105,7 +105,7 @@ const deformation = z.strictObject({
   preventFolds: z
     .boolean()
     .optional()
-    .describe('Compose the deformation from small steps and untangle the cells they still fold on the mesh, so the terrain does not fold; where two handles\' straight paths meet, folds can remain and a handle can miss its target (docs/deformation.md §7); absent = false'),
+    .describe('Compose the deformation from small steps and untangle the cells they still fold on the mesh, so the terrain does not fold; where two handles swap places some folds can remain (docs/deformation.md §7); absent = false'),
 });
 
 const handleId = plainText(MAX_ID_LENGTH, 1);

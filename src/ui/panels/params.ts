@@ -15,7 +15,7 @@ export const HINTS = {
   exponent: 'How quickly a handle\'s pull fades with distance (IDW exponent). Higher values keep each change close to its handle; lower values spread it over the whole terrain. 2 is a good start.',
   alpha: 'For MLS: how strongly the nearest handles dominate the rigid motion of the land around them. Higher values make the change more local.',
   radius: 'Limit the reach of every handle to this distance, in metres. Terrain farther than this from all handles stays exactly in place. Off: every handle influences the whole terrain a little.',
-  preventFolds: 'Compose the deformation from small steps, and untangle the few cells they still squeeze over, so the terrain does not fold (where two handles\' paths meet, some folds can remain and a handle can miss its target); slower.',
+  preventFolds: 'Compose the deformation from small steps, and untangle the few cells they still squeeze over, so the terrain does not fold (where two handles swap places some folds can remain); slower.',
   radiusValue: 'The reach of every handle in metres, when the influence radius is on.',
   exaggeration: 'Stretches the elevations in the view, as panorama painters do to give mountains presence. It changes only what you see, not the deformation.',
   level: 'Resolution of the interactive preview. Level 0 is the DEM at full resolution; each further level halves it. Coarser levels keep the view responsive on big DEMs; handles keep their places across levels.',
