@@ -26,7 +26,7 @@ test('Prevent folds: the checkbox sets the project state, survives a reload and 
   const undo = menuCommand(page, 'Edit', 'Undo');
   const redo = menuCommand(page, 'Edit', 'Redo');
   await expect(box).not.toBeChecked();
-  await expect(box).toHaveAttribute('title', /does not fold .*can miss its target\); slower/);
+  await expect(box).toHaveAttribute('title', /does not fold \(where two handles swap places some folds can remain\); slower/);
   await flush(page);
   expect(await setting(page)).toEqual({ store: false, project: false, stored: false });
 
