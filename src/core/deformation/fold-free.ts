@@ -1,7 +1,8 @@
 /**
  * Fold-free deformation (params.preventFolds; docs/deformation.md §7). The horizontal map is composed from K small
- * steps along the handles' straight paths: step k moves every non-vertical handle from p + (k/K)δ to p + ((k+1)/K)δ,
- * and the terrain by the ordinary IDW/MLS field of those increments, evaluated where the terrain is after the steps
+ * steps along the handles' paths: step k moves every non-vertical handle from where its path is at k/K to where it is
+ * at (k+1)/K (the straight path p + sδ, or where two would meet, a detour round the other: detours), and the terrain by
+ * the ordinary IDW/MLS field of those increments, evaluated where the terrain is after the steps
  * before. Each step is close to the identity (its displacement gradient is held below FOLD_FREE_STEP_GRADIENT), so
  * none folds a cell, and a composition of maps that keep every cell's orientation keeps it too; the handles still
  * arrive exactly, because each step interpolates its own increments. The radial fields follow, each applied alone
