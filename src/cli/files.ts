@@ -7,7 +7,7 @@ import { createHash, randomBytes } from 'node:crypto';
 import { basename, dirname, extname, join, resolve } from 'node:path';
 import { MAX_PROJECT_CHARS } from '../core/project';
 import { UsageError } from './args';
-import { guardTemporary, releaseTemporary } from './interrupt';
+import { guardTemporary, holdSignals, releaseTemporary } from './interrupt';
 
 /** An error whose message is already the line to print after "berann: ". */
 export class CliError extends Error {
@@ -237,6 +237,13 @@ export class AtomicOutput {
   /** Creates the temporary file: a fresh random name until one is free (a name taken by anything is skipped). */
   open(): void {
     if (this.fd !== null) return;
+    // The signal handlers are on before the file exists (interrupt.ts holdSignals), so that no signal between its
+    // creation and its registration leaves it behind.
+    const release = holdSignals();
+    try { this.create(); } finally { release(); }
+  }
+
+  private create(): void {
     for (let attempt = 0; ; attempt++) {
       const candidate = join(dirname(this.out), `${basename(this.out)}.tmp-${randomBytes(6).toString('hex')}`);
       try {
