@@ -103,6 +103,9 @@ function runPhases(repo: string, cliBin?: string): Promise<PhaseResult> {
   console.log('export phases: berann export utm32n-1024.tif (1024², float32 Deflate) --format displacement, 64 MLS handles');
   return exportPhases(repo, cliBin !== undefined ? { cliBin } : {}).then((p) => {
     console.log(`  median ${p.medianWallMs.toFixed(0)} ms whole (CPU ${p.medianCpuMs?.toFixed(0) ?? '?'} ms; node -e 0 ${p.nodeStartMs.toFixed(0)} ms), phases ${JSON.stringify(p.phasesMs)}, kernel alone ${p.kernelMs.toFixed(0)} ms, whole / kernel ${p.ratio.toFixed(2)}×, whole / native crate ${p.overNative[1].toFixed(2)}–${p.overNative[0].toFixed(2)}× (goal ≤ 0.6×)`);
+    console.log('medianMs' in p.native
+      ? `  native crate measured here ${p.native.medianMs.toFixed(0)} ms (mean displacement ${p.native.meanDisplacement.toFixed(2)} m, kernel ${p.kernelMeanDisplacement.toFixed(2)} m): whole / native ${p.overMeasuredNative!.toFixed(2)}×`
+      : `  native crate not measured: ${p.native.skipped}`);
     return p;
   });
 }

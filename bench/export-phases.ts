@@ -24,6 +24,7 @@ import { writeGeoTiff } from '../src/core/export/geotiff-writer';
 import { parseProject } from '../src/core/project';
 import { prepareDeformation } from '../src/core/pipeline';
 import { deformGrid, preloadKernel } from '../src/core/deformation/index';
+import { nativeBaseline, type NativeBaseline } from './native-baseline';
 
 const SIDE = 1024, HANDLES = 64;
 export const PHASE_RUNS = 7, KERNEL_RUNS = 7;
@@ -48,6 +49,12 @@ export interface PhaseResult {
   nodeStartMs: number;
   /** The median whole over the native crate's compute alone (NATIVE_CRATE_S), for its fast and slow end. */
   overNative: [number, number];
+  /** The native crate measured here on the same grid and handles (bench/native-baseline.ts), or why it was not. */
+  native: NativeBaseline | { skipped: string };
+  /** The median whole over the measured native crate's median; null when it was not measured. */
+  overMeasuredNative: number | null;
+  /** The kernel's mean horizontal displacement, m (the native crate's should agree: the same case). */
+  kernelMeanDisplacement: number;
   /** Median of each phase over the runs (the CLI's --report timingsMs), ms. */
   phasesMs: Record<string, number>;
   /** deformGrid alone, one thread, median of KERNEL_RUNS, ms. */
@@ -150,10 +157,16 @@ export async function exportPhases(repo: string, opts: { cliBin?: string; runs?:
       k.push(performance.now() - t0);
     }
     const kernelMs = median(k), medianWallMs = median(wallMs);
+    const d = deformGrid(p.grid, p.controlPoints, p.params);
+    let sum = 0, n = 0;
+    for (let i = 0; i < d.dx.length; i++) if (d.dx[i] === d.dx[i]) { sum += Math.hypot(d.dx[i], d.dy[i]); n++; }
+    const measured = nativeBaseline(repo, p.grid, p.controlPoints, KERNEL_RUNS);
+    const native = typeof measured === 'string' ? { skipped: measured } : measured;
     return {
       dem: { file: 'srtm3_N00E010_utm32n.tif cropped to 1024², float32 Deflate + predictor 3', width: SIDE, height: SIDE, cells: SIDE * SIDE, bytes: readFileSync(tif).length },
       handles: HANDLES, runs, wallMs, medianWallMs, cpuMs, medianCpuMs: cpuMs.length ? median(cpuMs) : null, nodeStartMs: median(nodeMs),
       overNative: [medianWallMs / (1000 * NATIVE_CRATE_S[0]), medianWallMs / (1000 * NATIVE_CRATE_S[1])],
+      native, overMeasuredNative: 'medianMs' in native ? medianWallMs / native.medianMs : null, kernelMeanDisplacement: sum / n,
       phasesMs, kernelMs, ratio: medianWallMs / kernelMs, outputBytes: readFileSync(out).length,
     };
   } finally {
@@ -176,5 +189,9 @@ ${r.dem.file} (${(r.dem.bytes / 2 ** 20).toFixed(1)} MiB), ${r.handles} MLS poin
 "read" includes inflating the input, "write" the Deflate of the ${(r.outputBytes / 2 ** 20).toFixed(1)} MiB output and writing
 it (its strips start compressing during "analyse"); "deform" runs on this thread and the workers, so it can be below the
 one-thread kernel.
+
+${'medianMs' in r.native
+    ? `The native crate measured here (bench/native, \`moving_least_squares::deform_rigid\`, one thread, median of ${r.native.ms.length}): **${r.native.medianMs.toFixed(0)} ms**, so the whole export is **${r.overMeasuredNative!.toFixed(2)}×** it (goal ≤ ${NATIVE_GOAL}×); mean displacement ${r.native.meanDisplacement.toFixed(2)} m against the kernel's ${r.kernelMeanDisplacement.toFixed(2)} m.`
+    : `The native crate was not measured (${r.native.skipped}); the ratio above uses the issue's ${lo}–${hi} s.`}
 `;
 }
