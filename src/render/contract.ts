@@ -104,8 +104,12 @@ export interface TerrainView {
   prepareDrag(): void;
   /** Whether WebGL runs on the CPU (SwiftShader, llvmpipe): every vertex drawn then costs CPU time. */
   readonly softwareRendering: boolean;
-  /** Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. */
-  setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void>;
+  /**
+   * Re-evaluates the deformation on the GPU; resolves once the displacement texture is ready. `moving`: a drag step.
+   * With Prevent folds the fold repair (up to seconds where the steps leave large folds) then waits for the next
+   * call without it (the release), and the steps' result is shown meanwhile.
+   */
+  setDeformation(cps: readonly ControlPoint[], params: DeformationParams, opts?: { moving?: boolean }): Promise<void>;
   setHandles(glyphs: readonly HandleGlyph[]): void;
   /** "Show original": draws the terrain as it was before the deformation, the glyphs at the handles' origins. */
   setShowOriginal(on: boolean): void;

@@ -142,7 +142,7 @@ export class GpuDeformation {
   private sums: THREE.Texture | null = null;
   private deltas: THREE.DataTexture | null = null;
   /** What the textures show, to recognise an edit that only moved targets q. */
-  private shown: { cps: ControlPoint[]; params: DeformationParams; stateful: boolean } | null = null;
+  private shown: { cps: ControlPoint[]; params: DeformationParams; stateful: boolean; unrepaired: boolean } | null = null;
   private increments = 0;
   /** Whether the deformation pass can also write the IDW state (it needs 8 render targets). */
   private readonly withState: boolean;
@@ -226,8 +226,11 @@ export class GpuDeformation {
     this.runSurface();
   }
 
-  /** Evaluates the deformation and the surface; returns once both textures are complete on the GPU. */
-  run(cps: readonly ControlPoint[], params: DeformationParams): void {
+  /** Evaluates the deformation and the surface; returns once both textures are complete on the GPU. With
+   *  `repair: false` (a drag step) Prevent folds shows the steps' result without the fold repair, which can take
+   *  seconds; the next run with the repair (the release) then evaluates it again. */
+  run(cps: readonly ControlPoint[], params: DeformationParams, opts: { repair?: boolean } = {}): void {
+    const repair = opts.repair !== false;
     if (cps.length === 0) {
       this.deformed = false;
       this.steps = null;
@@ -236,14 +239,14 @@ export class GpuDeformation {
       this.runSurface();
       return;
     }
-    if (this.shows(cps, params)) return;
+    if (this.shows(cps, params) && !(repair && this.shown!.unrepaired)) return;
     const moved = this.movedTargets(cps, params);
     if (moved) this.increment(cps, moved, params);
-    else if (params.preventFolds) this.evaluateFoldFree(cps, params);
+    else if (params.preventFolds) this.evaluateFoldFree(cps, params, repair);
     else this.evaluate(cps, params);
     this.shown = {
       cps: cps.map((c) => ({ ...c, p: [...c.p], q: [...c.q] })), params: { ...params },
-      stateful: this.withState && !params.preventFolds,
+      stateful: this.withState && !params.preventFolds, unrepaired: params.preventFolds === true && !repair,
     };
     this.deformed = true;
     this.runSurface();
@@ -391,7 +394,7 @@ export class GpuDeformation {
    * from the grid's elevations). The result with the fewest folded cells is kept (evaluated again if it was not the
    * last).
    */
-  private evaluateFoldFree(cps: readonly ControlPoint[], params: DeformationParams): void {
+  private evaluateFoldFree(cps: readonly ControlPoint[], params: DeformationParams, repair: boolean): void {
     const search = new FoldFreeSearch(cps, params);
     let last = 0;
     for (let K = search.first; K > 0;) {
@@ -406,7 +409,7 @@ export class GpuDeformation {
     }
     if (search.best !== last) this.runSteps(cps, params, search.best);
     this.repaired = false;
-    if (search.bestFolds > 0 && this.grid.elevations) {
+    if (repair && search.bestFolds > 0 && this.grid.elevations) {
       // The fold repair (src/core/deformation/fold-repair.ts), as deformGrid applies it: the patches come from the
       // core, in float64, from the folded blocks; a second round where a sliver at a patch's edge still tips.
       if (search.best !== last) { this.runSurface(); this.foldCount(); }

@@ -221,10 +221,10 @@ export class ThreeTerrainView implements TerrainView {
     return this.showing;
   }
 
-  async setDeformation(cps: readonly ControlPoint[], params: DeformationParams): Promise<void> {
+  async setDeformation(cps: readonly ControlPoint[], params: DeformationParams, opts: { moving?: boolean } = {}): Promise<void> {
     const t = this.swapBack ? this.detail : this.terrain;
     if (!t) return;
-    t.gpu.run(cps, params);
+    t.gpu.run(cps, params, { repair: !opts.moving });
     t.mesh.setPosition(t.gpu.position);
     t.readback = null;
     t.surface = null;

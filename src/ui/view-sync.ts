@@ -67,7 +67,8 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
     const ms = modelSpaceFor(s.dem);
     const cps = s.handles.map((h) => toControlPoint(h, ms));
     const t0 = performance.now();
-    await view.setDeformation(cps, s.params);
+    // A drag step leaves Prevent folds' fold repair to the release (setDeformation's `moving`).
+    await view.setDeformation(cps, s.params, { moving: s.dragging });
     if (s.dragging) drag.timeStep(t0);
     const f = view.foldOver();
     store.dispatch({ type: 'foldOver', value: cps.length > 0 ? f : null });

@@ -167,13 +167,13 @@ async function compareAll(page: Page, edit: (d: Dem) => Dem = (d) => d,
 type GpuDisplacement = { width: number; height: number; data: Array<number | null> };
 
 /** The view's displacement, after setDeformation, as plain numbers (null for NaN). */
-async function gpuDisplacement(page: Page, cps: readonly ControlPoint[], params: DeformationParams): Promise<GpuDisplacement> {
-  return page.evaluate(async ([c, p]) => {
+async function gpuDisplacement(page: Page, cps: readonly ControlPoint[], params: DeformationParams, moving = false): Promise<GpuDisplacement> {
+  return page.evaluate(async ([c, p, m]) => {
     const view = window.berann.view;
-    await view.setDeformation(c, p);
+    await view.setDeformation(c, p, { moving: m });
     const d = view.readDisplacement()!;
     return { width: d.width, height: d.height, data: Array.from(d.data, (x) => (x === x ? x : null)) };
-  }, [cps, params] as const);
+  }, [cps, params, moving] as const);
 }
 
 /** max |GPU − reference| ≤ 1e-3 × max |displacement|, nodata where the reference has nodata; returns max |d|. */
@@ -362,14 +362,19 @@ test('Prevent folds: the GPU fold-free steps equal the reference with the core K
     const label = 'IDW t=3, 120°';
     const turned = turnedRing(grid, 120);
     const params: DeformationParams = { ...sets[0][1], preventFolds: true };
+    const gpuRepaired = () => page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { repaired: boolean } } }).terrain.gpu.repaired);
+    // A drag step (`moving`) shows the steps' result and leaves the repair to the release: folds remain...
+    await gpuDisplacement(page, turned, params, true);
+    expect(await gpuRepaired(), `${label}: no repair while moving`).toBe(false);
+    expect(await page.evaluate(() => window.berann.view.foldOver().fraction), `${label}: the steps' folds while moving`).toBeGreaterThan(0);
+    // ...and the same handles without `moving` are evaluated again, repaired.
     const gpu = await gpuDisplacement(page, turned, params);
     const K = await gpuSteps();
     const core = deformGrid(grid, turned, params);
     expect(K, `${label}: the GPU's K is the core's`).toBe(core.steps);
     expect(K!, `${label}: K was doubled`).toBeGreaterThan(foldFreeStepCount(turned, params));
     expect(core.repaired, `${label}: the core repaired folds`).toBe(true);
-    expect(await page.evaluate(() => (window.berann.view as unknown as { terrain: { gpu: { repaired: boolean } } }).terrain.gpu.repaired),
-      `${label}: the GPU repaired folds`).toBe(true);
+    expect(await gpuRepaired(), `${label}: the GPU repaired folds`).toBe(true);
     expectMatches(`${label}, prevent folds (K = ${K}), repaired`, dem, grid, gpu, core);
     expect(detectFoldOver(grid, core).foldedCells, `${label}: folded cells in the core`).toBe(0);
     expect(await page.evaluate(() => window.berann.view.foldOver().fraction), `${label}: folded cells on the GPU`).toBe(0);

@@ -150,7 +150,7 @@ describe('berann export --report and the fold warning', () => {
     expect(rep.handles[3].residual).toBe(rep.handles[3].vertical);
   }, 60_000);
 
-  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project folds far less, and both handles land', async () => {
+  it('--prevent-folds (or deformation.preventFolds) is passed to the deformation: the crossing project folds nothing, and both handles land', async () => {
     const plain = project('crossing-plain.json', crossing);
     const on = project('crossing-on.json', crossing, { preventFolds: true });
     const flag = await berann(['export', FUJI, '--project', plain, '--out', at('pf-flag.glb'), '--level', LEVEL, '--prevent-folds', '--report', at('pf-flag.json')]);
@@ -163,14 +163,13 @@ describe('berann export --report and the fold warning', () => {
     expect(rf.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: true });
     expect(rp.params).toMatchObject({ preventFolds: true, preventFoldsFromCommandLine: false });
     // The two handles are swapped exactly: their straight paths would meet half way, so they bow apart (detours,
-    // docs/deformation.md §7) and both land. What still folds is far less than the plain swap folds, and is warned of.
+    // docs/deformation.md §7) and both land. The steps still leave a crease of slivers on this mesh (the whole
+    // terrain between them is sheared), which the fold repair removes: nothing folds, and nothing is warned of.
     expect(rw.foldedCells).toBeGreaterThan(1000);
-    expect(rf.foldedCells).toBeLessThan(0.2 * rw.foldedCells);
+    expect(rf.foldedCells).toBe(0);
+    expect(rf.foldRepaired).toBe(true);
     for (const h of rf.handles) expect(h.residual).toBeLessThan(1e-3);
-    for (const r of [flag, proj]) {
-      for (const w of warnings(r.stderr)) expect(w).toMatch(/even with Prevent folds on$/);
-      expect(warnings(r.stderr).length).toBe(rf.foldedCells > 0 ? 1 : 0);
-    }
+    for (const r of [flag, proj]) expect(warnings(r.stderr)).toEqual([]);
     expect(rp.handles).toEqual(rf.handles);
     expect(rp.foldedCells).toBe(rf.foldedCells);
     // The flag and the project field are the same thing; the project file itself is not changed by the flag.

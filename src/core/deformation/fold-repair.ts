@@ -24,11 +24,16 @@ import { detectFoldOver } from '../foldover';
 /** The largest sub-move of a guarded vertex, in cells: small moves leave the guard little to hold back. */
 export const SUB_MOVE = 0.5;
 /**
- * The most work one repair does, in vertex visits (a region's vertices times its steps and sweeps or moves; about
- * 1.5 s here). Where the steps fold a large area (two handles whose straight paths meet, the exact swap) a region can
- * exceed it: its folds then stay, and are reported, rather than the app or the CLI stalling for a minute.
+ * The most work one repair does, in vertex visits (a region's vertices times its steps and guarded moves, and
+ * UNTANGLE_VISIT times its untangling sweeps), about 2 s here at worst. It counts work, not time, so that the preview
+ * and the export stop at the same place. Where the steps fold a large area (two handles swapped exactly, no
+ * counterweights, at a fine pyramid level) a region can exceed it: its folds then stay, and are reported, rather than
+ * the app or the CLI stalling for a minute.
  */
-export const REPAIR_BUDGET = 4e6;
+export const REPAIR_BUDGET = 16e6;
+/** What a vertex's untangling sweep costs in visits: its linear programme over 20 triples, measured ≈ 4× a step or
+ *  a guarded move of a vertex. */
+export const UNTANGLE_VISIT = 4;
 
 /** What is left of REPAIR_BUDGET, shared by the rounds of one repair. */
 export interface RepairBudget { left: number }
@@ -326,10 +331,10 @@ export function foldRepairs(grid: GridPoints, cps: readonly ControlPoint[], para
    *  untangling sweeps while the budget lasts, and is charged the sweeps it took. */
   const attempt = (box: Box, guarded: boolean) => {
     const n = (box[2] - box[0] + 1) * (box[3] - box[1] + 1);
-    const sweeps = guarded ? 0 : Math.min(1.5 * UNTANGLE_SWEEPS, Math.floor(budget.left / n) - K);
+    const sweeps = guarded ? 0 : Math.min(1.5 * UNTANGLE_SWEEPS, Math.floor((budget.left / n - K) / UNTANGLE_VISIT));
     if (guarded ? n * (K + 2 * MAX_MOVES) > budget.left : sweeps < 1) return null;
     const r = repairRegion(grid, cps, params, K, box, guarded, sweeps);
-    budget.left -= n * (K + (guarded ? 2 * MAX_MOVES : r.sweeps));
+    budget.left -= n * (K + (guarded ? 2 * MAX_MOVES : UNTANGLE_VISIT * r.sweeps));
     return r;
   };
   let pending: Box[] = [], margin = REPAIR_MARGIN;
