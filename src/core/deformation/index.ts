@@ -92,21 +92,26 @@ const FOLD_FREE_BAND_POINTS = 1 << 16;
 function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: DeformationParams, out: Displacement,
   row0: number, row1: number, steps = foldFreeStepCount(cps, params)): void {
   const plainParams = { ...params, preventFolds: false };
-  // The plain pass gives dz (and, for IDW, step 0). dz is IDW whatever the method, so MLS takes it from an IDW pass,
-  // which costs less than its own and leaves out the horizontal sums that the steps redo anyway.
-  deformRowsInto(g, cps, params.method === 'mls' ? { ...plainParams, method: 'idw' } : plainParams, out, row0, row1);
   const plan = foldFreePlan(cps, params, steps);
   const W = g.width, a = g.transform;
   const kernelSteps = kernelSupports(g) && !(params.method === 'mls' && params.alpha > KERNEL_MAX_MLS_ALPHA);
+  const points = cps.every((c) => c.kind === 'point');
+  // The plain pass gives dz, and with point handles only (no vertical ones, which weigh in the plain field but not in
+  // the steps, and no radial fields) step 0 too. dz is IDW whatever the method. IDW is linear in the drags, and step
+  // 0 has the plain evaluation's handles and positions, so its field is the plain one over K (not where handles
+  // take detours: step 0's increments are then not δ/K). MLS is not linear, so its plain pass is that of step 0's
+  // handles, which start where the handles do, carrying the handles' whole vertical drags: its dx, dy are step 0 and
+  // its dz the plain one. Otherwise MLS takes dz from an IDW pass, which costs less than its own.
+  const mlsFirst = params.method === 'mls' && points && kernelSteps && plan.steps[0].length > 0;
+  const plainCps = mlsFirst ? plan.steps[0].map((c, i): ControlPoint => ({ ...c, q: [c.q[0], c.q[1], cps[i].q[2]] })) : cps;
+  deformRowsInto(g, plainCps, params.method === 'mls' && !mlsFirst ? { ...plainParams, method: 'idw' } : plainParams, out, row0, row1);
   if (!kernelSteps || plan.steps[0].length === 0) { horizontalRowsInto(g, plan, params, out, row0, row1, []); return; }
   // Sub-bands of about 64k points, each a grid of its own, so that the scratch arrays stay small whatever the grid
   // (each point's composition is independent of the others'); the kernel normalises lengths as for the whole grid.
   const rowsPer = Math.max(1, Math.floor(FOLD_FREE_BAND_POINTS / W)), cap = W * Math.min(rowsPer, row1 - row0);
-  // With point handles only (no vertical ones, which weigh in the plain field but not in the steps, and no radial
-  // fields), the plain pass already holds step 0 of an IDW composition.
-  // (Not where handles take detours: step 0's increments are then not δ/K.)
-  const K = plan.steps.length, firstFromPlain = params.method === 'idw' && cps.every((c) => c.kind === 'point')
-    && detours(cps).every((x) => x === 0);
+  const K = plan.steps.length;
+  const firstFromPlain = mlsFirst || (params.method === 'idw' && points && detours(cps).every((x) => x === 0));
+  const firstDiv = mlsFirst ? 1 : K;
   const AX = new Float64Array(cap), AY = new Float64Array(cap);
   const SX = new Float32Array(cap), SY = new Float32Array(cap);
   const STEP = emptyDisplacement(W, Math.min(rowsPer, row1 - row0));
@@ -123,31 +128,34 @@ function foldFreeRowsInto(g: GridPoints, cps: readonly ControlPoint[], params: D
       // (Arrays in locals: these loops run over every point once per step.)
       const sx = shift.dx, sy = shift.dy;
       if (k === 0 && firstFromPlain) {
-        // IDW is linear in the drags, and step 0 has the plain evaluation's handles and positions: its field is the
-        // plain one over K.
         const px = out.dx, py = out.dy, o = r0 * W;
-        for (let i = 0; i < n; i++) { const x = px[o + i] / K, y = py[o + i] / K; ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y; }
+        for (let i = 0; i < n; i++) { const x = px[o + i] / firstDiv, y = py[o + i] / firstDiv; ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y; }
         continue;
       }
       kernelRows(part, cpsK, plainParams, step, 0, part.height, shift, g);
       const ux = step.dx, uy = step.dy;
-      for (let i = 0; i < n; i++) {
-        const x = ax[i] + ux[i], y = ay[i] + uy[i];
-        ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y;
+      if (k + 1 < K) {
+        for (let i = 0; i < n; i++) {
+          const x = ax[i] + ux[i], y = ay[i] + uy[i];
+          ax[i] = x; ay[i] = y; sx[i] = x; sy[i] = y;
+        }
+      } else {
+        for (let i = 0; i < n; i++) { ax[i] += ux[i]; ay[i] += uy[i]; }
       }
     }
+    const z = part.elevations, odx = out.dx, ody = out.dy, o = r0 * W;
+    if (plan.radials.length === 0) {
+      for (let i = 0; i < n; i++) if (z[i] === z[i]) { odx[o + i] = ax[i]; ody[o + i] = ay[i]; }
+      continue;
+    }
     for (let i = 0; i < n; i++) {
-      const j = r0 * W + i, z = part.elevations[i];
-      if (z !== z) continue;
-      let dx = ax[i], dy = ay[i];
-      if (plan.radials.length > 0) {
-        const col = i % W, row = r0 + (i - col) / W;
-        const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
-        let x = vx + dx, y = vy + dy;
-        for (const c of plan.radials) { const [rx, ry] = radialField([x, y, z], c); x += rx; y += ry; }
-        dx = x - vx; dy = y - vy;
-      }
-      out.dx[j] = dx; out.dy[j] = dy;
+      const zi = z[i];
+      if (zi !== zi) continue;
+      const col = i % W, row = r0 + (i - col) / W;
+      const vx = a[0] + col * a[1] + row * a[2], vy = a[3] + col * a[4] + row * a[5];
+      let x = vx + ax[i], y = vy + ay[i];
+      for (const c of plan.radials) { const [rx, ry] = radialField([x, y, zi], c); x += rx; y += ry; }
+      odx[o + i] = x - vx; ody[o + i] = y - vy;
     }
   }
 }
