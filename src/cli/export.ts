@@ -12,7 +12,7 @@ import { printable } from './terminal';
 import { EXPORT_HELP } from './help';
 import { createProgress, type Progress } from './progress';
 import { DEM_OPTIONS, encodingOption, loadDem, tileOption } from './shared';
-import { cliDeform } from './backends';
+import { cliDeform, defaultDeformThreads } from './backends';
 import { startDeformWorkers } from '../node/parallel-deform';
 import { analyseDeformation, cellSize, displacementExtremes, foldWarning, missWarning, PhaseTimer, reportText } from './report';
 import { version } from './version';
@@ -65,7 +65,10 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
   const format = (f as ExportFormat | undefined) ?? defaultFormat(out);
   const level = intOption('export', 'level', a.values.get('level'), 0, 30) ?? 0;
   const tileVertices = intOption('export', 'tile-vertices', a.values.get('tile-vertices'), 4, MAX_TILE_VERTICES);
-  const threads = intOption('export', 'threads', a.values.get('threads'), 1, 256) ?? availableParallelism();
+  // Without --threads: a streamed export uses every core, an in-memory one as many as its size repays
+  // (defaultDeformThreads, known once the DEM is read).
+  const threadsAsked = intOption('export', 'threads', a.values.get('threads'), 1, 256);
+  const threads = threadsAsked ?? availableParallelism();
   const texturePath = a.values.get('texture');
   if (format !== 'glb' && (texturePath !== undefined || tileVertices !== undefined)) {
     throw new UsageError(`export: --texture and --tile-vertices apply to --format glb only`);
@@ -145,9 +148,10 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
       if (!a.flags.has('quiet') && reportPath !== undefined) process.stderr.write(`wrote ${printable(reportPath)} (report)\n`);
       return 0;
     }
-    // The deformation's kernel compiles (on V8's background threads: dist/cli/berann.mjs) and its worker threads start
-    // now, and get ready while this thread reads the DEM.
-    if (project.handles.length > 0) startDeformWorkers(threads);
+    // The deformation's kernel compiles (on V8's background threads: dist/cli/berann.mjs) and, with --threads, its
+    // worker threads start now, and get ready while this thread reads the DEM. Without it they start once the DEM's
+    // size says they repay their start-up (below).
+    if (project.handles.length > 0) startDeformWorkers(threadsAsked ?? 1);
     // Those threads take the other cores while the DEM is read, so its blocks inflate on this one (src/node/codecs.ts).
     inflateBlocksHere(true);
     const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress).finally(() => inflateBlocksHere(false));
@@ -170,8 +174,10 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
         `${level > 0 ? ` (level ${level})` : ''}${prepared.filledVoids ? `, ${count(prepared.filledVoids)} voids filled` : ''}` +
         `${prepared.emptyVoids ? `, ${count(prepared.emptyVoids)} voids at the edge left empty` : ''}…`,
     );
+    const deformThreads = threadsAsked ?? defaultDeformThreads(points, prepared.controlPoints, prepared.params, threads);
+    if (threadsAsked === undefined && deformThreads > 1) startDeformWorkers(deformThreads);
     // deformForProject would prepare the same grid a second time.
-    const deformed: DeformedProject = { ...prepared, displacement: await cliDeform(prepared.grid, prepared.controlPoints, prepared.params, threads) };
+    const deformed: DeformedProject = { ...prepared, displacement: await cliDeform(prepared.grid, prepared.controlPoints, prepared.params, deformThreads) };
     timer.lap('deform');
     // The displacement GeoTIFF holds the deformation as it is, so its strips start compressing on node:zlib's
     // threadpool now, while this thread analyses below; the file is written only once the checks pass. Whether it

@@ -49,7 +49,8 @@ options:
   --tile-vertices <n>  GLB: at most n vertices per mesh primitive (e.g. 65535 for 16-bit indices)
   --encoding <e>       tile PNGs: terrarium or terrainrgb (default: from the file name)
   --tile <z/x/y>       tile PNGs: the tile's address (default: from the file name)
-  --threads <n>        deform on n threads (default: all cores); the result does not depend on it
+  --threads <n>        deform on n threads (default: all cores where the deformation is large enough to
+                       repay starting them, else one); the result does not depend on it
   --window-rows <n>    stream a GeoTIFF's displacement or dem export by windows of about n rows into a tiled
                        GeoTIFF, whatever its size (a DEM beyond 4096² cells always streams, in windows of 512
                        rows); streaming leaves every void empty
