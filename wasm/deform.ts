@@ -564,3 +564,4 @@ export function mls(hm: i32, zm: i32, Z: usize, OX: usize, OY: usize, OZ: usize,
   }
   return flagCount;
 }
+export { predictFloat, foldCells, foldValid } from './raster';

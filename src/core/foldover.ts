@@ -3,6 +3,7 @@
  * one-to-one), which shows as self-intersecting geometry in a panorama. See docs/deformation.md.
  */
 import type { Displacement, GridPoints } from './deformation/reference';
+import { foldFlagsWasm } from './raster-passes';
 
 export interface FoldOver {
   /** Per cell, (w − 1) × (h − 1), row-major: 1 = folded. */
@@ -19,9 +20,10 @@ export interface FoldOver {
  * as the signed area of either of its two triangles, (c,r)(c,r+1)(c+1,r) and (c,r+1)(c+1,r+1)(c+1,r) — the same
  * diagonal as the terrain mesh — after deformation, relative to its sign before (so a south-up grid, whose transform
  * has a positive determinant in model space where a north-up one has a negative one, is not "all folded").
- * Cells with a NaN corner (no elevation or no displacement) are skipped.
+ * Cells with a NaN corner (no elevation or no displacement) are skipped. `byModule` false: the JavaScript loop even
+ * where the kernel's module is there (the tests compare the two).
  */
-export function detectFoldOver(grid: GridPoints, d: Displacement): FoldOver {
+export function detectFoldOver(grid: GridPoints, d: Displacement, byModule = true): FoldOver {
   const { width: W, height: H } = grid;
   const cw = Math.max(W - 1, 0), ch = Math.max(H - 1, 0);
   const flags = new Uint8Array(cw * ch);
@@ -31,6 +33,11 @@ export function detectFoldOver(grid: GridPoints, d: Displacement): FoldOver {
   // undeformed signed area ½·(a2·a4 − a5·a1).
   const orientation = Math.sign(a[2] * a[4] - a[5] * a[1]);
   const cellArea = Math.abs(a[1] * a[5] - a[2] * a[4]);
+  if (byModule && cw > 0 && ch > 0) {
+    // The same loop in the kernel's module (src/core/raster-passes.ts), fast from its first call.
+    const n = foldFlagsWasm(W, H, a, orientation, z, dx, dy, flags);
+    if (n) return { flags, foldedCells: n.folded, area: n.folded * cellArea, fraction: n.valid > 0 ? n.folded / n.valid : 0 };
+  }
   let folded = 0, valid = 0;
   for (let r = 0; r < ch; r++) {
     for (let c = 0; c < cw; c++) {

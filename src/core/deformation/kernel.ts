@@ -8,7 +8,7 @@ import { displacementAt, type Displacement, type GridPoints } from './reference'
 import type { DeformationParams } from './params';
 import { KERNEL_WASM_BASE64 } from './kernel.wasm';
 
-interface KernelExports {
+export interface KernelExports {
   memory: WebAssembly.Memory;
   heapBase(): number;
   setLayout(...a: number[]): void;
@@ -18,6 +18,11 @@ interface KernelExports {
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
   mls(hm: number, zm: number, Z: number, OX: number, OY: number, OZ: number, FL: number, width: number, rows: number,
     a0: number, a1: number, a2: number, a3: number, a5: number): number;
+  /** wasm/raster.ts (src/core/raster-passes.ts). */
+  predictFloat(src: number, dst: number, width: number, rows: number): void;
+  foldCells(Z: number, DX: number, DY: number, FLAGS: number, W: number, rows: number,
+    a1: number, a2: number, a4: number, a5: number, orientation: number): number;
+  foldValid(): number;
 }
 
 /** Squared distance (m²) under which the float32 kernel hands a grid point to the float64 reference: safely above
@@ -75,6 +80,12 @@ function kernel(): KernelExports | null {
   instance = new WebAssembly.Instance(m, { env: { abort: () => { throw new Error('deformation kernel aborted'); } } })
     .exports as unknown as KernelExports;
   return instance;
+}
+
+/** The kernel module's exports, its raster passes included (src/core/raster-passes.ts); null where there is no
+ *  kernel (no WASM SIMD, or a page that has not called preloadKernel). */
+export function kernelExports(): KernelExports | null {
+  return kernel();
 }
 
 export function kernelAvailable(): boolean {

@@ -4,6 +4,7 @@
  * same geotransform, CRS, band descriptions and nodata from either file.
  */
 import { DemError, type Georef } from '../dem';
+import { predictFloatRowsWasm } from '../raster-passes';
 
 export const TiffType = { ASCII: 2, SHORT: 3, LONG: 4, DOUBLE: 12, LONG8: 16 } as const;
 export type TiffType = (typeof TiffType)[keyof typeof TiffType];
@@ -129,8 +130,11 @@ export function writeEntryValues(view: DataView, at: number, e: TiffEntry): void
 }
 
 /** TIFF predictor 3 (as libtiff writes it): each row's bytes regrouped most-significant byte first across the row,
- *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. */
-export function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number): void {
+ *  then byte-wise horizontal differencing. `bytes` holds little-endian float32 values of `rows` rows. By the kernel's
+ *  module where there is one (src/core/raster-passes.ts: the same bytes, fast from the first call); `byModule` false:
+ *  in JavaScript whatever (the tests compare the two). */
+export function predictFloatRows(bytes: Uint8Array, out: Uint8Array, width: number, rows: number, byModule = true): void {
+  if (byModule && HOST_LITTLE_ENDIAN && predictFloatRowsWasm(bytes, out, width, rows)) return;
   if (HOST_LITTLE_ENDIAN && width % 4 === 0 && bytes.byteOffset % 4 === 0 && out.byteOffset % 4 === 0) {
     predictFloatRowsByWord(bytes, out, width, rows);
     return;
