@@ -205,7 +205,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     const displacement = displacementFor(format, deformed, (x) => progress.fraction(x));
     timer.lap('bend');
     // Beyond float32 (a project's numbers out of range) the result is non-finite or empty: an error, not a file.
-    checkExportResult(basename(projectPath), format, deformed.dem, deformed.grid, displacement, deformed.modelSpace);
+    checkExportResult(basename(projectPath), format, deformed.dem, deformed.grid, displacement, deformed.modelSpace,
+      displacement === deformed.displacement ? extremes : undefined);
     progress.stage(`writing ${basename(out)} (${format})…`);
     // GeoTIFF strips compress on node:zlib's threadpool, several at once (src/node/codecs.ts).
     const result = compressing ? await compressing : await exportBytesAsync(format, {

@@ -9,6 +9,7 @@ import type { ModelSpace } from '../core/model-space';
 import { resampleDeformedDem } from '../core/export/deformed-dem';
 import type { ExportFormat } from '../core/pipeline';
 import { CliError } from './files';
+import type { DisplacementExtremes } from './report';
 
 const count = (n: number) => n.toLocaleString('en-US');
 
@@ -34,12 +35,29 @@ export function nonFiniteVertices(grid: GridPoints, d: Displacement): { bad: num
 }
 
 /**
+ * Whether every vertex of `grid` ends at a finite float32 position, from the displacement's extremes alone (the
+ * pass over every cell that the analysis makes anyway): no void and no NaN in the displacement, its largest length
+ * far below float32's range, and the grid's corners too. Where this cannot tell, nonFiniteVertices counts.
+ */
+function withinFloat32(grid: GridPoints, ex: DisplacementExtremes): boolean {
+  if (ex.voids || !(ex.threeD.metres < 1e29)) return false;
+  const a = grid.transform, W = grid.width - 1, H = grid.height - 1;
+  for (const [c, r] of [[0, 0], [W, 0], [0, H], [W, H]]) {
+    if (!(Math.abs(a[0] + c * a[1] + r * a[2]) < 1e37 && Math.abs(a[3] + c * a[4] + r * a[5]) < 1e37)) return false;
+  }
+  // Elevations are float32 already, and a displacement below 1e29 m is below half a unit in the last place of the
+  // largest float32, so no sum can reach infinity.
+  return true;
+}
+
+/**
  * Throws a CliError naming `projectFile` when the terrain to be written has a non-finite position anywhere, or, for
  * the deformed DEM, no cell with a value although the DEM has data. `d` is the displacement the format writes
- * (displacementFor).
+ * (displacementFor); `extremes`, displacementExtremes of that same `d`, when the caller has them.
  */
-export function checkExportResult(projectFile: string, format: ExportFormat, dem: Dem, grid: GridPoints, d: Displacement, ms: ModelSpace): void {
-  const { bad, valid } = nonFiniteVertices(grid, d);
+export function checkExportResult(projectFile: string, format: ExportFormat, dem: Dem, grid: GridPoints, d: Displacement, ms: ModelSpace,
+  extremes?: DisplacementExtremes): void {
+  const { bad, valid } = format !== 'dem' && extremes && withinFloat32(grid, extremes) ? { bad: 0, valid: 1 } : nonFiniteVertices(grid, d);
   if (bad > 0) {
     throw new CliError(`${projectFile}: the deformation moves ${count(bad)} of the ${count(valid)} terrain points beyond any finite position ` +
       `(past the range of 32-bit numbers); check the handles' coordinates, elevations and radii. Nothing was written.`);
