@@ -61,16 +61,30 @@ export function connectView(store: Store, view: TerrainView): ViewSync {
   let glyphFrame = 0;
   let glyphWaiters: Array<() => void> = [];
 
+  // Whether the deformation shown is a drag step's that still folds: Prevent folds left its repair to the release.
+  let unrepaired = false;
   const applyDeformation = async () => {
     const s = store.getState();
     if (!s.dem) return;
     const ms = modelSpaceFor(s.dem);
     const cps = s.handles.map((h) => toControlPoint(h, ms));
     const t0 = performance.now();
-    // A drag step leaves Prevent folds' fold repair to the release (setDeformation's `moving`).
-    await view.setDeformation(cps, s.params, { moving: s.dragging });
+    // The release repairs what the drag's steps left folded, which can hold this thread for a second or two: the
+    // progress bar says so first (two frames, so that it is painted before the repair starts).
+    const repairing = unrepaired && !s.dragging && s.params.preventFolds === true && s.progress === null;
+    if (repairing) {
+      store.dispatch({ type: 'progress', progress: { label: 'Untangling folded cells', fraction: null } });
+      await new Promise<void>((r) => requestAnimationFrame(() => requestAnimationFrame(() => r())));
+    }
+    try {
+      // A drag step leaves Prevent folds' fold repair to the release (setDeformation's `moving`).
+      await view.setDeformation(cps, s.params, { moving: s.dragging });
+    } finally {
+      if (repairing) store.dispatch({ type: 'progress', progress: null });
+    }
     if (s.dragging) drag.timeStep(t0);
     const f = view.foldOver();
+    unrepaired = s.dragging && s.params.preventFolds === true && f.area > 0;
     store.dispatch({ type: 'foldOver', value: cps.length > 0 ? f : null });
   };
 

@@ -92,6 +92,44 @@ test('Prevent folds on the GPU: two handles dragged past each other fold far les
   await ctx.close();
 });
 
+test('Prevent folds while dragging: the steps are shown as the handles move, and the release untangles them behind a progress bar', async () => {
+  const ctx = await launchProfile(newProfileDir());
+  const page = ctx.pages()[0] ?? await ctx.newPage();
+  await openProjectsApp(page);
+  await page.getByRole('checkbox', { name: 'Prevent folds' }).check();
+  // Two handles 5.4 km apart swapped exactly, IDW t = 2, no counterweight (the CLI test's crossing project): the
+  // steps leave a crease of slivers that only the fold repair removes (docs/deformation.md §7).
+  const during = await page.evaluate(async () => {
+    const b = window.berann, s = b.store.getState();
+    const labels: string[] = [];
+    (window as unknown as { progressLabels: string[] }).progressLabels = labels;
+    b.store.subscribe((st) => { if (st.progress && labels.at(-1) !== st.progress.label) labels.push(st.progress.label); });
+    b.store.dispatch({ type: 'setParams', params: { ...s.params, method: 'idw', exponent: 2 } } as never);
+    b.store.dispatch({ type: 'dragging', value: true } as never);
+    await b.setHandles([
+      { id: 'a', kind: 'point', from: [138.70, 35.36, 2000], to: [138.76, 35.36, 2000] },
+      { id: 'b', kind: 'point', from: [138.76, 35.36, 2000], to: [138.70, 35.36, 2000] },
+    ]);
+    await b.whenReady();
+    return { folds: b.view.foldOver(), labels: [...labels] };
+  });
+  expect(during.folds.area, 'the steps fold while the handles move').toBeGreaterThan(0);
+  expect(during.folds.repaired).not.toBe(true);
+  expect(during.labels).toEqual([]);
+  const after = await page.evaluate(async () => {
+    const b = window.berann;
+    b.store.dispatch({ type: 'dragging', value: false } as never);
+    await b.whenReady();
+    return { folds: b.view.foldOver(), labels: (window as unknown as { progressLabels: string[] }).progressLabels, progress: b.store.getState().progress };
+  });
+  expect(after.labels).toEqual(['Untangling folded cells']);
+  expect(after.progress).toBeNull();
+  expect(after.folds.area).toBe(0);
+  expect(after.folds.repaired).toBe(true);
+  await expect(page.locator('#folded-area')).toContainText('slivers untangled');
+  await ctx.close();
+});
+
 test('Prevent folds on the GPU: a ring of handles turned by 90° folds nothing, and the readout says the slivers were untangled', async () => {
   const ctx = await launchProfile(newProfileDir());
   const page = ctx.pages()[0] ?? await ctx.newPage();
