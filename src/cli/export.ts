@@ -152,7 +152,8 @@ export async function exportCommand(argv: readonly string[]): Promise<number> {
     // worker threads start now, and get ready while this thread reads the DEM. Without it they start once the DEM's
     // size says they repay their start-up (below).
     if (project.handles.length > 0) startDeformWorkers(threadsAsked ?? 1);
-    // Those threads take the other cores while the DEM is read, so its blocks inflate on this one (src/node/codecs.ts).
+    // The kernel's compilation (and with --threads the workers' start-up) takes the other cores while the DEM is read,
+    // so its blocks inflate on this one (src/node/codecs.ts).
     inflateBlocksHere(true);
     const { dem, bytes } = await loadDem(demPath, { tile, encoding, fullResolution: true }, progress).finally(() => inflateBlocksHere(false));
     if (format === 'glb') checkGlbSize(basename(demPath), dem.width, dem.height, level);

@@ -57,7 +57,9 @@ function withinFloat32(grid: GridPoints, ex: DisplacementExtremes): boolean {
  */
 export function checkExportResult(projectFile: string, format: ExportFormat, dem: Dem, grid: GridPoints, d: Displacement, ms: ModelSpace,
   extremes?: DisplacementExtremes): void {
-  const { bad, valid } = format !== 'dem' && extremes && withinFloat32(grid, extremes) ? { bad: 0, valid: 1 } : nonFiniteVertices(grid, d);
+  // The deformed DEM's check below needs the count of valid vertices, so only the other formats skip counting.
+  if (format !== 'dem' && extremes && withinFloat32(grid, extremes)) return;
+  const { bad, valid } = nonFiniteVertices(grid, d);
   if (bad > 0) {
     throw new CliError(`${projectFile}: the deformation moves ${count(bad)} of the ${count(valid)} terrain points beyond any finite position ` +
       `(past the range of 32-bit numbers); check the handles' coordinates, elevations and radii. Nothing was written.`);

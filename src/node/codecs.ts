@@ -157,8 +157,8 @@ let inflateHere = false;
 
 /**
  * Makes the Deflate decoder inflate each block on the calling thread (true) or on the threadpool (false, the
- * default). The CLI's in-memory export reads its DEM while its deformation workers and V8's compilation of the kernel
- * start on the other cores: blocks queued on the threadpool then wait for a core (on two cores, tens of
+ * default). The CLI's in-memory export reads its DEM while V8 compiles the kernel (and, with --threads, its
+ * deformation workers start) on the other cores: blocks queued on the threadpool then wait for a core (on two cores, tens of
  * milliseconds), where inflating them here, a millisecond or so each, does not. A streamed export, which reads
  * while nothing else starts, keeps the threadpool's parallel inflating.
  */

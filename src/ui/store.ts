@@ -52,9 +52,8 @@ export interface AppState {
   overlays: Overlays;
   drape: Drape | null;
   tool: Tool;
-  /** Folded area of the last deformation (m², fraction of the DEM). */
-  /** The shown deformation's folds, and with Prevent folds the number of steps it took (view.foldOver()). */
-  /** The fold-over of the view; with Prevent folds, its step count, and whether the fold repair untangled cells. */
+  /** The shown deformation's folds (m², fraction of the DEM; view.foldOver()); with Prevent folds, the number of steps
+   *  it took and whether the fold repair untangled cells. */
   foldOver: { area: number; fraction: number; steps?: number | null; repaired?: boolean } | null;
   /** Pieces of work in flight (loading, deformation updates, exports): the page is "busy" while this is > 0. */
   pending: number;

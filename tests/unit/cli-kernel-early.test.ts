@@ -4,15 +4,15 @@
 // with it damaged, an export compiles the embedded kernel as before: same bytes.
 import { beforeAll, describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { createHash } from 'node:crypto';
 import { cpSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
+import { TILE_DEM, writeTileProject } from './cli-tile-project';
 import { KERNEL_WASM_BASE64 } from '../../src/core/deformation/kernel.wasm';
 
 const repo = fileURLToPath(new URL('../..', import.meta.url));
-const dem = join(repo, '..', 'shared', 'data', 'test', 'fuji_srtm1_terrarium_10_906_404.png');
+const dem = TILE_DEM;
 let dir: string, cli: string, project: string;
 
 beforeAll(() => {
@@ -25,17 +25,8 @@ beforeAll(() => {
   writeFileSync(join(dir, 'run.mjs'), 'const { main } = await import(process.argv[2]);\nprocess.exitCode = await main(process.argv.slice(3));\n');
   const info = spawnSync(process.execPath, [join(dir, 'run.mjs'), pathToFileURL(join(cli, 'berann.mjs')).href, 'info', dem, '--json'], { encoding: 'utf8' });
   const e = JSON.parse(info.stdout).extent;
-  const x = (e.west + e.east) / 2, y = (e.south + e.north) / 2, w = e.east - e.west;
   project = join(dir, 'tile.json');
-  writeFileSync(project, JSON.stringify({
-    format: 'berann-project', version: 1,
-    dem: { name: 'tile.png', sha256: createHash('sha256').update(readFileSync(dem)).digest('hex'), source: 'file' },
-    deformation: { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null },
-    handles: [
-      { id: 'a', kind: 'point', from: [x, y, 1000], to: [x + 0.1 * w, y, 1500] },
-      { id: 'b', kind: 'point', from: [x - 0.3 * w, y + 0.2 * w, 500], to: [x - 0.3 * w, y + 0.2 * w, 500] },
-    ],
-  }));
+  writeTileProject(project, e);
 }, 120_000);
 
 function exportTo(name: string): Buffer {

@@ -3,15 +3,15 @@
 // threads − 1 workers. Neither may change a byte of the output.
 import { beforeAll, describe, expect, it } from 'vitest';
 import { spawnSync } from 'node:child_process';
-import { createHash } from 'node:crypto';
 import { existsSync, mkdtempSync, readdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
+import { TILE_DEM, writeTileProject } from './cli-tile-project';
 
 const repo = fileURLToPath(new URL('../..', import.meta.url));
 const cliDir = join(repo, 'dist', 'cli');
-const dem = join(repo, '..', 'shared', 'data', 'test', 'fuji_srtm1_terrarium_10_906_404.png');
+const dem = TILE_DEM;
 
 const PRELOAD = `
 const wt = require('node:worker_threads');
@@ -33,17 +33,8 @@ beforeAll(() => {
   writeFileSync(preload, PRELOAD);
   // The tile's extent (EPSG:3857 metres), and two handles dragged across it.
   const e = JSON.parse(run(['info', dem, '--json']).stdout).extent;
-  const x = (e.west + e.east) / 2, y = (e.south + e.north) / 2, w = e.east - e.west;
   project = join(dir, 'tile.json');
-  writeFileSync(project, JSON.stringify({
-    format: 'berann-project', version: 1,
-    dem: { name: 'tile.png', sha256: createHash('sha256').update(readFileSync(dem)).digest('hex'), source: 'file' },
-    deformation: { method: 'mls', exponent: 2, alpha: 1, influenceRadius: null },
-    handles: [
-      { id: 'a', kind: 'point', from: [x, y, 1000], to: [x + 0.1 * w, y, 1500] },
-      { id: 'b', kind: 'point', from: [x - 0.3 * w, y + 0.2 * w, 500], to: [x - 0.3 * w, y + 0.2 * w, 500] },
-    ],
-  }));
+  writeTileProject(project, e);
 }, 120_000);
 
 /** Runs the bundle (dist/cli/berann.mjs, as bin/berann.js does, without its rebuild check). */
